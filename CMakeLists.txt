@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.20)
+project(dpm VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+option(DPM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(DPM_BUILD_TESTS "Build the Catch2 tests" ON)
+option(DPM_BUILD_PERF "Build the benchmarks" ON)
+set(DPM_REQUIRE_BACKEND "" CACHE STRING "Kokkos backend the preset needs (OPENMP, CUDA, or empty)")
+
+find_package(Kokkos REQUIRED)
+if(DPM_REQUIRE_BACKEND)
+  if(NOT "${Kokkos_DEVICES}" MATCHES "${DPM_REQUIRE_BACKEND}")
+    message(FATAL_ERROR
+      "dpm: this preset needs a Kokkos with the ${DPM_REQUIRE_BACKEND} backend, but the Kokkos "
+      "found at ${Kokkos_DIR} has devices '${Kokkos_DEVICES}'. Run scripts/setup (it builds "
+      "Kokkos 3.4.01 with OpenMP into .cache/kokkos) or point Kokkos_ROOT at a suitable Kokkos.")
+  endif()
+endif()
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE DPM_GIT_HASH
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT DPM_GIT_HASH)
+  set(DPM_GIT_HASH "unknown")
+endif()
+
+set(DPM_WARNINGS -Wall -Wextra)
+if(DPM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+add_subdirectory(core)
+if(DPM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DPM_BUILD_PERF)
+  add_subdirectory(perf)
+endif()

@@ -1,0 +1,15 @@
+add_library(dpm_core
+  scene.cpp placement.cpp output.cpp simulation.cpp runner.cpp
+  instance_default.cpp instance_serial.cpp)
+target_include_directories(dpm_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(dpm_core PUBLIC Kokkos::kokkos Eigen3::Eigen tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
+target_compile_options(dpm_core PRIVATE ${DPM_WARNINGS})
+target_compile_definitions(dpm_core PRIVATE DPM_GIT_HASH="${DPM_GIT_HASH}" DPM_VERSION="${PROJECT_VERSION}")
+
+add_executable(dpm main.cpp)
+target_link_libraries(dpm PRIVATE dpm_core CLI11::CLI11)
+target_compile_options(dpm PRIVATE ${DPM_WARNINGS})
+if(DPM_DEFAULT_BACKEND)
+  target_compile_definitions(dpm PRIVATE DPM_DEFAULT_BACKEND="${DPM_DEFAULT_BACKEND}")
+endif()
+set_target_properties(dpm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -1,0 +1,282 @@
+#include "runner.hpp"
+
+#include <unistd.h>
+
+#include <Kokkos_Core.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "../kernels/laws/soft_sphere.hpp"
+#include "output.hpp"
+#include "particles.hpp"
+#include "scene.hpp"
+#include "simulation.hpp"
+
+#ifndef DPM_GIT_HASH
+#define DPM_GIT_HASH "unknown"
+#endif
+#ifndef DPM_VERSION
+#define DPM_VERSION "0.0.0"
+#endif
+
+namespace dpm {
+
+std::string dpm_version() { return DPM_VERSION; }
+std::string dpm_git_hash() { return DPM_GIT_HASH; }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string human_time(double s) {
+  std::ostringstream o;
+  if (s < 60) o << std::fixed << std::setprecision(1) << s << " s";
+  else if (s < 3600) o << static_cast<int>(s / 60) << " min " << static_cast<int>(std::fmod(s, 60)) << " s";
+  else o << static_cast<int>(s / 3600) << " h " << static_cast<int>(std::fmod(s, 3600) / 60) << " min";
+  return o.str();
+}
+std::string human_bytes(double b) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(1);
+  if (b < 1024 * 1024) o << b / 1024 << " KiB";
+  else if (b < 1024.0 * 1024 * 1024) o << b / (1024 * 1024) << " MiB";
+  else o << b / (1024.0 * 1024 * 1024) << " GiB";
+  return o.str();
+}
+
+const std::vector<std::string> kSeries = {"time",    "kinetic",       "rotational",    "potential",
+                                          "elastic", "dissipated",    "total",         "pair_contacts",
+                                          "wall_contacts", "max_overlap", "list_rebuilds", "substeps"};
+
+std::vector<double> series_row(const Ledger& l, long substeps) {
+  return {l.time,       l.kinetic, l.rotational,    l.potential,     l.elastic,
+          l.dissipated, l.total,   l.pair_contacts, l.wall_contacts, l.max_overlap,
+          static_cast<double>(l.list_rebuilds), static_cast<double>(substeps)};
+}
+
+// air at the thesis' conditions (chapter 3): ideal gas, M = 28.8e-3 kg/mol
+constexpr double kGasViscosity = 1.8e-5;
+double gas_density() { return 101325.0 * 28.8e-3 / (8.314 * 293.0); }
+
+// Wen & Yu minimum fluidisation velocity for spheres of diameter d.
+double wen_yu_umf(double d, double rho_p, double g) {
+  const double rho_g = gas_density();
+  const double ar = rho_g * (rho_p - rho_g) * g * d * d * d / (kGasViscosity * kGasViscosity);
+  const double re = std::sqrt(33.7 * 33.7 + 0.0408 * ar) - 33.7;
+  return re * kGasViscosity / (rho_g * d);
+}
+
+}  // namespace
+
+int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::ostream& err) {
+  try {
+    Scene s = parse_scene(o.scene_file, o.overrides);
+    if (name_only) {
+      out << s.name << "\n";
+      return 0;
+    }
+    HostParticles p = place_particles(s);
+    const int S = s.species_count();
+    out << "scene \"" << s.name << "\" (" << s.path << "): valid\n";
+    out << "  " << s.dimension << "-D, domain " << s.width << " x " << s.height;
+    if (s.dimension == 3) out << " x " << s.depth;
+    out << " m, duration " << s.duration << " s, model " << s.model << "\n";
+    out << "  DT = " << s.dt << " s, DT_contact = " << s.contact_dt() << " s (" << s.contact_substeps
+        << " sub-steps), integrator " << (s.integrator == Integrator::Euler ? "euler" : "verlet") << "\n";
+    double total_mass = 0.0;
+    std::vector<double> mass(S, 0.0);
+    std::vector<long> count(S, 0);
+    for (long i = 0; i < p.size(); ++i) {
+      mass[p.species[i]] += p.mass[i];
+      count[p.species[i]] += 1;
+      total_mass += p.mass[i];
+    }
+    const double g = s.gravity ? s.gravity_acceleration : 0.0;
+    out << "particles: " << p.size() << ", mass " << total_mass << " kg\n";
+    for (int a = 0; a < S; ++a) {
+      const auto& sp = s.species[a];
+      out << "  " << sp.name << ": " << count[a] << " particles, " << mass[a] << " kg, D = " << sp.diameter * 1e3
+          << " mm";
+      if (sp.size_kind == SizeKind::Lognormal)
+        out << " (log-normal, sigma " << sp.geometric_std * 1e3 << " mm, sieved to [" << sp.min_diameter() * 1e3
+            << ", " << sp.max_diameter() * 1e3 << "] mm)";
+      out << ", rho = " << sp.density << " kg/m^3";
+      if (g > 0) out << ", u_mf (Wen-Yu, air) = " << std::setprecision(3) << wen_yu_umf(sp.diameter, sp.density, g)
+                     << std::setprecision(6) << " m/s";
+      out << "\n";
+    }
+    if (s.dimension == 3) {
+      out << "bed weight per area: " << total_mass * g / (s.width * s.depth) << " Pa\n";
+    } else {
+      out << "bed weight per width: " << total_mass * g / s.width << " N/m";
+      out << "; per area of a one-diameter-deep layer: " << total_mass * g / (s.width * s.max_diameter()) << " Pa\n";
+    }
+    if (s.model == "soft-sphere") {
+      out << "contact times (eq 2.55; B2 = 1/m_a + 1/m_b, 1/m_a against a wall), smallest particles:\n";
+      const double kn = s.normal_stiffness, kt = s.tangential_stiffness_ratio * kn;
+      double worst = 1e300;
+      auto m_of = [](const SpeciesSpec& sp) { return sp.density * M_PI / 6.0 * std::pow(sp.min_diameter(), 3); };
+      for (int a = 0; a < S; ++a)
+        for (int b = a; b <= S; ++b) {
+          const bool wall = b == S;
+          const CollisionSpec& c = wall ? s.wall[a] : s.pair[a * S + b];
+          const double b2 = 1.0 / m_of(s.species[a]) + (wall ? 0.0 : 1.0 / m_of(s.species[b]));
+          const double tn = normal_contact_time(c.restitution, b2, kn);
+          const double tt = kt > 0 ? tangential_contact_time(c.tangential_restitution, b2, kt) : 1e300;
+          worst = std::min(worst, std::min(tn, tt));
+          out << "  " << s.species[a].name << "-" << (wall ? std::string("wall") : s.species[b].name)
+              << ": normal " << tn << " s (" << tn / s.contact_dt() << " contact steps), tangential " << tt
+              << " s (" << tt / s.contact_dt() << ")\n";
+        }
+      out << "  smallest contact time / DT_contact = " << worst / s.contact_dt() << " (needs > 3, thesis §5.3)\n";
+    }
+    const double snaps = std::floor(s.duration / s.output_interval + 1e-9) + 2;
+    const double file_bytes = snaps * p.size() * (8.0 * (2 * s.dimension + (s.dimension == 2 ? 1 : 3) + 1) + 8.0);
+    out << "expected memory: " << human_bytes(static_cast<double>(estimate_bytes(s))) << " ("
+        << estimate_bytes(s) / std::max<long>(1, p.size()) << " bytes per particle); output file about "
+        << human_bytes(file_bytes) << " for " << static_cast<long>(snaps) << " snapshots\n";
+    return 0;
+  } catch (const SceneError& e) {
+    err << "error: " << e.what() << "\n";
+    return 2;
+  }
+}
+
+int info_command(std::ostream& out) {
+  out << "dpm " << dpm_version() << " (git " << dpm_git_hash() << ")\n";
+  out << "Kokkos " << KOKKOS_VERSION / 10000 << "." << (KOKKOS_VERSION / 100) % 100 << "." << KOKKOS_VERSION % 100
+      << "\n";
+  out << "backends:";
+  for (auto& b : available_backends())
+    out << " " << b << " (" << backend_description(b) << ", " << backend_concurrency(b) << " threads)";
+  out << "\nprecision: double (64-bit) everywhere\n";
+  return 0;
+}
+
+int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
+  Scene s;
+  HostParticles p;
+  std::unique_ptr<Simulation> sim;
+  try {
+    s = parse_scene(o.scene_file, o.overrides);
+    p = place_particles(s);
+    sim = make_simulation(s, p, o.backend);
+  } catch (const SceneError& e) {
+    err << "error: " << e.what() << "\n";
+    return 2;
+  } catch (const NumericalError& e) {
+    err << "error: " << e.what() << "\n";
+    return 3;
+  }
+  RunInfo info;
+  info.version = dpm_version();
+  info.git_hash = dpm_git_hash();
+  info.backend = backend_description(o.backend);
+  info.threads = backend_concurrency(o.backend);
+  std::unique_ptr<OutputFile> file;
+  try {
+    file = std::make_unique<OutputFile>(o.out_dir, s, info, p.size(), kSeries);
+  } catch (const std::exception& e) {
+    err << "error: " << e.what() << "\n";
+    return 1;
+  }
+  const bool tty = isatty(fileno(stderr)) && !o.quiet;
+  const long nsteps = static_cast<long>(std::llround(s.duration / s.dt));
+  const auto t0 = Clock::now();
+  auto last_status = t0;
+  double output_s = 0.0;
+  long next_snap = 1, next_series = 1;
+  const double eps = 1e-9 * s.dt;
+  auto write_snapshot = [&](const Ledger&) {
+    const auto a = Clock::now();
+    file->write_snapshot(sim->time(), sim->step(), sim->snapshot());
+    output_s += std::chrono::duration<double>(Clock::now() - a).count();
+    if (!o.quiet && !tty)
+      out << "snapshot " << file->snapshots_written() - 1 << " written at t = " << sim->time() << " s" << std::endl;
+  };
+  int code = 0;
+  Ledger last;
+  try {
+    last = sim->ledger();
+    file->append_series(series_row(last, 0));
+    write_snapshot(last);
+    for (long step = 1; step <= nsteps; ++step) {
+      sim->advance();
+      const double t = sim->time();
+      const bool final = step == nsteps;
+      const bool series_due = t >= next_series * s.series_interval - eps;
+      const bool snap_due = t >= next_snap * s.output_interval - eps;
+      if (series_due || snap_due || final) {
+        last = sim->ledger();
+        if (series_due || final) {
+          file->append_series(series_row(last, sim->substeps_done()));
+          while (next_series * s.series_interval <= t + eps) ++next_series;
+        }
+        if (snap_due || final) {
+          write_snapshot(last);
+          while (next_snap * s.output_interval <= t + eps) ++next_snap;
+        }
+      }
+      const auto now = Clock::now();
+      const double wall = std::chrono::duration<double>(now - t0).count();
+      const double since = std::chrono::duration<double>(now - last_status).count();
+      if (!o.quiet && ((tty && since > 0.2) || (!tty && since > o.status_interval)) && !final) {
+        last_status = now;
+        const double frac = static_cast<double>(step) / nsteps;
+        const double eta = wall / frac - wall;
+        const double thr = static_cast<double>(sim->substeps_done()) * sim->particle_count() / wall;
+        std::ostringstream line;
+        line << "t = " << std::fixed << std::setprecision(4) << t << " / " << s.duration << " s, wall "
+             << human_time(wall) << ", ETA " << human_time(eta) << ", " << std::scientific << std::setprecision(2)
+             << thr << " particle-substeps/s";
+        if (tty) {
+          const int width = 30;
+          const int filled = static_cast<int>(frac * width);
+          err << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] "
+              << std::setw(3) << static_cast<int>(100 * frac) << "% " << line.str() << "   " << std::flush;
+        } else {
+          out << line.str() << std::endl;
+        }
+      }
+    }
+  } catch (const NumericalError& e) {
+    if (tty) err << "\n";
+    file->flush_series();
+    err << "error: " << e.what() << "\n"
+        << "the run stopped at t = " << sim->time() << " s; " << file->snapshots_written()
+        << " snapshots before it are in " << file->path() << "\n";
+    code = 3;
+  }
+  file->flush_series();
+  if (tty) err << "\n";
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (!o.quiet) {
+    out << "summary: " << s.name << ", " << sim->particle_count() << " particles, t = " << sim->time() << " s in "
+        << human_time(wall) << " (" << sim->step() << " steps, " << sim->substeps_done() << " contact sub-steps)\n";
+    if (wall > 0)
+      out << "  throughput " << std::scientific << std::setprecision(3)
+          << static_cast<double>(sim->substeps_done()) * sim->particle_count() / wall
+          << " particle-substeps/s, " << wall / std::max(sim->time(), 1e-300) << " wall s per simulated s\n"
+          << std::defaultfloat;
+    out << "  stages:";
+    for (auto& [name, st] : sim->stages())
+      out << " " << name << " " << std::fixed << std::setprecision(3) << st.seconds << " s (" << st.calls
+          << " calls);";
+    out << std::defaultfloat << " output " << std::setprecision(3) << output_s << " s\n";
+    out << "  energy: kinetic " << last.kinetic << " J, potential " << last.potential << " J, rotational "
+        << last.rotational << " J, elastic " << last.elastic << " J, dissipated " << last.dissipated << " J, total "
+        << last.total << " J\n";
+    out << "  contacts: " << last.pair_contacts << " particle, " << last.wall_contacts << " wall; max overlap "
+        << 100 * last.max_overlap << " % of D; " << last.list_rebuilds << " list rebuilds; memory "
+        << human_bytes(static_cast<double>(sim->bytes())) << "\n";
+    out << "  output: " << file->path() << " (" << file->snapshots_written() << " snapshots), " << file->xdmf_path()
+        << "\n";
+  }
+  return code;
+}
+
+}  // namespace dpm

@@ -1,0 +1,497 @@
+// Scene parsing and validation (docs/scenes.md is the user-facing schema).
+#include "scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "../kernels/laws/soft_sphere.hpp"
+
+namespace dpm {
+
+long Scene::particle_count() const {
+  long n = 0;
+  for (const auto& s : species) n += s.count;
+  return n;
+}
+double Scene::max_diameter() const {
+  double d = 0.0;
+  for (const auto& s : species) d = std::max(d, s.max_diameter());
+  return d;
+}
+double Scene::min_diameter() const {
+  double d = std::numeric_limits<double>::infinity();
+  for (const auto& s : species) d = std::min(d, s.min_diameter());
+  return d;
+}
+int Scene::species_index(const std::string& n) const {
+  for (size_t i = 0; i < species.size(); ++i)
+    if (species[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(6);
+  o << v;
+  return o.str();
+}
+
+// A view of one TOML table that records which keys were read, so that every
+// key left unread at finish() is reported as unknown.
+class TableReader {
+ public:
+  TableReader(const toml::table& t, std::string prefix, const std::string& file)
+      : t_(t), prefix_(std::move(prefix)), file_(file) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& msg, const toml::node* n = nullptr) const {
+    long line = 0;
+    if (n) line = static_cast<long>(n->source().begin.line);
+    else line = static_cast<long>(t_.source().begin.line);
+    std::ostringstream o;
+    o << file_;
+    if (line > 0) o << ":" << line;
+    o << ": key '" << full(key) << "': " << msg;
+    throw SceneError(o.str());
+  }
+  std::string full(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+  const toml::node* node(const std::string& key) {
+    used_.insert(key);
+    return t_.get(key);
+  }
+  bool has(const std::string& key) const { return t_.contains(key); }
+
+  double number(const std::string& key, std::optional<double> def, double lo, double hi,
+                bool lo_open = false, const char* unit = "") {
+    const toml::node* n = node(key);
+    if (!n) {
+      if (!def) fail(key, "is required");
+      return *def;
+    }
+    double v;
+    if (auto f = n->as_floating_point()) v = f->get();
+    else if (auto i = n->as_integer()) v = static_cast<double>(i->get());
+    else fail(key, std::string("must be a number, got ") + type_name(*n), n);
+    if (!std::isfinite(v)) fail(key, "must be finite", n);
+    if (v < lo || (lo_open && v == lo) || v > hi) {
+      std::string range = std::string(lo_open ? "(" : "[") + fmt(lo) + ", " +
+                          (hi == std::numeric_limits<double>::max() ? std::string("inf") : fmt(hi)) + "]";
+      fail(key, "must lie in " + range + (unit[0] ? std::string(" ") + unit : "") + ", got " + fmt(v), n);
+    }
+    return v;
+  }
+  long integer(const std::string& key, std::optional<long> def, long lo, long hi) {
+    const toml::node* n = node(key);
+    if (!n) {
+      if (!def) fail(key, "is required");
+      return *def;
+    }
+    auto i = n->as_integer();
+    if (!i) fail(key, std::string("must be an integer, got ") + type_name(*n), n);
+    long v = static_cast<long>(i->get());
+    if (v < lo || v > hi) fail(key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v), n);
+    return v;
+  }
+  bool boolean(const std::string& key, bool def) {
+    const toml::node* n = node(key);
+    if (!n) return def;
+    auto b = n->as_boolean();
+    if (!b) fail(key, std::string("must be true or false, got ") + type_name(*n), n);
+    return b->get();
+  }
+  std::string string(const std::string& key, std::optional<std::string> def,
+                     const std::vector<std::string>& choices = {}) {
+    const toml::node* n = node(key);
+    if (!n) {
+      if (!def) fail(key, "is required");
+      return *def;
+    }
+    auto s = n->as_string();
+    if (!s) fail(key, std::string("must be a string, got ") + type_name(*n), n);
+    std::string v = s->get();
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end()) {
+      std::string c;
+      for (auto& x : choices) c += (c.empty() ? "\"" : ", \"") + x + "\"";
+      fail(key, "must be one of " + c + ", got \"" + v + "\"", n);
+    }
+    if (choices.empty() && v.empty()) fail(key, "must not be empty", n);
+    return v;
+  }
+  std::vector<double> numbers(const std::string& key, size_t count_a, size_t count_b) {
+    const toml::node* n = node(key);
+    if (!n) fail(key, "is required");
+    auto a = n->as_array();
+    if (!a) fail(key, std::string("must be an array of numbers, got ") + type_name(*n), n);
+    std::vector<double> v;
+    for (auto& e : *a) {
+      if (auto f = e.as_floating_point()) v.push_back(f->get());
+      else if (auto i = e.as_integer()) v.push_back(static_cast<double>(i->get()));
+      else fail(key, "must contain numbers only", n);
+      if (!std::isfinite(v.back())) fail(key, "must contain finite numbers", n);
+    }
+    if (v.size() != count_a && v.size() != count_b) {
+      std::string want = std::to_string(count_a) + (count_b != count_a ? " or " + std::to_string(count_b) : "");
+      fail(key, "must have " + want + " entries, got " + std::to_string(v.size()), n);
+    }
+    return v;
+  }
+  const toml::table* table(const std::string& key, bool required) {
+    const toml::node* n = node(key);
+    if (!n) {
+      if (required) fail(key, "is required (a table)");
+      return nullptr;
+    }
+    auto t = n->as_table();
+    if (!t) fail(key, std::string("must be a table, got ") + type_name(*n), n);
+    return t;
+  }
+  void finish() const {
+    for (auto& [k, v] : t_) {
+      std::string key(k.str());
+      if (!used_.count(key)) fail(key, "unknown key (see docs/scenes.md for the schema)", &v);
+    }
+  }
+  static const char* type_name(const toml::node& n) {
+    switch (n.type()) {
+      case toml::node_type::string: return "a string";
+      case toml::node_type::integer: return "an integer";
+      case toml::node_type::floating_point: return "a float";
+      case toml::node_type::boolean: return "a boolean";
+      case toml::node_type::array: return "an array";
+      case toml::node_type::table: return "a table";
+      default: return "a date/time";
+    }
+  }
+  const std::string& file() const { return file_; }
+  const std::string& prefix() const { return prefix_; }
+  const toml::table& raw() const { return t_; }
+
+ private:
+  const toml::table& t_;
+  std::string prefix_;
+  std::string file_;
+  std::set<std::string> used_;
+};
+
+// ---- --set overrides -------------------------------------------------------
+
+void apply_override(toml::table& root, const std::string& spec) {
+  auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw SceneError("--set '" + spec + "': expected key.path=value");
+  std::string path = spec.substr(0, eq);
+  std::string value = spec.substr(eq + 1);
+  std::vector<std::string> parts;
+  {
+    std::stringstream ss(path);
+    std::string p;
+    while (std::getline(ss, p, '.')) {
+      if (p.empty()) throw SceneError("--set '" + spec + "': empty component in key path");
+      parts.push_back(p);
+    }
+  }
+  // value as TOML; bare words become strings
+  toml::table parsed;
+  bool is_toml = true;
+  try {
+    std::string doc = "v = " + value;
+    parsed = toml::parse(std::string_view(doc), std::string_view("--set"));
+  } catch (const toml::parse_error&) {
+    is_toml = false;
+  }
+  toml::node* cur = &root;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    const std::string& p = parts[i];
+    if (auto t = cur->as_table()) {
+      toml::node* next = t->get(p);
+      if (!next) {
+        t->insert(p, toml::table{});
+        next = t->get(p);
+      }
+      cur = next;
+    } else if (auto a = cur->as_array()) {
+      char* end = nullptr;
+      long idx = std::strtol(p.c_str(), &end, 10);
+      if (*end != '\0' || idx < 0 || static_cast<size_t>(idx) >= a->size())
+        throw SceneError("--set '" + spec + "': '" + p + "' is not a valid index of '" + parts[i - 1] + "'");
+      cur = a->get(static_cast<size_t>(idx));
+    } else {
+      throw SceneError("--set '" + spec + "': '" + parts[i - 1] + "' is not a table");
+    }
+  }
+  if (auto t = cur->as_table()) {
+    if (is_toml) parsed.get("v")->visit([&](auto&& v) { t->insert_or_assign(parts.back(), v); });
+    else t->insert_or_assign(parts.back(), value);
+  } else {
+    throw SceneError("--set '" + spec + "': the parent of '" + parts.back() + "' is not a table");
+  }
+}
+
+CollisionSpec read_collision(TableReader& r, const CollisionSpec& def) {
+  CollisionSpec c;
+  c.restitution = r.number("restitution", def.restitution, 0.0, 1.0);
+  c.friction = r.number("friction", def.friction, 0.0, 1e6);
+  c.tangential_restitution = r.number("tangential_restitution", def.tangential_restitution, 0.0, 1.0);
+  return c;
+}
+
+PlacementSpec read_placement(TableReader& sp, int dim) {
+  PlacementSpec p;
+  const toml::table* t = sp.table("placement", true);
+  TableReader r(*t, sp.full("placement"), sp.file());
+  std::string kind = r.string("kind", std::nullopt, {"lattice", "random", "file"});
+  if (kind == "file") {
+    p.kind = PlacementKind::File;
+    p.file = r.string("file", std::nullopt);
+    p.snapshot = r.integer("snapshot", -1, -1, std::numeric_limits<int>::max());
+  } else {
+    p.kind = kind == "lattice" ? PlacementKind::Lattice : PlacementKind::Random;
+    p.region = r.numbers("region", 2 * dim, 2 * dim);
+    for (int k = 0; k < dim; ++k)
+      if (!(p.region[2 * k] < p.region[2 * k + 1]))
+        r.fail("region", "each lower bound must be below its upper bound (entries " + std::to_string(2 * k) +
+                             ", " + std::to_string(2 * k + 1) + ")", r.raw().get("region"));
+    if (p.kind == PlacementKind::Lattice) p.spacing = r.number("spacing", 0.0, 0.0, 1e3);
+  }
+  r.finish();
+  return p;
+}
+
+}  // namespace
+
+Scene parse_scene_text(const std::string& text, const std::string& label, const std::vector<std::string>& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(std::string_view(text), std::string_view(label));
+  } catch (const toml::parse_error& e) {
+    std::ostringstream o;
+    o << label << ":" << e.source().begin.line << ": TOML syntax error: " << e.description();
+    throw SceneError(o.str());
+  }
+  for (const auto& ov : overrides) apply_override(root, ov);
+
+  Scene s;
+  s.path = label;
+  {
+    std::ostringstream o;
+    o << root;
+    s.text = o.str();
+  }
+  TableReader top(root, "", label);
+
+  {  // [scene]
+    TableReader r(*top.table("scene", true), "scene", label);
+    s.name = r.string("name", std::nullopt);
+    for (char c : s.name)
+      if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+        r.fail("name", "may contain only letters, digits, '_', '-' and '.' (it names the output file)",
+               r.raw().get("name"));
+    s.dimension = static_cast<int>(r.integer("dimension", std::nullopt, 2, 3));
+    s.duration = r.number("duration", std::nullopt, 0.0, 1e6, true, "s");
+    s.seed = static_cast<std::uint64_t>(r.integer("seed", 1, 0, std::numeric_limits<long>::max()));
+    r.finish();
+  }
+  {  // [domain]
+    TableReader r(*top.table("domain", true), "domain", label);
+    s.width = r.number("width", std::nullopt, 0.0, 1e3, true, "m");
+    s.height = r.number("height", std::nullopt, 0.0, 1e3, true, "m");
+    if (s.dimension == 3) {
+      s.depth = r.number("depth", std::nullopt, 0.0, 1e3, true, "m");
+    } else if (r.has("depth")) {
+      double d = r.number("depth", 0.0, 0.0, 0.0, false, "m (a 2-D scene has no depth)");
+      s.depth = d;
+    }
+    r.finish();
+  }
+  {  // [time]
+    TableReader r(*top.table("time", true), "time", label);
+    s.dt = r.number("dt", std::nullopt, 0.0, 1.0, true, "s");
+    s.contact_substeps = static_cast<int>(r.integer("contact_substeps", 10, 1, 1000000));
+    s.output_interval = r.number("output_interval", s.duration / 10.0, 0.0, 1e6, true, "s");
+    s.series_interval = r.number("series_interval", std::min(s.output_interval, s.duration) / 10.0, 0.0, 1e6, true, "s");
+    std::string integ = r.string("integrator", "verlet", {"euler", "verlet"});
+    s.integrator = integ == "euler" ? Integrator::Euler : Integrator::Verlet;
+    if (s.dt > s.duration) r.fail("dt", "is longer than scene.duration (" + fmt(s.duration) + " s)", r.raw().get("dt"));
+    r.finish();
+  }
+  {  // [particles]
+    TableReader r(*top.table("particles", true), "particles", label);
+    s.model = r.string("model", "soft-sphere", {"soft-sphere", "hard-sphere"});
+    if (s.model == "hard-sphere")
+      r.fail("model", "the hard-sphere model is not available in this version of dpm (planned: issue #3); "
+                      "use \"soft-sphere\"", r.raw().get("model"));
+    const toml::node* sn = r.node("species");
+    if (!sn) r.fail("species", "is required: at least one [[particles.species]] table");
+    auto arr = sn->as_array();
+    if (!arr || arr->empty() || !arr->is_array_of_tables())
+      r.fail("species", "must be an array of tables ([[particles.species]]) with at least one entry", sn);
+    for (size_t i = 0; i < arr->size(); ++i) {
+      const toml::table& t = *arr->get(i)->as_table();
+      std::string pre = "particles.species[" + std::to_string(i) + "]";
+      TableReader sp(t, pre, label);
+      SpeciesSpec spec;
+      spec.name = sp.string("name", std::nullopt);
+      if (spec.name == "wall") sp.fail("name", "\"wall\" is reserved (it names the walls in [[collisions.pair]])", t.get("name"));
+      for (auto& other : s.species)
+        if (other.name == spec.name) sp.fail("name", "duplicate species name \"" + spec.name + "\"", t.get("name"));
+      spec.density = sp.number("density", std::nullopt, 0.0, 1e6, true, "kg/m^3");
+      spec.diameter = sp.number("diameter", std::nullopt, 0.0, 10.0, true, "m");
+      if (const toml::table* dt = sp.table("size_distribution", false)) {
+        TableReader d(*dt, pre + ".size_distribution", label);
+        std::string kind = d.string("kind", std::nullopt, {"uniform", "lognormal"});
+        if (kind == "lognormal") {
+          spec.size_kind = SizeKind::Lognormal;
+          spec.geometric_std = d.number("geometric_std", std::nullopt, 0.0, spec.diameter, true, "m");
+          if (spec.geometric_std >= spec.diameter)
+            d.fail("geometric_std", "must be smaller than the diameter (sieving keeps diameter +- geometric_std)",
+                   dt->get("geometric_std"));
+        }
+        d.finish();
+      }
+      spec.placement = read_placement(sp, s.dimension);
+      if (spec.placement.kind == PlacementKind::File)
+        spec.count = sp.integer("count", 0, 0, 100000000);
+      else
+        spec.count = sp.integer("count", std::nullopt, 1, 100000000);
+      if (sp.has("initial_velocity")) {
+        auto v = sp.numbers("initial_velocity", s.dimension, s.dimension);
+        for (int k = 0; k < s.dimension; ++k) spec.initial_velocity[k] = v[k];
+      }
+      if (sp.has("initial_angular_velocity")) {
+        if (s.dimension == 2) {
+          spec.initial_angular_velocity[2] = sp.number("initial_angular_velocity", 0.0, -1e9, 1e9, false, "1/s");
+        } else {
+          auto w = sp.numbers("initial_angular_velocity", 3, 3);
+          for (int k = 0; k < 3; ++k) spec.initial_angular_velocity[k] = w[k];
+        }
+      }
+      sp.finish();
+      s.species.push_back(spec);
+    }
+    r.finish();
+  }
+  const int S = s.species_count();
+  {  // [collisions]
+    CollisionSpec def_pair, def_wall;
+    const toml::table* ct = top.table("collisions", false);
+    s.pair.assign(static_cast<size_t>(S * S), def_pair);
+    s.wall.assign(static_cast<size_t>(S), def_wall);
+    if (ct) {
+      TableReader r(*ct, "collisions", label);
+      def_pair = read_collision(r, CollisionSpec{});
+      def_wall = def_pair;
+      if (const toml::table* wt = r.table("wall", false)) {
+        TableReader w(*wt, "collisions.wall", label);
+        def_wall = read_collision(w, def_pair);
+        w.finish();
+      }
+      s.pair.assign(static_cast<size_t>(S * S), def_pair);
+      s.wall.assign(static_cast<size_t>(S), def_wall);
+      if (const toml::node* pn = r.node("pair")) {
+        auto arr = pn->as_array();
+        if (!arr || !arr->is_array_of_tables()) r.fail("pair", "must be an array of tables ([[collisions.pair]])", pn);
+        for (size_t i = 0; i < arr->size(); ++i) {
+          const toml::table& t = *arr->get(i)->as_table();
+          TableReader p(t, "collisions.pair[" + std::to_string(i) + "]", label);
+          const toml::node* names = p.node("species");
+          if (!names) p.fail("species", "is required: two species names, or a species and \"wall\"");
+          auto na = names->as_array();
+          if (!na || na->size() != 2 || !(*na)[0].is_string() || !(*na)[1].is_string())
+            p.fail("species", "must be an array of two strings", names);
+          std::string a = *(*na)[0].value<std::string>(), b = *(*na)[1].value<std::string>();
+          if (a == "wall") std::swap(a, b);
+          int ia = s.species_index(a);
+          if (ia < 0) p.fail("species", "unknown species \"" + a + "\"", names);
+          if (b == "wall") {
+            s.wall[ia] = read_collision(p, def_wall);
+          } else {
+            int ib = s.species_index(b);
+            if (ib < 0) p.fail("species", "unknown species \"" + b + "\"", names);
+            CollisionSpec c = read_collision(p, def_pair);
+            s.pair[ia * S + ib] = c;
+            s.pair[ib * S + ia] = c;
+          }
+          p.finish();
+        }
+      }
+      r.finish();
+    }
+  }
+  {  // [soft_sphere]
+    const toml::table* st = top.table("soft_sphere", s.model == "soft-sphere");
+    if (st) {
+      TableReader r(*st, "soft_sphere", label);
+      s.normal_stiffness = r.number("normal_stiffness", std::nullopt, 0.0, 1e12, true, "N/m");
+      s.tangential_stiffness_ratio = r.number("tangential_stiffness_ratio", 2.0 / 7.0, 0.0, 100.0);
+      s.neighbor_skin = r.number("neighbor_skin", 0.25, 0.0, 10.0, true);
+      s.max_overlap = r.number("max_overlap", 0.1, 0.0, 1.0, true);
+      // eq 2.55 / 2.58 with B2 per pair kind: the smallest contact time in the
+      // scene must span at least 3 contact steps (thesis §5.3).
+      const double dtc = s.contact_dt();
+      double worst = std::numeric_limits<double>::infinity();
+      std::string worst_pair;
+      auto mass_of = [](const SpeciesSpec& sp) { return sp.density * M_PI / 6.0 * std::pow(sp.min_diameter(), 3); };
+      for (int a = 0; a < S; ++a) {
+        for (int b = a; b <= S; ++b) {
+          const bool wall = b == S;
+          const CollisionSpec& c = wall ? s.wall[a] : s.pair[a * S + b];
+          const double b2 = 1.0 / mass_of(s.species[a]) + (wall ? 0.0 : 1.0 / mass_of(s.species[b]));
+          double t = normal_contact_time(c.restitution, b2, s.normal_stiffness);
+          if (s.tangential_stiffness_ratio > 0.0)
+            t = std::min(t, tangential_contact_time(c.tangential_restitution, b2,
+                                                    s.tangential_stiffness_ratio * s.normal_stiffness));
+          if (t < worst) {
+            worst = t;
+            worst_pair = s.species[a].name + "-" + (wall ? std::string("wall") : s.species[b].name);
+          }
+        }
+      }
+      if (worst / dtc < 3.0) {
+        std::ostringstream o;
+        o << "contact time " << fmt(worst) << " s (eq 2.55, pair " << worst_pair << ") spans only "
+          << fmt(worst / dtc) << " contact steps of " << fmt(dtc)
+          << " s; the thesis needs more than 3 (§5.3). Raise time.contact_substeps to at least "
+          << static_cast<long>(std::ceil(3.0 * s.dt / worst)) << " or lower the stiffness";
+        r.fail("normal_stiffness", o.str(), st->get("normal_stiffness"));
+      }
+      r.finish();
+    }
+  }
+  {  // [effects]
+    if (const toml::table* et = top.table("effects", false)) {
+      TableReader r(*et, "effects", label);
+      s.gravity = r.boolean("gravity", true);
+      s.gravity_acceleration = r.number("gravity_acceleration", 9.81, 0.0, 1e4, false, "m/s^2");
+      r.finish();
+    }
+  }
+  // geometry of the particles against the domain
+  for (int i = 0; i < S; ++i) {
+    const auto& sp = s.species[i];
+    double lim = std::min(s.width, s.height);
+    if (s.dimension == 3) lim = std::min(lim, s.depth);
+    if (sp.max_diameter() >= lim)
+      top.fail("particles.species[" + std::to_string(i) + "].diameter",
+               "particles of " + fmt(sp.max_diameter()) + " m do not fit in the domain (" + fmt(lim) + " m)");
+  }
+  top.finish();
+  return s;
+}
+
+Scene parse_scene(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw SceneError(path + ": cannot open scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_scene_text(ss.str(), path, overrides);
+}
+
+}  // namespace dpm

@@ -1,0 +1,98 @@
+#pragma once
+// Scene: the validated content of a scene file (TOML, docs/scenes.md).
+//
+// parse_scene() reads a file, applies --set overrides, checks every key
+// (type, range, unknown keys) and returns a Scene whose values are all in SI
+// units. Every failure is a SceneError naming the file, line and key; the CLI
+// maps it to exit code 2.
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dpm {
+
+struct SceneError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+enum class Integrator { Euler, Verlet };
+enum class SizeKind { Uniform, Lognormal };
+enum class PlacementKind { Lattice, Random, File };
+
+struct PlacementSpec {
+  PlacementKind kind = PlacementKind::Random;
+  std::vector<double> region;  // [x0,x1,y0,y1] (2-D) or [...,z0,z1] (3-D), m
+  double spacing = 0.0;        // lattice pitch, m (0: 1.05 * largest diameter)
+  std::string file;            // kind = file: an HDF5 file written by dpm
+  long snapshot = -1;          // kind = file: snapshot index, -1 = last written
+};
+
+struct SpeciesSpec {
+  std::string name;
+  double density = 0.0;   // kg/m^3
+  double diameter = 0.0;  // m; count median diameter with a distribution
+  SizeKind size_kind = SizeKind::Uniform;
+  double geometric_std = 0.0;  // m (thesis §4.4: sieving at diameter +- this)
+  long count = 0;
+  PlacementSpec placement;
+  std::array<double, 3> initial_velocity{0, 0, 0};
+  std::array<double, 3> initial_angular_velocity{0, 0, 0};
+  // derived
+  double min_diameter() const { return size_kind == SizeKind::Lognormal ? diameter - geometric_std : diameter; }
+  double max_diameter() const { return size_kind == SizeKind::Lognormal ? diameter + geometric_std : diameter; }
+};
+
+struct CollisionSpec {
+  double restitution = 1.0;             // e
+  double friction = 0.0;                // mu
+  double tangential_restitution = 0.0;  // beta0
+};
+
+struct Scene {
+  std::string path;  // file it was read from
+  std::string text;  // the scene as validated, overrides applied (TOML)
+  std::string name;
+  int dimension = 2;
+  double duration = 0.0;
+  std::uint64_t seed = 1;
+
+  double width = 0.0, height = 0.0, depth = 0.0;
+
+  double dt = 0.0;
+  int contact_substeps = 10;
+  double output_interval = 0.0;
+  double series_interval = 0.0;
+  Integrator integrator = Integrator::Verlet;
+
+  std::string model = "soft-sphere";
+  std::vector<SpeciesSpec> species;
+
+  // Resolved collision parameters: pair[a * S + b] and wall[a].
+  std::vector<CollisionSpec> pair;
+  std::vector<CollisionSpec> wall;
+
+  double normal_stiffness = 0.0;          // k_n, N/m
+  double tangential_stiffness_ratio = 2.0 / 7.0;  // k_t / k_n
+  double neighbor_skin = 0.25;            // fraction of the largest diameter
+  double max_overlap = 0.1;               // fraction of the smaller diameter: beyond it the run stops (exit 3)
+
+  bool gravity = true;
+  double gravity_acceleration = 9.81;  // m/s^2, along -y
+
+  double contact_dt() const { return dt / contact_substeps; }
+  int species_count() const { return static_cast<int>(species.size()); }
+  long particle_count() const;
+  double max_diameter() const;
+  double min_diameter() const;
+  int species_index(const std::string& name) const;  // -1 if absent
+};
+
+// Reads and validates a scene. `overrides` are "key.path=value" strings
+// (value in TOML syntax; bare words are taken as strings).
+Scene parse_scene(const std::string& path, const std::vector<std::string>& overrides = {});
+Scene parse_scene_text(const std::string& text, const std::string& label,
+                       const std::vector<std::string>& overrides = {});
+
+}  // namespace dpm

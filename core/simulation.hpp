@@ -1,0 +1,63 @@
+#pragma once
+// The stepper behind `dpm run`: composes the enabled stages into a time step
+// DT (DESIGN §2). Host code sees this type-erased interface; the Kokkos
+// implementation is templated on execution space and dimension
+// (core/soft_sphere_stepper.hpp) and instantiated once per combination.
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "particles.hpp"
+#include "scene.hpp"
+
+namespace dpm {
+
+// The run became numerically invalid (exit code 3).
+struct NumericalError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Ledger {
+  double time = 0;
+  double kinetic = 0, rotational = 0, potential = 0, elastic = 0, dissipated = 0, total = 0;
+  double pair_contacts = 0, wall_contacts = 0, max_overlap = 0;
+  long list_rebuilds = 0;
+};
+
+struct StageStat {
+  long calls = 0;
+  double seconds = 0.0;
+};
+
+class Simulation {
+ public:
+  virtual ~Simulation() = default;
+  virtual void advance() = 0;  // one time step DT
+  virtual double time() const = 0;
+  virtual long step() const = 0;
+  // Energy ledger (eqs 4.8-4.10 + elastic + dissipated); throws
+  // NumericalError when the state is invalid (NaN, excessive overlap).
+  virtual Ledger ledger() = 0;
+  virtual HostParticles snapshot() const = 0;
+  virtual const std::map<std::string, StageStat>& stages() const = 0;
+  virtual long particle_count() const = 0;
+  virtual long substeps_done() const = 0;
+  virtual std::size_t bytes() const = 0;  // device memory held by the state and lists
+  virtual std::string backend() const = 0;
+};
+
+// Backends compiled into this build: "default" (Kokkos' default execution
+// space: OpenMP here, CUDA for GPU builds) and "serial" when Kokkos has it.
+std::vector<std::string> available_backends();
+std::string backend_description(const std::string& backend);
+int backend_concurrency(const std::string& backend);
+
+std::unique_ptr<Simulation> make_simulation(const Scene& scene, const HostParticles& particles,
+                                            const std::string& backend = "default");
+
+// Memory the run will hold, estimated before it starts (dpm check).
+std::size_t estimate_bytes(const Scene& scene);
+
+}  // namespace dpm

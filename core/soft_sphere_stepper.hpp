@@ -1,0 +1,259 @@
+#pragma once
+// Soft-sphere stepper (thesis ch. 2 §3): external forces once per DT, then
+// contact sub-steps of DT_contact = DT / contact_substeps, with a Verlet list
+// rebuilt whenever a particle has moved half the skin.
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "../kernels/contact_sweep.hpp"
+#include "../kernels/diagnostics.hpp"
+#include "../kernels/integrate.hpp"
+#include "simulation.hpp"
+
+namespace dpm {
+
+template <class Space, int D>
+class SoftSphereStepper final : public Simulation {
+  static constexpr int R = SpinDim<D>::value;
+
+ public:
+  SoftSphereStepper(const Scene& s, const HostParticles& hp, std::string backend)
+      : scene_(s), backend_(std::move(backend)) {
+    const long n = hp.size();
+    p_.allocate(n);
+    {
+      auto x = Kokkos::create_mirror_view(p_.x);
+      auto v = Kokkos::create_mirror_view(p_.v);
+      auto w = Kokkos::create_mirror_view(p_.w);
+      auto r = Kokkos::create_mirror_view(p_.radius);
+      auto m = Kokkos::create_mirror_view(p_.mass);
+      auto sp = Kokkos::create_mirror_view(p_.species);
+      auto id = Kokkos::create_mirror_view(p_.id);
+      for (long i = 0; i < n; ++i) {
+        for (int k = 0; k < D; ++k) x(i, k) = hp.position[i * D + k];
+        for (int k = 0; k < D; ++k) v(i, k) = hp.velocity[i * D + k];
+        for (int k = 0; k < R; ++k) w(i, k) = hp.angular_velocity[i * R + k];
+        r(i) = hp.radius[i];
+        m(i) = hp.mass[i];
+        sp(i) = hp.species[i];
+        id(i) = hp.id[i];
+      }
+      Kokkos::deep_copy(p_.x, x);
+      Kokkos::deep_copy(p_.v, v);
+      Kokkos::deep_copy(p_.w, w);
+      Kokkos::deep_copy(p_.radius, r);
+      Kokkos::deep_copy(p_.mass, m);
+      Kokkos::deep_copy(p_.species, sp);
+      Kokkos::deep_copy(p_.id, id);
+    }
+    // contact parameters per pair kind
+    const int S = s.species_count();
+    tab_.species = S;
+    tab_.pair = Kokkos::View<SoftSphereParams*, typename Space::memory_space>("dpm::contact::pair", S * S);
+    tab_.wall = Kokkos::View<SoftSphereParams*, typename Space::memory_space>("dpm::contact::wall", S);
+    auto hpair = Kokkos::create_mirror_view(tab_.pair);
+    auto hwall = Kokkos::create_mirror_view(tab_.wall);
+    const double kn = s.normal_stiffness, kt = s.tangential_stiffness_ratio * s.normal_stiffness;
+    for (int a = 0; a < S; ++a) {
+      for (int b = 0; b < S; ++b) {
+        const CollisionSpec& c = s.pair[a * S + b];
+        hpair(a * S + b) = make_soft_sphere_params(c.restitution, c.friction, c.tangential_restitution, kn, kt);
+      }
+      const CollisionSpec& c = s.wall[a];
+      hwall(a) = make_soft_sphere_params(c.restitution, c.friction, c.tangential_restitution, kn, kt);
+    }
+    Kokkos::deep_copy(tab_.pair, hpair);
+    Kokkos::deep_copy(tab_.wall, hwall);
+
+    box_.length[0] = s.width;
+    box_.length[1] = s.height;
+    box_.length[2] = D == 3 ? s.depth : 0.0;
+    double dmax = 0.0;
+    for (long i = 0; i < n; ++i) dmax = std::max(dmax, 2.0 * hp.radius[i]);
+    if (n == 0) dmax = s.max_diameter();
+    skin_ = s.neighbor_skin * dmax;
+    grid_ = make_cell_grid<D>(box_.length, dmax + skin_);
+    g_ = s.gravity ? s.gravity_acceleration : 0.0;
+    dt_ = s.dt;
+    dtc_ = s.contact_dt();
+    rebuild();
+    timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, 0.0); });
+    Ledger l0 = ledger();
+    elastic0_ = l0.elastic;
+  }
+
+  void advance() override {
+    const bool verlet = scene_.integrator == Integrator::Verlet;
+    const double half_skin2 = 0.25 * skin_ * skin_;
+    if (g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, verlet ? 0.5 * dt_ : dt_); });
+    for (int s = 0; s < scene_.contact_substeps; ++s) {
+      double d2;
+      if (verlet) {
+        timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, 0.5 * dtc_, dtc_, 0.5, false); });
+        if (d2 > half_skin2) rebuild();
+        timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, dtc_); });
+        timed("integrate", [&] { kick<Space, D>(p_, 0.5 * dtc_, 0.5 * dtc_); });
+      } else {
+        timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, dtc_); });
+        timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, dtc_, dtc_, 1.0, true); });
+        if (d2 > half_skin2) rebuild();
+      }
+      ++substeps_;
+    }
+    if (g_ != 0.0 && verlet) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, 0.5 * dt_); });
+    ++step_;
+    time_ = step_ * dt_;
+  }
+
+  double time() const override { return time_; }
+  long step() const override { return step_; }
+  long particle_count() const override { return p_.size(); }
+  long substeps_done() const override { return substeps_; }
+  std::string backend() const override { return backend_; }
+  const std::map<std::string, StageStat>& stages() const override { return stages_; }
+  std::size_t bytes() const override { return p_.bytes() + nl_.bytes() + cl_.bytes(); }
+
+  Ledger ledger() override {
+    LedgerSums s;
+    timed("diagnostics", [&] { s = ledger_sums<Space, D>(p_, nl_, tab_, box_, g_); });
+    Ledger l;
+    l.time = time_;
+    l.kinetic = s.kinetic;
+    l.rotational = s.rotational;
+    l.potential = s.potential;
+    l.elastic = s.elastic;
+    l.dissipated = -s.work - (s.elastic - elastic0_);  // eq 2.51 summed over all contacts
+    l.total = l.kinetic + l.rotational + l.potential + l.elastic + l.dissipated;
+    l.pair_contacts = s.pair_contacts;
+    l.wall_contacts = s.wall_contacts;
+    l.max_overlap = s.max_overlap;
+    l.list_rebuilds = rebuilds_;
+    if (!s.finite) fail_nonfinite();
+    if (s.max_overlap > scene_.max_overlap) fail_overlap(s.max_overlap);
+    return l;
+  }
+
+  HostParticles snapshot() const override {
+    HostParticles hp;
+    hp.dimension = D;
+    const long n = p_.size();
+    auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.x);
+    auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.v);
+    auto w = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.w);
+    auto r = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.radius);
+    auto m = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.mass);
+    auto sp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.species);
+    auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.id);
+    hp.position.resize(n * D);
+    hp.velocity.resize(n * D);
+    hp.angular_velocity.resize(n * R);
+    for (long i = 0; i < n; ++i) {
+      for (int k = 0; k < D; ++k) hp.position[i * D + k] = x(i, k);
+      for (int k = 0; k < D; ++k) hp.velocity[i * D + k] = v(i, k);
+      for (int k = 0; k < R; ++k) hp.angular_velocity[i * R + k] = w(i, k);
+      hp.radius.push_back(r(i));
+      hp.mass.push_back(m(i));
+      hp.species.push_back(sp(i));
+      hp.id.push_back(id(i));
+    }
+    return hp;
+  }
+
+ private:
+  template <class F>
+  void timed(const char* stage, F&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    Kokkos::fence();
+    StageStat& st = stages_[stage];
+    st.calls += 1;
+    st.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  void rebuild() {
+    timed("neighbor", [&] {
+      bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
+      build_neighbor_list<Space, D>(p_.x, p_.radius, p_.size(), skin_, box_, grid_, cl_, nl_);
+    });
+    ++rebuilds_;
+  }
+
+  std::string where(long i, const HostParticles& hp) const {
+    std::ostringstream o;
+    o.precision(5);
+    o << "particle " << hp.id[i] << " (species \"" << scene_.species[hp.species[i]].name << "\") at (";
+    for (int k = 0; k < D; ++k) o << (k ? ", " : "") << hp.position[i * D + k];
+    o << ") m";
+    return o.str();
+  }
+
+  [[noreturn]] void fail_nonfinite() const {
+    HostParticles hp = snapshot();
+    long bad = -1;
+    for (long i = 0; i < hp.size() && bad < 0; ++i)
+      for (int k = 0; k < D; ++k)
+        if (!std::isfinite(hp.position[i * D + k]) || !std::isfinite(hp.velocity[i * D + k])) bad = i;
+    std::ostringstream o;
+    o << "the particle state became non-finite (NaN or infinity) at t = " << time_ << " s";
+    if (bad >= 0) o << ", first at particle " << hp.id[bad];
+    o << ". The contact step is probably too large for the stiffness or the impact velocities: raise "
+         "time.contact_substeps or lower soft_sphere.normal_stiffness.";
+    throw NumericalError(o.str());
+  }
+
+  [[noreturn]] void fail_overlap(double ov) const {
+    HostParticles hp = snapshot();
+    // find the worst pair on the host (rare path)
+    long a = -1, b = -1;
+    double worst = 0.0;
+    const long n = hp.size();
+    for (long i = 0; i < n; ++i) {
+      for (int k = 0; k < D; ++k) {
+        double gap0 = hp.position[i * D + k], gap1 = box_.length[k] - hp.position[i * D + k];
+        double o0 = (hp.radius[i] - std::min(gap0, gap1)) / (2 * hp.radius[i]);
+        if (o0 > worst) { worst = o0; a = i; b = -1 - k; }
+      }
+    }
+    auto nlh_off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl_.offset);
+    auto nlh_p = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl_.partner);
+    for (long i = 0; i < n; ++i)
+      for (int e = nlh_off(i); e < nlh_off(i + 1); ++e) {
+        const int j = nlh_p(e);
+        if (j < 0) continue;
+        double d2 = 0;
+        for (int k = 0; k < D; ++k) {
+          double d = hp.position[j * D + k] - hp.position[i * D + k];
+          d2 += d * d;
+        }
+        double o = (hp.radius[i] + hp.radius[j] - std::sqrt(d2)) / (2 * std::min(hp.radius[i], hp.radius[j]));
+        if (o > worst) { worst = o; a = i; b = j; }
+      }
+    std::ostringstream o;
+    o.precision(4);
+    o << "overlap of " << 100.0 * ov << " % of the diameter at t = " << time_ << " s exceeds soft_sphere.max_overlap = "
+      << 100.0 * scene_.max_overlap << " %";
+    if (a >= 0) {
+      o << ": " << where(a, hp);
+      if (b >= 0) o << " and " << where(b, hp);
+      else o << " against the " << (b == -1 ? "x" : b == -2 ? "y" : "z") << " walls";
+    }
+    o << ". The contacts are too soft for the load or the impact velocity: raise soft_sphere.normal_stiffness "
+         "(and time.contact_substeps to keep more than 3 steps per contact).";
+    throw NumericalError(o.str());
+  }
+
+  Scene scene_;
+  std::string backend_;
+  ParticleViews<Space, D> p_;
+  NeighborList<Space, D> nl_;
+  CellList<Space> cl_;
+  ContactTables<Space> tab_;
+  BoxGeometry box_;
+  CellGrid<D> grid_;
+  double skin_ = 0, g_ = 0, dt_ = 0, dtc_ = 0, time_ = 0, elastic0_ = 0;
+  long step_ = 0, substeps_ = 0, rebuilds_ = 0;
+  std::map<std::string, StageStat> stages_;
+};
+
+}  // namespace dpm

@@ -1,0 +1,104 @@
+#pragma once
+// Cell-list binning: a counting sort of particles into a uniform grid
+// (integer atomics for the counts, parallel_scan for the offsets) whose order
+// inside each cell is then made deterministic by sorting each cell's slice by
+// particle index. Label family: dpm::binning.
+#include <Kokkos_Core.hpp>
+
+#include "laws/vec.hpp"
+
+namespace dpm {
+
+template <int D>
+struct CellGrid {
+  double cell = 1.0;
+  double inv_cell = 1.0;
+  int n[3] = {1, 1, 1};
+  KOKKOS_INLINE_FUNCTION int coord(double x, int k) const {
+    int c = static_cast<int>(x * inv_cell);
+    return c < 0 ? 0 : (c >= n[k] ? n[k] - 1 : c);
+  }
+  KOKKOS_INLINE_FUNCTION int index(int i, int j, int l) const { return (l * n[1] + j) * n[0] + i; }
+  int cells() const { return n[0] * n[1] * n[2]; }
+};
+
+// Cells at least min_cell wide (the largest interaction range), so that a
+// 3^D stencil holds every partner. One extra cell per axis takes particles
+// pressed slightly beyond a far wall.
+template <int D>
+inline CellGrid<D> make_cell_grid(const double* length, double min_cell) {
+  CellGrid<D> g;
+  g.cell = min_cell;
+  g.inv_cell = 1.0 / min_cell;
+  for (int k = 0; k < D; ++k) g.n[k] = static_cast<int>(length[k] * g.inv_cell) + 1;
+  return g;
+}
+
+template <class Space>
+struct CellList {
+  using mem = typename Space::memory_space;
+  Kokkos::View<int*, mem> cell_of;     // cell of each particle
+  Kokkos::View<int*, mem> cell_start;  // [cells + 1]
+  Kokkos::View<int*, mem> sorted;      // particle indices by cell, ascending inside a cell
+  Kokkos::View<int*, mem> fill;        // scratch counters
+  std::size_t bytes() const {
+    return (cell_of.span() + cell_start.span() + sorted.span() + fill.span()) * sizeof(int);
+  }
+};
+
+template <class Space, int D, class XView>
+void bin_particles(const XView& x, long n, const CellGrid<D>& grid, CellList<Space>& cl) {
+  using mem = typename Space::memory_space;
+  const int nc = grid.cells();
+  if (static_cast<long>(cl.cell_of.extent(0)) != n) {
+    cl.cell_of = Kokkos::View<int*, mem>("dpm::binning::cell_of", n);
+    cl.sorted = Kokkos::View<int*, mem>("dpm::binning::sorted", n);
+  }
+  if (static_cast<int>(cl.cell_start.extent(0)) != nc + 1) {
+    cl.cell_start = Kokkos::View<int*, mem>("dpm::binning::cell_start", nc + 1);
+    cl.fill = Kokkos::View<int*, mem>("dpm::binning::fill", nc);
+  }
+  auto cell_of = cl.cell_of;
+  auto cell_start = cl.cell_start;
+  auto sorted = cl.sorted;
+  auto fill = cl.fill;
+  Kokkos::deep_copy(fill, 0);
+  Kokkos::parallel_for(
+      "dpm::binning::count", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
+        const int cx = grid.coord(x(i, 0), 0);
+        const int cy = grid.coord(x(i, 1), 1);
+        const int cz = D == 3 ? grid.coord(x(i, D - 1), 2) : 0;
+        const int c = grid.index(cx, cy, cz);
+        cell_of(i) = c;
+        Kokkos::atomic_increment(&fill(c));
+      });
+  Kokkos::parallel_scan(
+      "dpm::binning::offsets", Kokkos::RangePolicy<Space>(0, nc + 1),
+      KOKKOS_LAMBDA(const int c, int& acc, const bool final) {
+        const int cnt = c < nc ? fill(c) : 0;
+        if (final) cell_start(c) = acc;
+        acc += cnt;
+      });
+  Kokkos::deep_copy(fill, 0);
+  Kokkos::parallel_for(
+      "dpm::binning::fill", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
+        const int c = cell_of(i);
+        const int slot = Kokkos::atomic_fetch_add(&fill(c), 1);
+        sorted(cell_start(c) + slot) = static_cast<int>(i);
+      });
+  Kokkos::parallel_for(
+      "dpm::binning::order", Kokkos::RangePolicy<Space>(0, nc), KOKKOS_LAMBDA(const int c) {
+        const int lo = cell_start(c), hi = cell_start(c + 1);
+        for (int a = lo + 1; a < hi; ++a) {  // insertion sort: cells hold a few particles
+          const int key = sorted(a);
+          int b = a - 1;
+          while (b >= lo && sorted(b) > key) {
+            sorted(b + 1) = sorted(b);
+            --b;
+          }
+          sorted(b + 1) = key;
+        }
+      });
+}
+
+}  // namespace dpm

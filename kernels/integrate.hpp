@@ -1,0 +1,103 @@
+#pragma once
+// Explicit time integration of the particle equations of motion (eqs
+// 2.34-2.38) and external forces. Label family: dpm::integrate.
+//
+// "euler" is the thesis' first-order scheme: v += a dt (eq 2.36-2.37), then
+// x += v dt with the new velocity (eq 2.38). "verlet" splits each velocity
+// update into two half kicks around the drift (kick-drift-kick, second
+// order); for constant external forces it conserves energy exactly.
+//
+// Each kernel also accumulates the work of the contact forces over the
+// particle's actual displacement (energy ledger: E_dissipated = -W - E_elastic).
+#include <Kokkos_Core.hpp>
+
+#include "particle_views.hpp"
+
+namespace dpm {
+
+// v += (F/m) h, w += (T/I) h, x += v dt_drift; returns the largest squared
+// displacement since the list build (for the rebuild test).
+// Work: work += weight * (F.u + T.u_w) * dt_drift, where u is the velocity
+// after the kick (verlet: the half-step velocity that drives the drift) or,
+// with `midpoint`, the mean of the velocities before and after the kick
+// (euler: then the kick's kinetic-energy change equals the booked work).
+template <class Space, int D, class XB>
+double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h, double dt_drift,
+                  double work_weight, bool midpoint) {
+  constexpr int R = SpinDim<D>::value;
+  auto x = p.x;
+  auto v = p.v;
+  auto w = p.w;
+  auto f = p.f;
+  auto t = p.t;
+  auto rad = p.radius;
+  auto mass = p.mass;
+  auto work = p.work;
+  double max_d2 = 0.0;
+  Kokkos::parallel_reduce(
+      "dpm::integrate::kick_drift", Kokkos::RangePolicy<Space>(0, p.size()),
+      KOKKOS_LAMBDA(const long i, double& m) {
+        const double inv_m = 1.0 / mass(i);
+        const double inv_i = 1.0 / (0.4 * mass(i) * rad(i) * rad(i));  // I = 2/5 m R^2, eq 2.8
+        double pw = 0.0;
+        for (int k = 0; k < D; ++k) {
+          const double v0 = v(i, k);
+          const double vk = v0 + f(i, k) * inv_m * h;
+          v(i, k) = vk;
+          pw += f(i, k) * (midpoint ? 0.5 * (v0 + vk) : vk);
+        }
+        for (int k = 0; k < R; ++k) {
+          const double w0 = w(i, k);
+          const double wk = w0 + t(i, k) * inv_i * h;
+          w(i, k) = wk;
+          pw += t(i, k) * (midpoint ? 0.5 * (w0 + wk) : wk);
+        }
+        work(i) += work_weight * pw * dt_drift;
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) {
+          const double xk = x(i, k) + v(i, k) * dt_drift;
+          x(i, k) = xk;
+          const double d = xk - x_build(i, k);
+          d2 += d * d;
+        }
+        if (d2 > m) m = d2;
+      },
+      Kokkos::Max<double>(max_d2));
+  return max_d2;
+}
+
+// Second half kick of the verlet scheme: work += 0.5 (F.v_half) dt first,
+// then v += (F/m) h.
+template <class Space, int D>
+void kick(const ParticleViews<Space, D>& p, double h, double work_dt) {
+  constexpr int R = SpinDim<D>::value;
+  auto v = p.v;
+  auto w = p.w;
+  auto f = p.f;
+  auto t = p.t;
+  auto rad = p.radius;
+  auto mass = p.mass;
+  auto work = p.work;
+  Kokkos::parallel_for(
+      "dpm::integrate::kick", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long i) {
+        const double inv_m = 1.0 / mass(i);
+        const double inv_i = 1.0 / (0.4 * mass(i) * rad(i) * rad(i));
+        double pw = 0.0;
+        for (int k = 0; k < D; ++k) pw += f(i, k) * v(i, k);
+        for (int k = 0; k < R; ++k) pw += t(i, k) * w(i, k);
+        work(i) += pw * work_dt;
+        for (int k = 0; k < D; ++k) v(i, k) += f(i, k) * inv_m * h;
+        for (int k = 0; k < R; ++k) w(i, k) += t(i, k) * inv_i * h;
+      });
+}
+
+// External body force: gravity along -y, v_y -= g h.
+template <class Space, int D>
+void gravity_kick(const ParticleViews<Space, D>& p, double g, double h) {
+  auto v = p.v;
+  Kokkos::parallel_for(
+      "dpm::integrate::gravity", Kokkos::RangePolicy<Space>(0, p.size()),
+      KOKKOS_LAMBDA(const long i) { v(i, 1) -= g * h; });
+}
+
+}  // namespace dpm
