@@ -86,22 +86,24 @@ class SoftSphereStepper final : public Simulation {
   void advance() override {
     const bool verlet = scene_.integrator == Integrator::Verlet;
     const double half_skin2 = 0.25 * skin_ * skin_;
-    if (g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, verlet ? 0.5 * dt_ : dt_); });
+    // euler (thesis): external impulse once per DT; verlet: the external
+    // acceleration enters every contact sub-step's kicks
+    if (!verlet && g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, dt_); });
+    const double ga = verlet ? g_ : 0.0;
     for (int s = 0; s < scene_.contact_substeps; ++s) {
       double d2;
       if (verlet) {
-        timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, 0.5 * dtc_, dtc_, 0.5, false); });
+        timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, 0.5 * dtc_, dtc_, 0.5, false, ga); });
         if (d2 > half_skin2) rebuild();
         timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, dtc_); });
-        timed("integrate", [&] { kick<Space, D>(p_, 0.5 * dtc_, 0.5 * dtc_); });
+        timed("integrate", [&] { kick<Space, D>(p_, 0.5 * dtc_, 0.5 * dtc_, ga); });
       } else {
         timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, dtc_); });
-        timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, dtc_, dtc_, 1.0, true); });
+        timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, dtc_, dtc_, 1.0, true, 0.0); });
         if (d2 > half_skin2) rebuild();
       }
       ++substeps_;
     }
-    if (g_ != 0.0 && verlet) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, 0.5 * dt_); });
     ++step_;
     time_ = step_ * dt_;
   }

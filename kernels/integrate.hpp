@@ -3,9 +3,11 @@
 // 2.34-2.38) and external forces. Label family: dpm::integrate.
 //
 // "euler" is the thesis' first-order scheme: v += a dt (eq 2.36-2.37), then
-// x += v dt with the new velocity (eq 2.38). "verlet" splits each velocity
-// update into two half kicks around the drift (kick-drift-kick, second
-// order); for constant external forces it conserves energy exactly.
+// x += v dt with the new velocity (eq 2.38), with the external forces applied
+// as one impulse at the start of each DT (thesis §3.1). "verlet" splits each
+// velocity update into two half kicks around the drift (kick-drift-kick,
+// second order) and applies the external acceleration, evaluated once per
+// DT, in every contact sub-step: for constant external forces it is exact.
 //
 // Each kernel also accumulates the work of the contact forces over the
 // particle's actual displacement (energy ledger: E_dissipated = -W - E_elastic).
@@ -21,9 +23,11 @@ namespace dpm {
 // after the kick (verlet: the half-step velocity that drives the drift) or,
 // with `midpoint`, the mean of the velocities before and after the kick
 // (euler: then the kick's kinetic-energy change equals the booked work).
+// `g` is a uniform external acceleration along -y (gravity) added to the
+// kick; it does no booked work (its work is the change of potential energy).
 template <class Space, int D, class XB>
 double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h, double dt_drift,
-                  double work_weight, bool midpoint) {
+                  double work_weight, bool midpoint, double g) {
   constexpr int R = SpinDim<D>::value;
   auto x = p.x;
   auto v = p.v;
@@ -42,7 +46,7 @@ double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h,
         double pw = 0.0;
         for (int k = 0; k < D; ++k) {
           const double v0 = v(i, k);
-          const double vk = v0 + f(i, k) * inv_m * h;
+          const double vk = v0 + (f(i, k) * inv_m - (k == 1 ? g : 0.0)) * h;
           v(i, k) = vk;
           pw += f(i, k) * (midpoint ? 0.5 * (v0 + vk) : vk);
         }
@@ -69,7 +73,7 @@ double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h,
 // Second half kick of the verlet scheme: work += 0.5 (F.v_half) dt first,
 // then v += (F/m) h.
 template <class Space, int D>
-void kick(const ParticleViews<Space, D>& p, double h, double work_dt) {
+void kick(const ParticleViews<Space, D>& p, double h, double work_dt, double g) {
   constexpr int R = SpinDim<D>::value;
   auto v = p.v;
   auto w = p.w;
@@ -86,7 +90,7 @@ void kick(const ParticleViews<Space, D>& p, double h, double work_dt) {
         for (int k = 0; k < D; ++k) pw += f(i, k) * v(i, k);
         for (int k = 0; k < R; ++k) pw += t(i, k) * w(i, k);
         work(i) += pw * work_dt;
-        for (int k = 0; k < D; ++k) v(i, k) += f(i, k) * inv_m * h;
+        for (int k = 0; k < D; ++k) v(i, k) += (f(i, k) * inv_m - (k == 1 ? g : 0.0)) * h;
         for (int k = 0; k < R; ++k) w(i, k) += t(i, k) * inv_i * h;
       });
 }

@@ -1,1 +1,25 @@
+# One executable per tests/test_*.cpp, all sharing a Catch2 main that
+# initialises Kokkos. Tests that need the dpm binary or the Python tools get
+# their paths through compile definitions.
+find_package(Catch2 REQUIRED)
+include(Catch)
+find_package(Python3 COMPONENTS Interpreter)
 
+add_library(dpm_test_main OBJECT test_main.cpp)
+target_link_libraries(dpm_test_main PUBLIC dpm_core Catch2::Catch2)
+
+file(GLOB DPM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+list(REMOVE_ITEM DPM_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
+foreach(src ${DPM_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src} $<TARGET_OBJECTS:dpm_test_main>)
+  target_link_libraries(${name} PRIVATE dpm_core Catch2::Catch2)
+  target_compile_options(${name} PRIVATE ${DPM_WARNINGS})
+  target_compile_definitions(${name} PRIVATE
+    DPM_BINARY="$<TARGET_FILE:dpm>"
+    DPM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    DPM_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
+    DPM_PYTHON="/usr/bin/python3")
+  add_dependencies(${name} dpm)
+  catch_discover_tests(${name} PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+endforeach()

@@ -113,10 +113,10 @@ KOKKOS_INLINE_FUNCTION ContactForce<D> soft_sphere_contact(const SoftSphereParam
   bool sliding = false;
   if (ft_mag2 > limit * limit) {  // eq 2.49
     // eq 2.50: |F_t| = mu |F_n|, along the trial force (which points against
-    // the slip); the spring is set to the length the slider allows.
+    // the slip); the spring is cut back to carry exactly the slider force.
     sliding = true;
     f_t = (limit / sqrt_(ft_mag2)) * f_t;
-    xi = p.tangential_stiffness > 0.0 ? (-1.0 / p.tangential_stiffness) * (f_t + eta_t * v_t) : Vec<D>::zero();
+    xi = p.tangential_stiffness > 0.0 ? (-1.0 / p.tangential_stiffness) * f_t : Vec<D>::zero();
   }
   ContactForce<D> r;
   r.force = f_n + f_t;

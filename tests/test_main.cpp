@@ -1,0 +1,14 @@
+// Catch2 v2 main with Kokkos initialised around the session.
+#define CATCH_CONFIG_RUNNER
+#include <catch2/catch.hpp>
+#include <Kokkos_Core.hpp>
+#include <cstdlib>
+
+int main(int argc, char* argv[]) {
+  setenv("OMP_PROC_BIND", "false", 0);
+  int kargc = 1;
+  Kokkos::initialize(kargc, argv);
+  int result = Catch::Session().run(argc, argv);
+  Kokkos::finalize();
+  return result;
+}
