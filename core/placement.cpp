@@ -91,12 +91,18 @@ struct PlacementGrid {
   }
 };
 
+// "file:line" of a species' placement table, for messages.
+std::string where(const Scene& s, size_t sp_index) {
+  const long line = s.species[sp_index].placement.line;
+  return line > 0 ? s.path + ":" + std::to_string(line) : s.path;
+}
+
 void check_region(const Scene& s, size_t sp_index, const PlacementSpec& p) {
   const double L[3] = {s.width, s.height, s.depth};
   const char* axis[3] = {"x", "y", "z"};
   for (int k = 0; k < s.dimension; ++k) {
     if (p.region[2 * k] < 0.0 || p.region[2 * k + 1] > L[k] * (1 + 1e-12))
-      throw SceneError(s.path + ": key 'particles.species[" + std::to_string(sp_index) +
+      throw SceneError(where(s, sp_index) + ": key 'particles.species[" + std::to_string(sp_index) +
                        "].placement.region': the " + axis[k] + " range [" + g(p.region[2 * k]) + ", " +
                        g(p.region[2 * k + 1]) + "] lies outside the domain [0, " + g(L[k]) + "] m");
   }
@@ -110,11 +116,19 @@ void check_initial_state(const Scene& s, const HostParticles& p) {
   const char* axis[3] = {"x", "y", "z"};
   double dmax = 0.0;
   for (long i = 0; i < p.size(); ++i) dmax = std::max(dmax, 2.0 * p.radius[i]);
+  // Particles restored from a file (a soft-sphere state) may carry the
+  // contact overlaps they had, up to the limit a run tolerates.
+  auto tolerance = [&](long i) {
+    return s.species[p.species[i]].placement.kind == PlacementKind::File ? s.max_overlap : 0.0;
+  };
   for (long i = 0; i < p.size(); ++i) {
+    const double allow = tolerance(i) * 2.0 * p.radius[i];
     for (int k = 0; k < D; ++k) {
       const double x = p.position[i * D + k];
-      if (x - p.radius[i] < -1e-12 * L[k] || x + p.radius[i] > L[k] * (1 + 1e-12))
-        throw SceneError(s.path + ": key 'particles.species[" + std::to_string(p.species[i]) +
+      if (!std::isfinite(x) || x - p.radius[i] < -1e-12 * L[k] - allow ||
+          x + p.radius[i] > L[k] * (1 + 1e-12) + allow)
+        throw SceneError(where(s, static_cast<size_t>(p.species[i])) + ": key 'particles.species[" +
+                         std::to_string(p.species[i]) +
                          "].placement': particle " + std::to_string(p.id[i]) + " at " + axis[k] + " = " + g(x) +
                          " m (radius " + g(p.radius[i]) + " m) lies outside the domain [0, " + g(L[k]) + "] m");
     }
@@ -131,7 +145,9 @@ void check_initial_state(const Scene& s, const HostParticles& p) {
         d2 += dx * dx;
       }
       const double rs = p.radius[i] + p.radius[j];
-      if (d2 < rs * rs * (1.0 - 1e-9)) {
+      const double allow = std::min(tolerance(i), tolerance(j)) * 2.0 * std::min(p.radius[i], p.radius[j]);
+      const double lim = rs - allow;
+      if (d2 < lim * lim * (1.0 - 1e-9)) {
         bad = j;
         ov = rs - std::sqrt(d2);
         return true;
@@ -139,7 +155,8 @@ void check_initial_state(const Scene& s, const HostParticles& p) {
       return false;
     });
     if (bad >= 0)
-      throw SceneError(s.path + ": key 'particles.species[" + std::to_string(p.species[i]) +
+      throw SceneError(where(s, static_cast<size_t>(p.species[i])) + ": key 'particles.species[" +
+                       std::to_string(p.species[i]) +
                        "].placement': particles " + std::to_string(p.id[bad]) + " and " + std::to_string(p.id[i]) +
                        " overlap at t = 0 by " + g(ov) + " m; increase the lattice spacing or the region, "
                        "or use kind = \"random\"");
@@ -155,7 +172,6 @@ HostParticles place_particles(const Scene& s) {
   Rng rng(s.seed);
   const double dmax = s.max_diameter();
   PlacementGrid grid(s, dmax);
-  bool any_file = false;
 
   auto push = [&](const double* x, const double* v, const double* w, double radius, double density, int sp) {
     for (int k = 0; k < D; ++k) p.position.push_back(x[k]);
@@ -164,29 +180,31 @@ HostParticles place_particles(const Scene& s) {
     p.radius.push_back(radius);
     p.mass.push_back(density * M_PI / 6.0 * std::pow(2.0 * radius, 3));  // spheres in 2-D and 3-D
     p.species.push_back(sp);
+    p.id.push_back(-1);  // new particle: id assigned below
   };
 
   for (size_t si = 0; si < s.species.size(); ++si) {
     const SpeciesSpec& sp = s.species[si];
     const std::string key = "particles.species[" + std::to_string(si) + "].placement";
+    const std::string at = where(s, si);
     double v0[3] = {sp.initial_velocity[0], sp.initial_velocity[1], sp.initial_velocity[2]};
     double w0[3];
     if (D == 2) w0[0] = sp.initial_angular_velocity[2];
     else for (int k = 0; k < 3; ++k) w0[k] = sp.initial_angular_velocity[k];
 
     if (sp.placement.kind == PlacementKind::File) {
-      any_file = true;
       SnapshotData snap = read_snapshot(sp.placement.file, sp.placement.snapshot, sp.name, D);
       if (sp.count > 0 && snap.count() != sp.count)
         throw SceneError(s.path + ": key 'particles.species[" + std::to_string(si) + "].count': the file " +
                          sp.placement.file + " holds " + std::to_string(snap.count()) + " particles of species \"" +
                          sp.name + "\", not " + std::to_string(sp.count));
       if (snap.count() == 0)
-        throw SceneError(s.path + ": key '" + key + ".file': " + sp.placement.file + " holds no particles of species \"" +
+        throw SceneError(at + ": key '" + key + ".file': " + sp.placement.file + " holds no particles of species \"" +
                          sp.name + "\"");
       for (long i = 0; i < snap.count(); ++i)
         push(&snap.position[i * D], &snap.velocity[i * D], &snap.angular_velocity[i * R], snap.radius[i],
              sp.density, static_cast<int>(si));
+      for (long i = 0; i < snap.count(); ++i) p.id[p.size() - snap.count() + i] = snap.id[i];
       continue;
     }
     check_region(s, si, sp.placement);
@@ -199,7 +217,7 @@ HostParticles place_particles(const Scene& s) {
       // fill order: x fastest, then depth (z), then height (y): bottom layer first
       const long capacity = n[0] * n[1] * n[2];
       if (capacity < sp.count)
-        throw SceneError(s.path + ": key '" + key + "': a lattice of pitch " + g(a) + " m holds " +
+        throw SceneError(at + ": key '" + key + "': a lattice of pitch " + g(a) + " m holds " +
                          std::to_string(capacity) + " particles in this region, fewer than count = " +
                          std::to_string(sp.count) + "; enlarge the region or lower the spacing");
       for (long q = 0; q < sp.count; ++q) {
@@ -219,7 +237,7 @@ HostParticles place_particles(const Scene& s) {
           lo[k] = reg[2 * k] + r;
           span[k] = reg[2 * k + 1] - reg[2 * k] - 2 * r;
           if (span[k] < 0)
-            throw SceneError(s.path + ": key '" + key + ".region': narrower than a particle diameter");
+            throw SceneError(at + ": key '" + key + ".region': narrower than a particle diameter");
         }
         bool placed = false;
         for (int att = 0; att < max_attempts && !placed; ++att) {
@@ -241,7 +259,7 @@ HostParticles place_particles(const Scene& s) {
           }
         }
         if (!placed)
-          throw SceneError(s.path + ": key '" + key + ".region': could not place particle " + std::to_string(q + 1) +
+          throw SceneError(at + ": key '" + key + ".region': could not place particle " + std::to_string(q + 1) +
                            " of " + std::to_string(sp.count) + " of species \"" + sp.name + "\" after " +
                            std::to_string(max_attempts) + " random attempts; a random fill jams near " +
                            (D == 2 ? "50 % area" : "35 % volume") +
@@ -249,20 +267,34 @@ HostParticles place_particles(const Scene& s) {
       }
     }
   }
-  // Order particles along a cell grid (y, then z, then x) for memory
-  // locality; ids follow that order. A restart keeps the file's order.
+  // Particles restored from a file keep their stable ids. New particles are
+  // ordered along a cell grid (y, then z, then x) for memory locality and
+  // numbered after the largest restored id in that order. The final order is
+  // by id, so a restart reproduces the order of the run it came from.
   const long N = p.size();
-  std::vector<long> order(N);
-  std::iota(order.begin(), order.end(), 0);
-  if (!any_file) {
-    std::vector<size_t> key(N);
-    for (long i = 0; i < N; ++i) {
+  int next_id = 0;
+  for (long i = 0; i < N; ++i) next_id = std::max(next_id, p.id[i] + 1);
+  {
+    std::vector<long> fresh;
+    for (long i = 0; i < N; ++i)
+      if (p.id[i] < 0) fresh.push_back(i);
+    std::vector<size_t> key(N, 0);
+    for (long i : fresh) {
       const double* x = &p.position[i * D];
       const size_t cx = grid.coord(x[0], 0), cy = grid.coord(x[1], 1), cz = D == 3 ? grid.coord(x[2], 2) : 0;
       key[i] = (cy * grid.n[2] + cz) * grid.n[0] + cx;
     }
-    std::stable_sort(order.begin(), order.end(), [&](long a, long b) { return key[a] < key[b]; });
+    std::stable_sort(fresh.begin(), fresh.end(), [&](long a, long b) { return key[a] < key[b]; });
+    for (long i : fresh) p.id[i] = next_id++;
   }
+  std::vector<long> order(N);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](long a, long b) { return p.id[a] < p.id[b]; });
+  for (long q = 1; q < N; ++q)
+    if (p.id[order[q]] == p.id[order[q - 1]])
+      throw SceneError(s.path + ": key 'particles.species[" + std::to_string(p.species[order[q]]) +
+                       "].placement': particle id " + std::to_string(p.id[order[q]]) +
+                       " appears twice (the same file placed twice?)");
   HostParticles out;
   out.dimension = D;
   for (long q = 0; q < N; ++q) {
@@ -273,7 +305,7 @@ HostParticles place_particles(const Scene& s) {
     out.radius.push_back(p.radius[i]);
     out.mass.push_back(p.mass[i]);
     out.species.push_back(p.species[i]);
-    out.id.push_back(static_cast<int>(q));
+    out.id.push_back(p.id[i]);
   }
   check_initial_state(s, out);
   return out;

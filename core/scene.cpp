@@ -2,7 +2,9 @@
 #include "scene.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -55,7 +57,7 @@ class TableReader {
   [[noreturn]] void fail(const std::string& key, const std::string& msg, const toml::node* n = nullptr) const {
     long line = 0;
     if (n) line = static_cast<long>(n->source().begin.line);
-    else line = static_cast<long>(t_.source().begin.line);
+    else if (!prefix_.empty()) line = static_cast<long>(t_.source().begin.line);
     std::ostringstream o;
     o << file_;
     if (line > 0) o << ":" << line;
@@ -230,6 +232,16 @@ void apply_override(toml::table& root, const std::string& spec) {
   if (auto t = cur->as_table()) {
     if (is_toml) parsed.get("v")->visit([&](auto&& v) { t->insert_or_assign(parts.back(), v); });
     else t->insert_or_assign(parts.back(), value);
+  } else if (auto a = cur->as_array(); a && parts.size() >= 2) {
+    // one entry of an array, e.g. particles.species.0.placement.region.1=0.1
+    const std::string& p = parts.back();
+    char* end = nullptr;
+    long idx = std::strtol(p.c_str(), &end, 10);
+    if (p.empty() || *end != '\0' || idx < 0 || static_cast<size_t>(idx) >= a->size())
+      throw SceneError("--set '" + spec + "': '" + p + "' is not a valid index of '" + parts[parts.size() - 2] + "'");
+    auto pos = a->cbegin() + idx;
+    if (is_toml) parsed.get("v")->visit([&](auto&& v) { a->replace(pos, v); });
+    else a->replace(pos, value);
   } else {
     throw SceneError("--set '" + spec + "': the parent of '" + parts.back() + "' is not a table");
   }
@@ -243,9 +255,10 @@ CollisionSpec read_collision(TableReader& r, const CollisionSpec& def) {
   return c;
 }
 
-PlacementSpec read_placement(TableReader& sp, int dim) {
+PlacementSpec read_placement(TableReader& sp, int dim, double max_diameter) {
   PlacementSpec p;
   const toml::table* t = sp.table("placement", true);
+  p.line = static_cast<long>(t->source().begin.line);
   TableReader r(*t, sp.full("placement"), sp.file());
   std::string kind = r.string("kind", std::nullopt, {"lattice", "random", "file"});
   if (kind == "file") {
@@ -259,7 +272,13 @@ PlacementSpec read_placement(TableReader& sp, int dim) {
       if (!(p.region[2 * k] < p.region[2 * k + 1]))
         r.fail("region", "each lower bound must be below its upper bound (entries " + std::to_string(2 * k) +
                              ", " + std::to_string(2 * k + 1) + ")", r.raw().get("region"));
-    if (p.kind == PlacementKind::Lattice) p.spacing = r.number("spacing", 0.0, 0.0, 1e3);
+    if (p.kind == PlacementKind::Lattice) {
+      p.spacing = r.number("spacing", 0.0, 0.0, 1e3, false, "m");
+      if (p.spacing > 0.0 && p.spacing < max_diameter)
+        r.fail("spacing", "the lattice pitch " + fmt(p.spacing) + " m is smaller than the largest particle diameter " +
+                              fmt(max_diameter) + " m: neighbours would overlap at t = 0",
+               r.raw().get("spacing"));
+    }
   }
   r.finish();
   return p;
@@ -306,8 +325,10 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
     if (s.dimension == 3) {
       s.depth = r.number("depth", std::nullopt, 0.0, 1e3, true, "m");
     } else if (r.has("depth")) {
-      double d = r.number("depth", 0.0, 0.0, 0.0, false, "m (a 2-D scene has no depth)");
-      s.depth = d;
+      s.depth = r.number("depth", 0.0, 0.0, 1e3, false, "m");
+      if (s.depth != 0.0)
+        r.fail("depth", "a 2-D scene has no depth: remove the key (or set it to 0) or make scene.dimension = 3",
+               r.raw().get("depth"));
     }
     r.finish();
   }
@@ -349,14 +370,21 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
         std::string kind = d.string("kind", std::nullopt, {"uniform", "lognormal"});
         if (kind == "lognormal") {
           spec.size_kind = SizeKind::Lognormal;
-          spec.geometric_std = d.number("geometric_std", std::nullopt, 0.0, spec.diameter, true, "m");
+          spec.geometric_std = d.number("geometric_std", std::nullopt, 0.0, 10.0, true, "m");
           if (spec.geometric_std >= spec.diameter)
             d.fail("geometric_std", "must be smaller than the diameter (sieving keeps diameter +- geometric_std)",
                    dt->get("geometric_std"));
         }
         d.finish();
       }
-      spec.placement = read_placement(sp, s.dimension);
+      {
+        double lim = std::min(s.width, s.height);
+        if (s.dimension == 3) lim = std::min(lim, s.depth);
+        if (spec.max_diameter() >= lim)
+          sp.fail("diameter", "particles of " + fmt(spec.max_diameter()) + " m do not fit in the domain (" + fmt(lim) +
+                                  " m)", t.get("diameter"));
+      }
+      spec.placement = read_placement(sp, s.dimension, spec.max_diameter());
       if (spec.placement.kind == PlacementKind::File)
         spec.count = sp.integer("count", 0, 0, 100000000);
       else
@@ -408,6 +436,8 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
             p.fail("species", "must be an array of two strings", names);
           std::string a = *(*na)[0].value<std::string>(), b = *(*na)[1].value<std::string>();
           if (a == "wall") std::swap(a, b);
+          if (a == "wall")
+            p.fail("species", "names no species: walls do not collide with walls (use [collisions.wall])", names);
           int ia = s.species_index(a);
           if (ia < 0) p.fail("species", "unknown species \"" + a + "\"", names);
           if (b == "wall") {
@@ -454,12 +484,12 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
           }
         }
       }
-      if (worst / dtc < 3.0) {
+      if (!(worst / dtc > 3.0)) {
         std::ostringstream o;
         o << "contact time " << fmt(worst) << " s (eq 2.55, pair " << worst_pair << ") spans only "
           << fmt(worst / dtc) << " contact steps of " << fmt(dtc)
           << " s; the thesis needs more than 3 (§5.3). Raise time.contact_substeps to at least "
-          << static_cast<long>(std::ceil(3.0 * s.dt / worst)) << " or lower the stiffness";
+          << static_cast<long>(std::floor(3.0 * s.dt / worst)) + 1 << " or lower the stiffness";
         r.fail("normal_stiffness", o.str(), st->get("normal_stiffness"));
       }
       r.finish();
@@ -472,15 +502,6 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
       s.gravity_acceleration = r.number("gravity_acceleration", 9.81, 0.0, 1e4, false, "m/s^2");
       r.finish();
     }
-  }
-  // geometry of the particles against the domain
-  for (int i = 0; i < S; ++i) {
-    const auto& sp = s.species[i];
-    double lim = std::min(s.width, s.height);
-    if (s.dimension == 3) lim = std::min(lim, s.depth);
-    if (sp.max_diameter() >= lim)
-      top.fail("particles.species[" + std::to_string(i) + "].diameter",
-               "particles of " + fmt(sp.max_diameter()) + " m do not fit in the domain (" + fmt(lim) + " m)");
   }
   top.finish();
   return s;

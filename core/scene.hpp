@@ -27,6 +27,7 @@ struct PlacementSpec {
   double spacing = 0.0;        // lattice pitch, m (0: 1.05 * largest diameter)
   std::string file;            // kind = file: an HDF5 file written by dpm
   long snapshot = -1;          // kind = file: snapshot index, -1 = last written
+  long line = 0;               // source line of the placement table (0: unknown), for messages
 };
 
 struct SpeciesSpec {
@@ -34,7 +35,7 @@ struct SpeciesSpec {
   double density = 0.0;   // kg/m^3
   double diameter = 0.0;  // m; count median diameter with a distribution
   SizeKind size_kind = SizeKind::Uniform;
-  double geometric_std = 0.0;  // m (thesis §4.4: sieving at diameter +- this)
+  double geometric_std = 0.0;  // m (thesis eq 4.13, ch. 4 §5: sieving at diameter +- this)
   long count = 0;
   PlacementSpec placement;
   std::array<double, 3> initial_velocity{0, 0, 0};

@@ -5,9 +5,13 @@
 // "euler" is the thesis' first-order scheme: v += a dt (eq 2.36-2.37), then
 // x += v dt with the new velocity (eq 2.38), with the external forces applied
 // as one impulse at the start of each DT (thesis §3.1). "verlet" splits each
-// velocity update into two half kicks around the drift (kick-drift-kick,
-// second order) and applies the external acceleration, evaluated once per
-// DT, in every contact sub-step: for constant external forces it is exact.
+// velocity update into two half kicks around the drift (kick-drift-kick) and
+// applies the external acceleration, evaluated once per DT, in every contact
+// sub-step: second order for position-dependent forces and exact for
+// constant ones (free flight under gravity conserves energy to round-off).
+// The dash-pot sees the half-step velocity, so for velocity-dependent
+// forces both schemes are first order (as in LAMMPS' granular styles);
+// without external forces the two give the same trajectories.
 //
 // Each kernel also accumulates the work of the contact forces over the
 // particle's actual displacement (energy ledger: E_dissipated = -W - E_elastic).

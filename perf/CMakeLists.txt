@@ -1,1 +1,6 @@
-
+# Benchmarks (DESIGN §7). Results go to perf/results/ (git-ignored).
+add_executable(bench_soft_sphere bench_soft_sphere.cpp)
+target_link_libraries(bench_soft_sphere PRIVATE dpm_core)
+target_compile_options(bench_soft_sphere PRIVATE ${DPM_WARNINGS})
+target_compile_definitions(bench_soft_sphere PRIVATE DPM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+set_target_properties(bench_soft_sphere PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
