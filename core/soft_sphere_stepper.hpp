@@ -90,19 +90,26 @@ class SoftSphereStepper final : public Simulation {
     // acceleration enters every contact sub-step's kicks
     if (!verlet && g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, dt_); });
     const double ga = verlet ? g_ : 0.0;
-    for (int s = 0; s < scene_.contact_substeps; ++s) {
+    if (verlet) {
+      // first half kick and drift with the forces of the last evaluation,
+      // then one fused pass per contact sub-step (kernels/contact_sweep.hpp)
       double d2;
-      if (verlet) {
-        timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, 0.5 * dtc_, dtc_, 0.5, false, ga); });
+      timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, 0.5 * dtc_, dtc_, 0.5, false, ga); });
+      for (int s = 0; s < scene_.contact_substeps; ++s) {
         if (d2 > half_skin2) rebuild();
-        timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, dtc_); });
-        timed("integrate", [&] { kick<Space, D>(p_, 0.5 * dtc_, 0.5 * dtc_, ga); });
-      } else {
+        const bool last = s + 1 == scene_.contact_substeps;
+        timed("contact", [&] { d2 = contact_step<Space, D>(p_, nl_, tab_, box_, dtc_, ga, last); });
+        p_.swap_buffers();
+        ++substeps_;
+      }
+    } else {
+      for (int s = 0; s < scene_.contact_substeps; ++s) {
+        double d2;
         timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, dtc_); });
         timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, dtc_, dtc_, 1.0, true, 0.0); });
         if (d2 > half_skin2) rebuild();
+        ++substeps_;
       }
-      ++substeps_;
     }
     ++step_;
     time_ = step_ * dt_;
@@ -176,7 +183,7 @@ class SoftSphereStepper final : public Simulation {
   void rebuild() {
     timed("neighbor", [&] {
       bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
-      build_neighbor_list<Space, D>(p_.x, p_.radius, p_.size(), skin_, box_, grid_, cl_, nl_);
+      build_neighbor_list<Space, D>(p_.x, p_.radius, p_.mass, p_.size(), skin_, box_, grid_, cl_, nl_);
     });
     ++rebuilds_;
   }

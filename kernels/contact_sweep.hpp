@@ -3,6 +3,12 @@
 // gathers the forces and torques of its own contacts (particles and walls) in
 // list order, so the sums are deterministic without atomics. Label family:
 // dpm::contact.
+//
+// Two drivers share one gather: contact_forces() only evaluates F and T
+// (euler integrator, diagnostics, tests); contact_step() is the verlet
+// contact sub-step fused into one pass: it reads x, v, w, evaluates the
+// contacts, and writes the kicked and drifted state into the second buffers,
+// so no thread ever reads a value another thread writes in the same pass.
 #include <Kokkos_Core.hpp>
 
 #include "laws/soft_sphere.hpp"
@@ -27,80 +33,186 @@ KOKKOS_INLINE_FUNCTION Vec<D> wall_normal(int w) {
   return n;
 }
 
+// Sums the contact forces and torques on particle i; advances the tangential
+// displacements of i's contacts by dt (dt = 0 leaves them unchanged).
+template <class Space, int D>
+struct ContactGather {
+  static constexpr int R = SpinDim<D>::value;
+  using mem = typename Space::memory_space;
+  Kokkos::View<double* [D], mem> x, v;
+  Kokkos::View<double* [R], mem> w;
+  Kokkos::View<double*, mem> rad;
+  Kokkos::View<int*, mem> sp;
+  Kokkos::View<int*, mem> off, partner;
+  Kokkos::View<double* [D], mem> hist;
+  Kokkos::View<double*, mem> sqrt_meff;
+  Kokkos::View<SoftSphereParams*, mem> pair, wall;
+  int S;
+  BoxGeometry box;
+
+  ContactGather(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl, const ContactTables<Space>& tab,
+                const BoxGeometry& b)
+      : x(p.x), v(p.v), w(p.w), rad(p.radius), sp(p.species), off(nl.offset), partner(nl.partner), hist(nl.xi),
+        sqrt_meff(nl.sqrt_meff), pair(tab.pair), wall(tab.wall), S(tab.species), box(b) {}
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int i, const Vec<D>& xi_, const Vec<D>& vi, const Spin<D>& wi,
+                                         const double dt, Vec<D>& F, Spin<D>& T) const {
+    const double ri = rad(i);
+    const int si = sp(i);
+    F = Vec<D>::zero();
+    T = Spin<D>::zero();
+    const int e1 = off(i + 1);
+    for (int k = off(i); k < e1; ++k) {
+      const int j = partner(k);
+      if (j >= 0) {
+        const Vec<D> d = load<D>(x, j) - xi_;
+        const double d2 = dot(d, d);
+        const double rs = ri + rad(j);
+        if (d2 < rs * rs) {
+          const double dist = sqrt_(d2);
+          const double inv = 1.0 / dist;
+          const Vec<D> nrm = inv * d;  // eq 2.40, a -> b
+          const Spin<D> wsum = ri * wi + rad(j) * load<R>(w, j);
+          const Vec<D> vab = (vi - load<D>(v, j)) + cross(wsum, nrm);  // eq 2.41
+          Vec<D> hk = load<D>(hist, k);
+          const ContactForce<D> c =
+              soft_sphere_contact_sqrtm<D>(pair(si * S + sp(j)), nrm, rs - dist, vab, sqrt_meff(k), ri, dt, hk);
+          store<D>(hist, k, hk);
+          F = F + c.force;
+          T = T + c.torque;
+        } else if (hist(k, 0) != 0.0 || hist(k, D - 1) != 0.0 || (D == 3 && hist(k, 1) != 0.0)) {
+          store<D>(hist, k, Vec<D>::zero());  // contact ended: history reset
+        }
+      } else {
+        const int wc = partner_wall(j);
+        const int axis = wc / 2;
+        const double gap = (wc % 2 == 0) ? xi_[axis] : box.length[axis] - xi_[axis];
+        if (gap < ri) {
+          const Vec<D> nrm = wall_normal<D>(wc);
+          const Vec<D> vab = vi + cross(ri * wi, nrm);
+          Vec<D> hk = load<D>(hist, k);
+          const ContactForce<D> c = soft_sphere_contact_sqrtm<D>(wall(si), nrm, ri - gap, vab, sqrt_meff(k), ri, dt, hk);
+          store<D>(hist, k, hk);
+          F = F + c.force;
+          T = T + c.torque;
+        } else {
+          store<D>(hist, k, Vec<D>::zero());
+        }
+      }
+    }
+  }
+};
+
 // Computes f, t for every particle; advances the tangential displacement by
 // dt (dt = 0 evaluates forces without advancing the history).
 template <class Space, int D>
 void contact_forces(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
                     const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
-  using SpinT = Spin<D>;
   constexpr int R = SpinDim<D>::value;
-  const long n = p.size();
+  const ContactGather<Space, D> gather(p, nl, tab, box);
   auto x = p.x;
   auto v = p.v;
   auto w = p.w;
   auto f = p.f;
   auto t = p.t;
-  auto rad = p.radius;
-  auto mass = p.mass;
-  auto sp = p.species;
-  auto off = nl.offset;
-  auto partner = nl.partner;
-  auto hist = nl.xi;
-  auto pair = tab.pair;
-  auto wall = tab.wall;
-  const int S = tab.species;
-  const BoxGeometry b = box;
   Kokkos::parallel_for(
-      "dpm::contact::forces", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
+      "dpm::contact::forces", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
-        const Vec<D> xi_ = load<D>(x, i);
-        const Vec<D> vi = load<D>(v, i);
-        const SpinT wi = load<R>(w, i);
-        const double ri = rad(i), mi = mass(i);
-        const int si = sp(i);
-        Vec<D> F = Vec<D>::zero();
-        SpinT T = SpinT::zero();
-        for (int k = off(i); k < off(i + 1); ++k) {
-          const int j = partner(k);
-          Vec<D> hk = load<D>(hist, k);
-          if (j >= 0) {
-            const Vec<D> d = load<D>(x, j) - xi_;
-            const double d2 = dot(d, d);
-            const double rs = ri + rad(j);
-            if (d2 < rs * rs) {
-              const double dist = sqrt_(d2);
-              Vec<D> nrm;
-              for (int q = 0; q < D; ++q) nrm[q] = d[q] / dist;  // eq 2.40, a -> b
-              const SpinT wsum = ri * wi + rad(j) * load<R>(w, j);
-              const Vec<D> vab = (vi - load<D>(v, j)) + cross(wsum, nrm);  // eq 2.41
-              const double mj = mass(j);
-              const double meff = mi * mj / (mi + mj);  // 1 / B2, eq 2.16
-              const ContactForce<D> c =
-                  soft_sphere_contact<D>(pair(si * S + sp(j)), nrm, rs - dist, vab, meff, ri, dt, hk);
-              F = F + c.force;
-              T = T + c.torque;
-            } else {
-              hk = Vec<D>::zero();
-            }
-          } else {
-            const int wc = partner_wall(j);
-            const int axis = wc / 2;
-            const double gap = (wc % 2 == 0) ? xi_[axis] : b.length[axis] - xi_[axis];
-            if (gap < ri) {
-              const Vec<D> nrm = wall_normal<D>(wc);
-              const Vec<D> vab = vi + cross(ri * wi, nrm);
-              const ContactForce<D> c = soft_sphere_contact<D>(wall(si), nrm, ri - gap, vab, mi, ri, dt, hk);
-              F = F + c.force;
-              T = T + c.torque;
-            } else {
-              hk = Vec<D>::zero();
-            }
-          }
-          store<D>(hist, k, hk);
-        }
+        Vec<D> F;
+        Spin<D> T;
+        gather(i, load<D>(x, i), load<D>(v, i), load<R>(w, i), dt, F, T);
         store<D>(f, i, F);
         store<R>(t, i, T);
       });
+}
+
+// One verlet contact sub-step in a single pass. Reads x, v (the half-step
+// velocity that drives the damping) and w; evaluates F, T at x; then
+//   second half kick:   v_s = v + (F/m - g) dt/2   (work += (F.v + T.w) dt/2)
+// and, unless `last`, the first half kick and drift of the next sub-step:
+//   v' = v_s + (F/m - g) dt/2, x' = x + v' dt       (work += (F.v' + T.w') dt/2)
+// writing x', v', w' into the *_next buffers (the caller swaps). With `last`
+// the synchronised state (x, v_s) is written and F, T are stored for the
+// next DT's first kick. The operations and their order are those of
+// kick() followed by kick_drift() (kernels/integrate.hpp), so both paths give
+// the same bits. Returns the largest squared displacement since the list build.
+template <class Space, int D>
+double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
+                    const ContactTables<Space>& tab, const BoxGeometry& box, double dt, double g, bool last) {
+  constexpr int R = SpinDim<D>::value;
+  const ContactGather<Space, D> gather(p, nl, tab, box);
+  auto x = p.x;
+  auto v = p.v;
+  auto w = p.w;
+  auto xo = p.x_next;
+  auto vo = p.v_next;
+  auto wo = p.w_next;
+  auto f = p.f;
+  auto t = p.t;
+  auto rad = p.radius;
+  auto mass = p.mass;
+  auto work = p.work;
+  auto x_build = nl.x_build;
+  const double h = 0.5 * dt;
+  double max_d2 = 0.0;
+  Kokkos::parallel_reduce(
+      "dpm::contact::step", Kokkos::RangePolicy<Space>(0, p.size()),
+      KOKKOS_LAMBDA(const long ii, double& m) {
+        const int i = static_cast<int>(ii);
+        const Vec<D> xi_ = load<D>(x, i);
+        Vec<D> vi = load<D>(v, i);
+        Spin<D> wi = load<R>(w, i);
+        Vec<D> F;
+        Spin<D> T;
+        gather(i, xi_, vi, wi, dt, F, T);
+        const double inv_m = 1.0 / mass(i);
+        const double inv_i = 1.0 / (0.4 * mass(i) * rad(i) * rad(i));  // I = 2/5 m R^2, eq 2.8
+        double wk = work(i);
+        {  // second half kick (kick())
+          double pw = 0.0;
+          for (int k = 0; k < D; ++k) pw += F[k] * vi[k];
+          for (int k = 0; k < R; ++k) pw += T[k] * wi[k];
+          wk += pw * h;
+          for (int k = 0; k < D; ++k) vi[k] += (F[k] * inv_m - (k == 1 ? g : 0.0)) * h;
+          for (int k = 0; k < R; ++k) wi[k] += T[k] * inv_i * h;
+        }
+        if (last) {
+          store<D>(xo, i, xi_);
+          store<D>(vo, i, vi);
+          store<R>(wo, i, wi);
+          store<D>(f, i, F);
+          store<R>(t, i, T);
+          work(i) = wk;
+          return;
+        }
+        {  // first half kick and drift of the next sub-step (kick_drift())
+          double pw = 0.0;
+          for (int k = 0; k < D; ++k) {
+            const double vk = vi[k] + (F[k] * inv_m - (k == 1 ? g : 0.0)) * h;
+            vi[k] = vk;
+            pw += F[k] * vk;
+          }
+          for (int k = 0; k < R; ++k) {
+            const double w1 = wi[k] + T[k] * inv_i * h;
+            wi[k] = w1;
+            pw += T[k] * w1;
+          }
+          wk += 0.5 * pw * dt;
+        }
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) {
+          const double xk = xi_[k] + vi[k] * dt;
+          xo(i, k) = xk;
+          const double d = xk - x_build(i, k);
+          d2 += d * d;
+        }
+        store<D>(vo, i, vi);
+        store<R>(wo, i, wi);
+        work(i) = wk;
+        if (d2 > m) m = d2;
+      },
+      Kokkos::Max<double>(max_d2));
+  return max_d2;
 }
 
 }  // namespace dpm

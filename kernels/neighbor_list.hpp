@@ -23,10 +23,11 @@ struct NeighborList {
   Kokkos::View<int*, mem> offset;     // [N + 1]
   Kokkos::View<int*, mem> partner;    // particle index, or -1 - wall
   Kokkos::View<double* [D], mem> xi;  // tangential displacement of the contact (eq 2.46)
+  Kokkos::View<double*, mem> sqrt_meff;  // sqrt(1/B2) of the pair (eq 2.16), for the damping
   Kokkos::View<double* [D], mem> x_build;  // positions at the last build
   std::size_t bytes() const {
     return offset.span() * sizeof(int) + partner.span() * sizeof(int) + xi.span() * sizeof(double) +
-           x_build.span() * sizeof(double);
+           sqrt_meff.span() * sizeof(double) + x_build.span() * sizeof(double);
   }
   long entries() const { return static_cast<long>(partner.extent(0)); }
 };
@@ -39,7 +40,7 @@ struct BoxGeometry {
 // r_i + r_j + skin, walls closer than r_i + skin. `old` is the previous list
 // (same particle indexing) whose tangential displacements are carried over.
 template <class Space, int D, class XView, class RView>
-void build_neighbor_list(const XView& x, const RView& r, long n, double skin, const BoxGeometry& box,
+void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long n, double skin, const BoxGeometry& box,
                          const CellGrid<D>& grid, const CellList<Space>& cl, NeighborList<Space, D>& nl) {
   using mem = typename Space::memory_space;
   NeighborList<Space, D> old = nl;
@@ -98,8 +99,10 @@ void build_neighbor_list(const XView& x, const RView& r, long n, double skin, co
   Kokkos::deep_copy(total, Kokkos::subview(offset, n));
   fresh.partner = Kokkos::View<int*, mem>("dpm::neighbor::partner", total);
   fresh.xi = Kokkos::View<double* [D], mem>("dpm::neighbor::xi", total);
+  fresh.sqrt_meff = Kokkos::View<double*, mem>("dpm::neighbor::sqrt_meff", total);
   auto partner = fresh.partner;
   auto xi = fresh.xi;
+  auto sqrt_meff = fresh.sqrt_meff;
   auto x_build = fresh.x_build;
   const bool have_old = old.offset.extent(0) == static_cast<size_t>(n + 1);
   auto old_offset = old.offset;
@@ -139,6 +142,8 @@ void build_neighbor_list(const XView& x, const RView& r, long n, double skin, co
                 if (d2 < cut * cut) {
                   partner(e) = j;
                   carry(e, j);
+                  const double mi = mass(i), mj = mass(j);
+                  sqrt_meff(e) = sqrt_(mi * mj / (mi + mj));
                   ++e;
                 }
               }
@@ -149,6 +154,7 @@ void build_neighbor_list(const XView& x, const RView& r, long n, double skin, co
           if (gap < ri + skin) {
             partner(e) = wall_partner(w);
             carry(e, wall_partner(w));
+            sqrt_meff(e) = sqrt_(mass(i));  // wall: infinite mass, B2 = 1/m
             ++e;
           }
         }

@@ -19,6 +19,9 @@
 // Exit codes: 0 ok, 2 bad arguments, 3 the run became numerically invalid.
 #include <Kokkos_Core.hpp>
 #include <malloc.h>
+#if defined(KOKKOS_ENABLE_OPENMP)
+#include <omp.h>
+#endif
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -369,9 +372,22 @@ int main(int argc, char** argv) {
   // a fixed mmap threshold: large blocks freed by the settling run go back to
   // the system, so that the RSS delta of the timed run is its own memory
   mallopt(M_MMAP_THRESHOLD, 64 << 10);
-  if (o.threads > 0) setenv("OMP_NUM_THREADS", std::to_string(o.threads).c_str(), 1);
-  setenv("OMP_PROC_BIND", "spread", 0);
-  setenv("OMP_PLACES", "cores", 0);
+  // The OpenMP runtime reads OMP_NUM_THREADS / OMP_PROC_BIND when it is
+  // loaded, before main(): setting them here only takes effect in a fresh
+  // image, so the benchmark re-executes itself once with them set.
+  const char* nt = getenv("OMP_NUM_THREADS");
+  const bool threads_ok = o.threads == 0 || (nt && std::to_string(o.threads) == nt);
+  if (!getenv("DPM_BENCH_REEXEC") && (!threads_ok || !getenv("OMP_PROC_BIND"))) {
+    if (o.threads > 0) setenv("OMP_NUM_THREADS", std::to_string(o.threads).c_str(), 1);
+    setenv("OMP_PROC_BIND", "spread", 0);
+    setenv("OMP_PLACES", "cores", 0);
+    setenv("DPM_BENCH_REEXEC", "1", 1);
+    execv("/proc/self/exe", argv);
+    std::perror("bench_soft_sphere: re-exec failed, using omp_set_num_threads");
+  }
+#if defined(KOKKOS_ENABLE_OPENMP)
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+#endif
   int kargc = 1;
   Kokkos::initialize(kargc, argv);
   int code = 0;
@@ -383,6 +399,8 @@ int main(int argc, char** argv) {
     const std::string backend = dpm::backend_description("default");
     const int threads = dpm::backend_concurrency("default");
     const std::string load0 = loadavg();
+    if (o.threads > 0 && threads != o.threads)
+      std::cerr << "bench_soft_sphere: warning: asked for " << o.threads << " threads, Kokkos runs " << threads << "\n";
     std::cout << "machine: " << std::thread::hardware_concurrency() << " cores (" << cpu_model() << "), "
               << threads << " threads, Kokkos " << backend << ", OMP_PROC_BIND=" << getenv("OMP_PROC_BIND")
               << ", load average " << load0 << "\n";

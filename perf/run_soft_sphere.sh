@@ -71,7 +71,7 @@ for dim in $DIMS; do
       # "Loop time of T on 2 procs for S steps with N atoms"
       awk -v dim="$dim" -v load="$(cut -d' ' -f1-3 /proc/loadavg)" '
         /^Loop time of/ { t = $4; s = $9; n = $12 }
-        /^Per MPI rank memory allocation/ { mem = $(NF-2) }
+        /^Per MPI rank memory allocation/ { mem = $(NF-3) }
         END { if (t > 0) {
           printf "lammps-particle-substeps/s: %.6g\nlammps-bytes/particle: %.4g\n", n * s / t, 2 * mem * 1048576 / n
           printf "{\"bench\": \"soft_sphere_lammps\", \"dim\": %d, \"ranks\": 2, \"particles\": %d, \"substeps\": %d, \"wall_s\": %.6g, \"particle_substeps_per_s\": %.6g, \"bytes_per_particle\": %.4g, \"load_average\": \"%s\", \"time\": %d}\n", dim, n, s, t, n * s / t, 2 * mem * 1048576 / n, load, systime() > "/dev/stderr" } }

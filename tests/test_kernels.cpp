@@ -9,6 +9,7 @@
 
 #include "core/backends.hpp"
 #include "kernels/contact_sweep.hpp"
+#include "kernels/integrate.hpp"
 #include "kernels/neighbor_list.hpp"
 #include "kernels/reduce.hpp"
 
@@ -123,7 +124,7 @@ Built<Space, D> build(const Cloud<D>& c, double skin) {
   for (int k = 0; k < 3; ++k) b.box.length[k] = k < D ? c.L[k] : 0.0;
   b.grid = make_cell_grid<D>(b.box.length, 2 * 0.75e-3 + skin);
   bin_particles<Space, D>(b.p.x, c.n(), b.grid, b.cl);
-  build_neighbor_list<Space, D>(b.p.x, b.p.radius, c.n(), skin, b.box, b.grid, b.cl, b.nl);
+  build_neighbor_list<Space, D>(b.p.x, b.p.radius, b.p.mass, c.n(), skin, b.box, b.grid, b.cl, b.nl);
   return b;
 }
 
@@ -323,4 +324,42 @@ TEST_CASE("deterministic block sums do not depend on the backend", "[kernels]") 
   }
   CHECK(s1[0] == ref[0]);
   CHECK(s1[1] == ref[1]);
+}
+
+TEST_CASE("fused verlet sub-step equals kick + contact forces + kick_drift bit for bit", "[kernels]") {
+  using Space = Kokkos::DefaultExecutionSpace;
+  Cloud<2> c = make_cloud<2>(800, 21);
+  const double skin = 0.2e-3, dt = 2e-6, g = 9.81;
+  auto a = build<Space, 2>(c, skin);
+  auto b = build<Space, 2>(c, skin);
+  auto tab = make_tables<Space>();
+  // both start from the same forces
+  contact_forces<Space, 2>(a.p, a.nl, tab, a.box, 0.0);
+  contact_forces<Space, 2>(b.p, b.nl, tab, b.box, 0.0);
+  // reference path: kick_drift, then per sub-step forces + kick (+ kick_drift)
+  kick_drift<Space, 2>(a.p, a.nl.x_build, 0.5 * dt, dt, 0.5, false, g);
+  kick_drift<Space, 2>(b.p, b.nl.x_build, 0.5 * dt, dt, 0.5, false, g);
+  const int steps = 5;
+  for (int s = 0; s < steps; ++s) {
+    const bool last = s + 1 == steps;
+    contact_forces<Space, 2>(a.p, a.nl, tab, a.box, dt);
+    kick<Space, 2>(a.p, 0.5 * dt, 0.5 * dt, g);
+    if (!last) kick_drift<Space, 2>(a.p, a.nl.x_build, 0.5 * dt, dt, 0.5, false, g);
+    contact_step<Space, 2>(b.p, b.nl, tab, b.box, dt, g, last);
+    b.p.swap_buffers();
+  }
+  auto eq = [](auto va, auto vb) {
+    auto ha = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), va);
+    auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), vb);
+    long diff = 0;
+    for (size_t i = 0; i < ha.span(); ++i)
+      if (ha.data()[i] != hb.data()[i]) ++diff;
+    return diff;
+  };
+  CHECK(eq(a.p.x, b.p.x) == 0);
+  CHECK(eq(a.p.v, b.p.v) == 0);
+  CHECK(eq(a.p.w, b.p.w) == 0);
+  CHECK(eq(a.p.work, b.p.work) == 0);
+  CHECK(eq(a.nl.xi, b.nl.xi) == 0);
+  CHECK(eq(a.p.f, b.p.f) == 0);
 }

@@ -84,32 +84,26 @@ struct ContactForce {
 };
 
 // One contact evaluation. `xi` is the tangential displacement (eq 2.46),
-// updated in place: rotated into the current tangent plane (its length kept),
-// advanced by v_t dt, and clipped to the slider limit when sliding.
+// updated in place: projected onto the current tangent plane (the spring
+// turns with the contact), advanced by v_t dt, and cut back to the slider
+// limit when sliding. `sqrt_meff` is sqrt(1/B2) of the pair (eq 2.16), which
+// the damping coefficients scale with (eqs 2.56, 2.60).
 template <int D>
-KOKKOS_INLINE_FUNCTION ContactForce<D> soft_sphere_contact(const SoftSphereParams& p, const Vec<D>& n,
-                                                           double overlap, const Vec<D>& v_ab,
-                                                           double m_eff, double radius_a, double dt,
-                                                           Vec<D>& xi) {
+KOKKOS_INLINE_FUNCTION ContactForce<D> soft_sphere_contact_sqrtm(const SoftSphereParams& p, const Vec<D>& n,
+                                                                 double overlap, const Vec<D>& v_ab,
+                                                                 double sqrt_meff, double radius_a, double dt,
+                                                                 Vec<D>& xi) {
   const double vn = dot(v_ab, n);
-  const Vec<D> v_n = vn * n;        // eq 2.42
-  const Vec<D> v_t = v_ab - v_n;    // eq 2.43
-  // keep the spring in the tangent plane as the contact rotates
-  const double xi_len2 = dot(xi, xi);
-  if (xi_len2 > 0.0) {
-    const Vec<D> xi_t = xi - dot(xi, n) * n;
-    const double t_len2 = dot(xi_t, xi_t);
-    xi = t_len2 > 0.0 ? sqrt_(xi_len2 / t_len2) * xi_t : Vec<D>::zero();
-  }
+  const Vec<D> v_t = v_ab - vn * n;  // eqs 2.42-2.43
+  xi = xi - dot(xi, n) * n;
   xi = xi + dt * v_t;  // eq 2.46
-  const double sqrt_m = sqrt_(m_eff);
-  const double eta_n = p.normal_damping_factor * sqrt_m;
-  const double eta_t = p.tangential_damping_factor * sqrt_m;
-  const Vec<D> f_n = (-p.normal_stiffness * overlap) * n - eta_n * v_n;  // eq 2.47
-  Vec<D> f_t = (-p.tangential_stiffness) * xi - eta_t * v_t;            // eq 2.48
-  const double fn_mag = sqrt_(dot(f_n, f_n));
+  const double eta_n = p.normal_damping_factor * sqrt_meff;
+  const double eta_t = p.tangential_damping_factor * sqrt_meff;
+  // eq 2.47: F_n = -k_n x_n n - eta_n v_n = fn_s n
+  const double fn_s = -(p.normal_stiffness * overlap + eta_n * vn);
+  Vec<D> f_t = (-p.tangential_stiffness) * xi - eta_t * v_t;  // eq 2.48
   const double ft_mag2 = dot(f_t, f_t);
-  const double limit = p.friction * fn_mag;
+  const double limit = p.friction * (fn_s < 0.0 ? -fn_s : fn_s);
   bool sliding = false;
   if (ft_mag2 > limit * limit) {  // eq 2.49
     // eq 2.50: |F_t| = mu |F_n|, along the trial force (which points against
@@ -119,10 +113,19 @@ KOKKOS_INLINE_FUNCTION ContactForce<D> soft_sphere_contact(const SoftSphereParam
     xi = p.tangential_stiffness > 0.0 ? (-1.0 / p.tangential_stiffness) * f_t : Vec<D>::zero();
   }
   ContactForce<D> r;
-  r.force = f_n + f_t;
+  r.force = fn_s * n + f_t;
   r.torque = radius_a * torque_of(n, f_t);
   r.sliding = sliding;
   return r;
+}
+
+// The same with the pair's effective mass m_eff = 1/B2.
+template <int D>
+KOKKOS_INLINE_FUNCTION ContactForce<D> soft_sphere_contact(const SoftSphereParams& p, const Vec<D>& n,
+                                                           double overlap, const Vec<D>& v_ab,
+                                                           double m_eff, double radius_a, double dt,
+                                                           Vec<D>& xi) {
+  return soft_sphere_contact_sqrtm<D>(p, n, overlap, v_ab, sqrt_(m_eff), radius_a, dt, xi);
 }
 
 // Elastic energy stored in a contact (both springs).
