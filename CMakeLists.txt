@@ -24,12 +24,12 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE DPM_GIT_HASH
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT DPM_GIT_HASH)
-  set(DPM_GIT_HASH "unknown")
-endif()
+# git hash of the build, refreshed at every build (cmake/git_hash.cmake)
+set(DPM_GENERATED ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(dpm_git_hash
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${DPM_GENERATED}/dpm_git_hash.hpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_hash.cmake
+  BYPRODUCTS ${DPM_GENERATED}/dpm_git_hash.hpp)
 
 set(DPM_WARNINGS -Wall -Wextra)
 if(DPM_SANITIZE)

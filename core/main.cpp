@@ -1,6 +1,9 @@
 // dpm command-line interface: thin layer over core/runner.hpp.
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
+#if defined(KOKKOS_ENABLE_OPENMP)
+#include <omp.h>
+#endif
 #include <cstdlib>
 #include <iostream>
 
@@ -38,7 +41,14 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
-  if (threads > 0) setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+  // The OpenMP runtime has read OMP_NUM_THREADS when the program was loaded:
+  // set the count through the API before Kokkos starts its threads.
+  if (threads > 0) {
+    setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+#if defined(KOKKOS_ENABLE_OPENMP)
+    omp_set_num_threads(threads);
+#endif
+  }
   if (!getenv("OMP_PROC_BIND")) setenv("OMP_PROC_BIND", "false", 0);
   int kargc = 1;
   Kokkos::initialize(kargc, argv);

@@ -16,9 +16,7 @@
 #include "scene.hpp"
 #include "simulation.hpp"
 
-#ifndef DPM_GIT_HASH
-#define DPM_GIT_HASH "unknown"
-#endif
+#include "dpm_git_hash.hpp"
 #ifndef DPM_VERSION
 #define DPM_VERSION "0.0.0"
 #endif

@@ -55,7 +55,7 @@ struct ContactGather {
       : x(p.x), v(p.v), w(p.w), rad(p.radius), sp(p.species), off(nl.offset), partner(nl.partner), hist(nl.xi),
         sqrt_meff(nl.sqrt_meff), pair(tab.pair), wall(tab.wall), S(tab.species), box(b) {}
 
-  KOKKOS_INLINE_FUNCTION void operator()(const int i, const Vec<D>& xi_, const Vec<D>& vi, const Spin<D>& wi,
+  KOKKOS_FORCEINLINE_FUNCTION void operator()(const int i, const Vec<D>& xi_, const Vec<D>& vi, const Spin<D>& wi,
                                          const double dt, Vec<D>& F, Spin<D>& T) const {
     const double ri = rad(i);
     const int si = sp(i);

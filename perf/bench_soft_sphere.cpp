@@ -16,6 +16,8 @@
 // (atom_style sphere) so that LAMMPS runs the identical bed
 // (perf/lammps/in.soft_sphere_{2d,3d}).
 //
+// Threads: see main() (OMP_PROC_BIND / OMP_NUM_THREADS handling).
+//
 // Exit codes: 0 ok, 2 bad arguments, 3 the run became numerically invalid.
 #include <Kokkos_Core.hpp>
 #include <malloc.h>
@@ -372,19 +374,20 @@ int main(int argc, char** argv) {
   // a fixed mmap threshold: large blocks freed by the settling run go back to
   // the system, so that the RSS delta of the timed run is its own memory
   mallopt(M_MMAP_THRESHOLD, 64 << 10);
-  // The OpenMP runtime reads OMP_NUM_THREADS / OMP_PROC_BIND when it is
-  // loaded, before main(): setting them here only takes effect in a fresh
-  // image, so the benchmark re-executes itself once with them set.
-  const char* nt = getenv("OMP_NUM_THREADS");
-  const bool threads_ok = o.threads == 0 || (nt && std::to_string(o.threads) == nt);
-  if (!getenv("DPM_BENCH_REEXEC") && (!threads_ok || !getenv("OMP_PROC_BIND"))) {
+  // The OpenMP runtime reads OMP_PROC_BIND / OMP_PLACES when it is loaded,
+  // before main(): without them the benchmark re-executes itself once with
+  // OMP_PROC_BIND=spread, OMP_PLACES=threads (and OMP_NUM_THREADS) set. With
+  // them already set it must not re-execute: the runtime has then pinned this
+  // thread to one CPU, and the new image would inherit that one-CPU mask.
+  if (!getenv("DPM_BENCH_REEXEC") && !getenv("OMP_PROC_BIND")) {
     if (o.threads > 0) setenv("OMP_NUM_THREADS", std::to_string(o.threads).c_str(), 1);
-    setenv("OMP_PROC_BIND", "spread", 0);
-    setenv("OMP_PLACES", "cores", 0);
+    setenv("OMP_PROC_BIND", "spread", 1);
+    setenv("OMP_PLACES", "threads", 0);
     setenv("DPM_BENCH_REEXEC", "1", 1);
     execv("/proc/self/exe", argv);
-    std::perror("bench_soft_sphere: re-exec failed, using omp_set_num_threads");
+    std::perror("bench_soft_sphere: re-exec failed");
   }
+  if (o.threads > 0) setenv("OMP_NUM_THREADS", std::to_string(o.threads).c_str(), 1);
 #if defined(KOKKOS_ENABLE_OPENMP)
   if (o.threads > 0) omp_set_num_threads(o.threads);
 #endif

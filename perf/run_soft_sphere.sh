@@ -22,7 +22,7 @@ LMP=${LMP:-lmp}
 MPIRUN=${MPIRUN:-mpirun}
 RES=perf/results
 mkdir -p "$RES"
-export OMP_PROC_BIND=spread OMP_PLACES=cores
+export OMP_PROC_BIND=spread OMP_PLACES=threads
 
 if [[ ! -x "$BUILD_DIR/bench_soft_sphere" ]] || [[ -n "${REBUILD:-}" ]]; then
   [[ -f "$BUILD_DIR/CMakeCache.txt" ]] ||

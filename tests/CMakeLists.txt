@@ -21,5 +21,14 @@ foreach(src ${DPM_TEST_SOURCES})
     DPM_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
     DPM_PYTHON="/usr/bin/python3")
   add_dependencies(${name} dpm)
-  catch_discover_tests(${name} PROPERTIES ENVIRONMENT "OMP_PROC_BIND=false")
+  # ctest runs two tests at a time on two cores: one OpenMP thread each, and
+  # passive waiting, so that they do not spin against each other. Tests that
+  # need two threads ask for them (the kernel tests here, the determinism
+  # tests with --threads 2).
+  set(threads 1)
+  if(name STREQUAL "test_kernels")
+    set(threads 2)
+  endif()
+  catch_discover_tests(${name} PROPERTIES ENVIRONMENT
+    "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive;OMP_NUM_THREADS=${threads}")
 endforeach()

@@ -89,7 +89,7 @@ struct ContactForce {
 // limit when sliding. `sqrt_meff` is sqrt(1/B2) of the pair (eq 2.16), which
 // the damping coefficients scale with (eqs 2.56, 2.60).
 template <int D>
-KOKKOS_INLINE_FUNCTION ContactForce<D> soft_sphere_contact_sqrtm(const SoftSphereParams& p, const Vec<D>& n,
+KOKKOS_FORCEINLINE_FUNCTION ContactForce<D> soft_sphere_contact_sqrtm(const SoftSphereParams& p, const Vec<D>& n,
                                                                  double overlap, const Vec<D>& v_ab,
                                                                  double sqrt_meff, double radius_a, double dt,
                                                                  Vec<D>& xi) {
