@@ -92,14 +92,17 @@ class SoftSphereStepper final : public Simulation {
     const double ga = verlet ? g_ : 0.0;
     if (verlet) {
       // first half kick and drift with the forces of the last evaluation,
-      // then one fused pass per contact sub-step (kernels/contact_sweep.hpp)
+      // then per contact sub-step: every contact evaluated once (half list),
+      // gathered per particle and integrated (kernels/contact_sweep.hpp)
       double d2;
       timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, 0.5 * dtc_, dtc_, 0.5, false, ga); });
       for (int s = 0; s < scene_.contact_substeps; ++s) {
         if (d2 > half_skin2) rebuild();
         const bool last = s + 1 == scene_.contact_substeps;
-        timed("contact", [&] { d2 = contact_step<Space, D>(p_, nl_, tab_, box_, dtc_, ga, last); });
-        p_.swap_buffers();
+        timed("contact", [&] {
+          contact_pairs<Space, D>(p_, nl_, tab_, box_, dtc_);
+          d2 = contact_step<Space, D>(p_, nl_, dtc_, ga, last);
+        });
         ++substeps_;
       }
     } else {

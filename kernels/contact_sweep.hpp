@@ -33,8 +33,13 @@ KOKKOS_INLINE_FUNCTION Vec<D> wall_normal(int w) {
   return n;
 }
 
-// Sums the contact forces and torques on particle i; advances the tangential
-// displacements of i's contacts by dt (dt = 0 leaves them unchanged).
+// Evaluates the contacts of particle i. `entry(...)` evaluates one list
+// entry k (partner particle or wall), advancing its tangential displacement
+// by dt and returning the force on i and the arm n x F_t (the torque on i is
+// R_i times the arm, on a partner particle R_j times the same arm); it
+// returns false when the pair does not touch (history reset). The full-list
+// gather sums every entry of i; the half-list pass evaluates only the
+// entries i owns (walls and partners of larger index).
 template <class Space, int D>
 struct ContactGather {
   static constexpr int R = SpinDim<D>::value;
@@ -55,56 +60,70 @@ struct ContactGather {
       : x(p.x), v(p.v), w(p.w), rad(p.radius), sp(p.species), off(nl.offset), partner(nl.partner), hist(nl.xi),
         sqrt_meff(nl.sqrt_meff), pair(tab.pair), wall(tab.wall), S(tab.species), box(b) {}
 
+  KOKKOS_FORCEINLINE_FUNCTION bool entry(const int k, const Vec<D>& xi_, const Vec<D>& vi, const Spin<D>& wi,
+                                         const double ri, const int si, const double dt, Vec<D>& force,
+                                         Spin<D>& arm) const {
+    const int j = partner(k);
+    if (j >= 0) {
+      const Vec<D> d = load<D>(x, j) - xi_;
+      const double d2 = dot(d, d);
+      const double rs = ri + rad(j);
+      if (d2 < rs * rs) {
+        const double dist = sqrt_(d2);
+        const double inv = 1.0 / dist;
+        const Vec<D> nrm = inv * d;  // eq 2.40, a -> b
+        const Spin<D> wsum = ri * wi + rad(j) * load<R>(w, j);
+        const Vec<D> vab = (vi - load<D>(v, j)) + cross(wsum, nrm);  // eq 2.41
+        Vec<D> hk = load<D>(hist, k);
+        const ContactForce<D> c =
+            soft_sphere_contact_sqrtm<D>(pair(si * S + sp(j)), nrm, rs - dist, vab, sqrt_meff(k), 1.0, dt, hk);
+        store<D>(hist, k, hk);
+        force = c.force;
+        arm = c.torque;
+        return true;
+      }
+    } else {
+      const int wc = partner_wall(j);
+      const int axis = wc / 2;
+      const double gap = (wc % 2 == 0) ? xi_[axis] : box.length[axis] - xi_[axis];
+      if (gap < ri) {
+        const Vec<D> nrm = wall_normal<D>(wc);
+        const Vec<D> vab = vi + cross(ri * wi, nrm);
+        Vec<D> hk = load<D>(hist, k);
+        const ContactForce<D> c = soft_sphere_contact_sqrtm<D>(wall(si), nrm, ri - gap, vab, sqrt_meff(k), 1.0, dt, hk);
+        store<D>(hist, k, hk);
+        force = c.force;
+        arm = c.torque;
+        return true;
+      }
+    }
+    if (hist(k, 0) != 0.0 || hist(k, D - 1) != 0.0 || (D == 3 && hist(k, 1) != 0.0))
+      store<D>(hist, k, Vec<D>::zero());  // contact ended: history reset
+    return false;
+  }
+
+  // full list: force and torque on i from all its entries, in list order
   KOKKOS_FORCEINLINE_FUNCTION void operator()(const int i, const Vec<D>& xi_, const Vec<D>& vi, const Spin<D>& wi,
-                                         const double dt, Vec<D>& F, Spin<D>& T) const {
+                                              const double dt, Vec<D>& F, Spin<D>& T) const {
     const double ri = rad(i);
     const int si = sp(i);
     F = Vec<D>::zero();
     T = Spin<D>::zero();
     const int e1 = off(i + 1);
     for (int k = off(i); k < e1; ++k) {
-      const int j = partner(k);
-      if (j >= 0) {
-        const Vec<D> d = load<D>(x, j) - xi_;
-        const double d2 = dot(d, d);
-        const double rs = ri + rad(j);
-        if (d2 < rs * rs) {
-          const double dist = sqrt_(d2);
-          const double inv = 1.0 / dist;
-          const Vec<D> nrm = inv * d;  // eq 2.40, a -> b
-          const Spin<D> wsum = ri * wi + rad(j) * load<R>(w, j);
-          const Vec<D> vab = (vi - load<D>(v, j)) + cross(wsum, nrm);  // eq 2.41
-          Vec<D> hk = load<D>(hist, k);
-          const ContactForce<D> c =
-              soft_sphere_contact_sqrtm<D>(pair(si * S + sp(j)), nrm, rs - dist, vab, sqrt_meff(k), ri, dt, hk);
-          store<D>(hist, k, hk);
-          F = F + c.force;
-          T = T + c.torque;
-        } else if (hist(k, 0) != 0.0 || hist(k, D - 1) != 0.0 || (D == 3 && hist(k, 1) != 0.0)) {
-          store<D>(hist, k, Vec<D>::zero());  // contact ended: history reset
-        }
-      } else {
-        const int wc = partner_wall(j);
-        const int axis = wc / 2;
-        const double gap = (wc % 2 == 0) ? xi_[axis] : box.length[axis] - xi_[axis];
-        if (gap < ri) {
-          const Vec<D> nrm = wall_normal<D>(wc);
-          const Vec<D> vab = vi + cross(ri * wi, nrm);
-          Vec<D> hk = load<D>(hist, k);
-          const ContactForce<D> c = soft_sphere_contact_sqrtm<D>(wall(si), nrm, ri - gap, vab, sqrt_meff(k), ri, dt, hk);
-          store<D>(hist, k, hk);
-          F = F + c.force;
-          T = T + c.torque;
-        } else {
-          store<D>(hist, k, Vec<D>::zero());
-        }
+      Vec<D> fk;
+      Spin<D> ak;
+      if (entry(k, xi_, vi, wi, ri, si, dt, fk, ak)) {
+        F = F + fk;
+        T = T + ri * ak;
       }
     }
   }
 };
 
-// Computes f, t for every particle; advances the tangential displacement by
-// dt (dt = 0 evaluates forces without advancing the history).
+// Computes f, t for every particle from the full list; advances the
+// tangential displacement by dt (dt = 0 evaluates without advancing it).
+// This is the reference evaluation (euler integrator, tests).
 template <class Space, int D>
 void contact_forces(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
                     const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
@@ -126,32 +145,74 @@ void contact_forces(const ParticleViews<Space, D>& p, const NeighborList<Space, 
       });
 }
 
-// One verlet contact sub-step in a single pass. Reads x, v (the half-step
-// velocity that drives the damping) and w; evaluates F, T at x; then
-//   second half kick:   v_s = v + (F/m - g) dt/2   (work += (F.v + T.w) dt/2)
-// and, unless `last`, the first half kick and drift of the next sub-step:
-//   v' = v_s + (F/m - g) dt/2, x' = x + v' dt       (work += (F.v' + T.w') dt/2)
-// writing x', v', w' into the *_next buffers (the caller swaps). With `last`
-// the synchronised state (x, v_s) is written and F, T are stored for the
-// next DT's first kick. The operations and their order are those of
-// kick() followed by kick_drift() (kernels/integrate.hpp), so both paths give
-// the same bits. Returns the largest squared displacement since the list build.
+// Half-list pass: every contact evaluated once, by its owner, into its slot
+// (force on the owner and arm n x F_t; zeros when the pair does not touch).
 template <class Space, int D>
-double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
-                    const ContactTables<Space>& tab, const BoxGeometry& box, double dt, double g, bool last) {
+void contact_pairs(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
+                   const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
   constexpr int R = SpinDim<D>::value;
   const ContactGather<Space, D> gather(p, nl, tab, box);
   auto x = p.x;
   auto v = p.v;
   auto w = p.w;
-  auto xo = p.x_next;
-  auto vo = p.v_next;
-  auto wo = p.w_next;
+  auto rad = p.radius;
+  auto sp = p.species;
+  auto off = nl.offset;
+  auto partner = nl.partner;
+  auto slot = nl.slot;
+  auto force = nl.force;
+  auto arm = nl.arm;
+  Kokkos::parallel_for(
+      "dpm::contact::pairs", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
+        const int i = static_cast<int>(ii);
+        const Vec<D> xi_ = load<D>(x, i);
+        const Vec<D> vi = load<D>(v, i);
+        const Spin<D> wi = load<R>(w, i);
+        const double ri = rad(i);
+        const int si = sp(i);
+        for (int k = off(i); k < off(i + 1); ++k) {
+          const int j = partner(k);
+          if (j >= 0 && j < i) continue;  // evaluated by j
+          Vec<D> fk;
+          Spin<D> ak;
+          if (!gather.entry(k, xi_, vi, wi, ri, si, dt, fk, ak)) {
+            fk = Vec<D>::zero();
+            ak = Spin<D>::zero();
+          }
+          store<D>(force, slot(k), fk);
+          store<R>(arm, slot(k), ak);
+        }
+      });
+}
+
+// One verlet contact sub-step after contact_pairs(): each particle gathers
+// its contacts from the slots in list order (the force of an entry it does
+// not own is minus the owner's, which is bit for bit the value the full list
+// computes from its side, kernels/laws/soft_sphere.hpp), then in place
+//   second half kick:   v_s = v + (F/m - g) dt/2   (work += (F.v + T.w) dt/2)
+// and, unless `last`, the first half kick and drift of the next sub-step:
+//   v' = v_s + (F/m - g) dt/2, x' = x + v' dt       (work += (F.v' + T.w') dt/2).
+// With `last` the state stays synchronised and F, T are stored for the next
+// DT's first kick. The operations and their order are those of contact
+// forces + kick() + kick_drift() (kernels/integrate.hpp): the same bits.
+// Returns the largest squared displacement since the list build.
+template <class Space, int D>
+double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl, double dt, double g,
+                    bool last) {
+  constexpr int R = SpinDim<D>::value;
+  auto x = p.x;
+  auto v = p.v;
+  auto w = p.w;
   auto f = p.f;
   auto t = p.t;
   auto rad = p.radius;
   auto mass = p.mass;
   auto work = p.work;
+  auto off = nl.offset;
+  auto partner = nl.partner;
+  auto slot = nl.slot;
+  auto force = nl.force;
+  auto arm = nl.arm;
   auto x_build = nl.x_build;
   const double h = 0.5 * dt;
   double max_d2 = 0.0;
@@ -159,14 +220,21 @@ double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, 
       "dpm::contact::step", Kokkos::RangePolicy<Space>(0, p.size()),
       KOKKOS_LAMBDA(const long ii, double& m) {
         const int i = static_cast<int>(ii);
-        const Vec<D> xi_ = load<D>(x, i);
+        const double ri = rad(i);
+        Vec<D> F = Vec<D>::zero();
+        Spin<D> T = Spin<D>::zero();
+        for (int k = off(i); k < off(i + 1); ++k) {
+          const int j = partner(k);
+          const int q = slot(k);
+          const Vec<D> fk = load<D>(force, q);
+          const Spin<D> ak = load<R>(arm, q);
+          F = F + ((j >= 0 && j < i) ? -fk : fk);
+          T = T + ri * ak;
+        }
         Vec<D> vi = load<D>(v, i);
         Spin<D> wi = load<R>(w, i);
-        Vec<D> F;
-        Spin<D> T;
-        gather(i, xi_, vi, wi, dt, F, T);
         const double inv_m = 1.0 / mass(i);
-        const double inv_i = 1.0 / (0.4 * mass(i) * rad(i) * rad(i));  // I = 2/5 m R^2, eq 2.8
+        const double inv_i = 1.0 / (0.4 * mass(i) * ri * ri);  // I = 2/5 m R^2, eq 2.8
         double wk = work(i);
         {  // second half kick (kick())
           double pw = 0.0;
@@ -176,10 +244,9 @@ double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, 
           for (int k = 0; k < D; ++k) vi[k] += (F[k] * inv_m - (k == 1 ? g : 0.0)) * h;
           for (int k = 0; k < R; ++k) wi[k] += T[k] * inv_i * h;
         }
+        store<D>(v, i, vi);
+        store<R>(w, i, wi);
         if (last) {
-          store<D>(xo, i, xi_);
-          store<D>(vo, i, vi);
-          store<R>(wo, i, wi);
           store<D>(f, i, F);
           store<R>(t, i, T);
           work(i) = wk;
@@ -201,13 +268,13 @@ double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, 
         }
         double d2 = 0.0;
         for (int k = 0; k < D; ++k) {
-          const double xk = xi_[k] + vi[k] * dt;
-          xo(i, k) = xk;
+          const double xk = x(i, k) + vi[k] * dt;
+          x(i, k) = xk;
           const double d = xk - x_build(i, k);
           d2 += d * d;
         }
-        store<D>(vo, i, vi);
-        store<R>(wo, i, wi);
+        store<D>(v, i, vi);
+        store<R>(w, i, wi);
         work(i) = wk;
         if (d2 > m) m = d2;
       },

@@ -53,6 +53,9 @@ LedgerSums ledger_sums(const ParticleViews<Space, D>& p, const NeighborList<Spac
           const int j = partner(e);
           const Vec<D> xi = load<D>(hist, e);
           if (j >= 0) {
+            // each pair once, from its owner (the smaller index): the half-list
+            // step keeps the tangential history there
+            if (j < i) continue;
             double d2 = 0.0;
             for (int k = 0; k < D; ++k) {
               const double d = x(j, k) - x(i, k);
@@ -61,8 +64,8 @@ LedgerSums ledger_sums(const ParticleViews<Space, D>& p, const NeighborList<Spac
             const double rs = r + rad(j);
             if (d2 < rs * rs) {
               const double ov = rs - sqrt_(d2);
-              el += 0.5 * soft_sphere_elastic_energy<D>(pair(sp(i) * S + sp(j)), ov, xi);
-              pc += 0.5;
+              el += soft_sphere_elastic_energy<D>(pair(sp(i) * S + sp(j)), ov, xi);
+              pc += 1.0;
               const double dmin = 2.0 * (r < rad(j) ? r : rad(j));
               if (ov / dmin > mo) mo = ov / dmin;
             }

@@ -24,10 +24,18 @@ struct NeighborList {
   Kokkos::View<int*, mem> partner;    // particle index, or -1 - wall
   Kokkos::View<double* [D], mem> xi;  // tangential displacement of the contact (eq 2.46)
   Kokkos::View<double*, mem> sqrt_meff;  // sqrt(1/B2) of the pair (eq 2.16), for the damping
+  // Half-list view of the same contacts: an entry is "owned" by particle i
+  // when its partner is a wall or has a larger index. Each owned entry has a
+  // slot in `force`/`arm`; the mirror entry (j -> i) points at the same slot.
+  Kokkos::View<int*, mem> slot;            // per entry
+  Kokkos::View<double* [D], mem> force;    // per owned slot: force on the owner
+  Kokkos::View<double* [SpinDim<D>::value], mem> arm;  // per owned slot: n x F_t
+  int owned = 0;
   Kokkos::View<double* [D], mem> x_build;  // positions at the last build
   std::size_t bytes() const {
     return offset.span() * sizeof(int) + partner.span() * sizeof(int) + xi.span() * sizeof(double) +
-           sqrt_meff.span() * sizeof(double) + x_build.span() * sizeof(double);
+           sqrt_meff.span() * sizeof(double) + x_build.span() * sizeof(double) + slot.span() * sizeof(int) +
+           (force.span() + arm.span()) * sizeof(double);
   }
   long entries() const { return static_cast<long>(partner.extent(0)); }
 };
@@ -35,6 +43,54 @@ struct NeighborList {
 struct BoxGeometry {
   double length[3] = {0, 0, 0};
 };
+
+// Slots of the half list: owned entries numbered per particle in list order
+// (offsets by a scan), then each mirror entry takes its owner's slot.
+template <class Space, int D>
+void build_slots(long n, NeighborList<Space, D>& nl) {
+  using mem = typename Space::memory_space;
+  constexpr int R = SpinDim<D>::value;
+  auto off = nl.offset;
+  auto partner = nl.partner;
+  const long entries = nl.entries();
+  nl.slot = Kokkos::View<int*, mem>("dpm::neighbor::slot", entries);
+  auto slot = nl.slot;
+  Kokkos::View<int*, mem> first("dpm::neighbor::first_slot", n + 1);
+  Kokkos::parallel_scan(
+      "dpm::neighbor::slot_offsets", Kokkos::RangePolicy<Space>(0, n + 1),
+      KOKKOS_LAMBDA(const long i, int& acc, const bool final) {
+        int c = 0;
+        if (i < n)
+          for (int e = off(i); e < off(i + 1); ++e)
+            if (partner(e) < 0 || partner(e) > i) ++c;
+        if (final) first(i) = acc;
+        acc += c;
+      });
+  int owned = 0;
+  Kokkos::deep_copy(owned, Kokkos::subview(first, n));
+  Kokkos::parallel_for(
+      "dpm::neighbor::own_slots", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
+        int q = first(i);
+        for (int e = off(i); e < off(i + 1); ++e)
+          if (partner(e) < 0 || partner(e) > i) slot(e) = q++;
+      });
+  Kokkos::parallel_for(
+      "dpm::neighbor::mirror_slots", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
+        for (int e = off(i); e < off(i + 1); ++e) {
+          const int j = partner(e);
+          if (j < 0 || j > i) continue;
+          slot(e) = -1;
+          for (int e2 = off(j); e2 < off(j + 1); ++e2)
+            if (partner(e2) == i) {
+              slot(e) = slot(e2);
+              break;
+            }
+        }
+      });
+  nl.owned = owned;
+  nl.force = Kokkos::View<double* [D], mem>("dpm::neighbor::force", owned);
+  nl.arm = Kokkos::View<double* [R], mem>("dpm::neighbor::arm", owned);
+}
 
 // Rebuilds `nl` for positions x (radius r): pairs with centre distance below
 // r_i + r_j + skin, walls closer than r_i + skin. `old` is the previous list
@@ -160,6 +216,7 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
         }
         for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
       });
+  build_slots<Space, D>(n, fresh);
   nl = fresh;  // the old list is released here
 }
 

@@ -16,10 +16,6 @@ struct ParticleViews {
   Kokkos::View<double* [R], mem> w;  // angular velocity, 1/s
   Kokkos::View<double* [D], mem> f;  // contact force of the last evaluation, N
   Kokkos::View<double* [R], mem> t;  // contact torque of the last evaluation, N m
-  // second buffers of x, v, w: the fused verlet sub-step reads one set and
-  // writes the other (core/soft_sphere_stepper.hpp swaps them)
-  Kokkos::View<double* [D], mem> x_next, v_next;
-  Kokkos::View<double* [R], mem> w_next;
   Kokkos::View<double*, mem> radius, mass;
   Kokkos::View<double*, mem> work;   // accumulated work of contact forces, J (energy ledger)
   Kokkos::View<int*, mem> species;
@@ -32,9 +28,7 @@ struct ParticleViews {
     w = decltype(w)("dpm::particles::w", n);
     f = decltype(f)("dpm::particles::f", n);
     t = decltype(t)("dpm::particles::t", n);
-    x_next = decltype(x_next)("dpm::particles::x_next", n);
-    v_next = decltype(v_next)("dpm::particles::v_next", n);
-    w_next = decltype(w_next)("dpm::particles::w_next", n);
+
     radius = decltype(radius)("dpm::particles::radius", n);
     mass = decltype(mass)("dpm::particles::mass", n);
     work = decltype(work)("dpm::particles::work", n);
@@ -42,14 +36,8 @@ struct ParticleViews {
     id = decltype(id)("dpm::particles::id", n);
   }
   std::size_t bytes() const {
-    return (x.span() + v.span() + f.span() + x_next.span() + v_next.span()) * sizeof(double) +
-           (w.span() + t.span() + w_next.span()) * sizeof(double) + radius.span() * sizeof(double) * 3 +
-           species.span() * sizeof(int) * 2;
-  }
-  void swap_buffers() {
-    std::swap(x, x_next);
-    std::swap(v, v_next);
-    std::swap(w, w_next);
+    return (x.span() + v.span() + f.span() + w.span() + t.span()) * sizeof(double) +
+           radius.span() * sizeof(double) * 3 + species.span() * sizeof(int) * 2;
   }
 };
 

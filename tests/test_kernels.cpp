@@ -326,7 +326,7 @@ TEST_CASE("deterministic block sums do not depend on the backend", "[kernels]") 
   CHECK(s1[1] == ref[1]);
 }
 
-TEST_CASE("fused verlet sub-step equals kick + contact forces + kick_drift bit for bit", "[kernels]") {
+TEST_CASE("half-list verlet sub-step equals full-list forces + kick + kick_drift bit for bit", "[kernels]") {
   using Space = Kokkos::DefaultExecutionSpace;
   Cloud<2> c = make_cloud<2>(800, 21);
   const double skin = 0.2e-3, dt = 2e-6, g = 9.81;
@@ -345,8 +345,8 @@ TEST_CASE("fused verlet sub-step equals kick + contact forces + kick_drift bit f
     contact_forces<Space, 2>(a.p, a.nl, tab, a.box, dt);
     kick<Space, 2>(a.p, 0.5 * dt, 0.5 * dt, g);
     if (!last) kick_drift<Space, 2>(a.p, a.nl.x_build, 0.5 * dt, dt, 0.5, false, g);
-    contact_step<Space, 2>(b.p, b.nl, tab, b.box, dt, g, last);
-    b.p.swap_buffers();
+    contact_pairs<Space, 2>(b.p, b.nl, tab, b.box, dt);
+    contact_step<Space, 2>(b.p, b.nl, dt, g, last);
   }
   auto eq = [](auto va, auto vb) {
     auto ha = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), va);
@@ -360,6 +360,22 @@ TEST_CASE("fused verlet sub-step equals kick + contact forces + kick_drift bit f
   CHECK(eq(a.p.v, b.p.v) == 0);
   CHECK(eq(a.p.w, b.p.w) == 0);
   CHECK(eq(a.p.work, b.p.work) == 0);
-  CHECK(eq(a.nl.xi, b.nl.xi) == 0);
+  // the half list keeps the history in the owner's entries: compare those
+  {
+    auto ha = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), a.nl.xi);
+    auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b.nl.xi);
+    auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b.nl.offset);
+    auto par = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b.nl.partner);
+    long diff = 0, owned = 0;
+    for (long i = 0; i < c.n(); ++i)
+      for (int e = off(i); e < off(i + 1); ++e)
+        if (par(e) < 0 || par(e) > i) {
+          ++owned;
+          for (int k = 0; k < 2; ++k)
+            if (ha(e, k) != hb(e, k)) ++diff;
+        }
+    CHECK(owned > 100);
+    CHECK(diff == 0);
+  }
   CHECK(eq(a.p.f, b.p.f) == 0);
 }
