@@ -33,7 +33,7 @@ add_custom_target(dpm_git_hash
 
 set(DPM_WARNINGS -Wall -Wextra)
 if(DPM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

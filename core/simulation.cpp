@@ -42,17 +42,18 @@ std::unique_ptr<Simulation> make_simulation(const Scene& scene, const HostPartic
 }
 
 std::size_t estimate_bytes(const Scene& s) {
-  const long n = s.particle_count();
+  const double n = static_cast<double>(s.particle_count());
   const int D = s.dimension, R = D == 2 ? 1 : 3;
-  // state: x, v, f, (D) w, t (R), radius, mass, work (double), species, id (int)
-  std::size_t state = n * (sizeof(double) * (3 * D + 2 * R + 3) + 2 * sizeof(int));
-  // list: offsets + entries of partner (int) and xi (D doubles) + x_build;
-  // about 3^D/2 partners per particle in a dense packing with the default skin
-  const double partners = D == 2 ? 6.5 : 13.0;
-  std::size_t list = n * (sizeof(int) + D * sizeof(double)) +
-                     static_cast<std::size_t>(n * partners) * (sizeof(int) + D * sizeof(double));
-  std::size_t cells = n * 3 * sizeof(int);
-  return state + list + cells;
+  // state: x, v, f (D), w, t (R), radius, mass, work (double), species, id (int)
+  const double state = sizeof(double) * (3 * D + 2 * R + 3) + 2 * sizeof(int);
+  // per particle: x at the list build, list offset, cell index and slot in the cell list
+  const double fixed = sizeof(double) * D + 4 * sizeof(int);
+  // list entries per particle in a dense packing with the default skin
+  // (measured: ~6 in 2-D, ~12 in 3-D): partner, slot (int), history (D
+  // doubles), sqrt(m_eff); about half of them own a slot with force and arm
+  const double entries = D == 2 ? 6.0 : 12.0;
+  const double per_entry = 2 * sizeof(int) + sizeof(double) * (D + 1) + 0.5 * sizeof(double) * (D + R);
+  return static_cast<std::size_t>(n * (state + fixed + entries * per_entry));
 }
 
 }  // namespace dpm

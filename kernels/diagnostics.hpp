@@ -98,7 +98,7 @@ LedgerSums ledger_sums(const ParticleViews<Space, D>& p, const NeighborList<Spac
   out.work = s[WORK];
   out.pair_contacts = s[PC];
   out.wall_contacts = s[WC];
-  out.max_overlap = max_ov;
+  out.max_overlap = max_ov > 0.0 ? max_ov : 0.0;  // Max's identity is -inf when nothing touches
   out.finite = s[BAD] == 0.0 && max_ov == max_ov;
   return out;
 }
