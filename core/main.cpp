@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   {
     if (*run) code = dpm::run_command(o, std::cout, std::cerr);
     else if (*check) code = dpm::check_command(o, name_only, std::cout, std::cerr);
-    else code = dpm::info_command(std::cout);
+    else code = dpm::info_command(std::cout, o.backend);
   }
   Kokkos::finalize();
   return code;

@@ -144,14 +144,15 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
   }
 }
 
-int info_command(std::ostream& out) {
+int info_command(std::ostream& out, const std::string& default_backend) {
   out << "dpm " << dpm_version() << " (git " << dpm_git_hash() << ")\n";
   out << "Kokkos " << KOKKOS_VERSION / 10000 << "." << (KOKKOS_VERSION / 100) % 100 << "." << KOKKOS_VERSION % 100
       << "\n";
   out << "backends:";
   for (auto& b : available_backends())
     out << " " << b << " (" << backend_description(b) << ", " << backend_concurrency(b) << " threads)";
-  out << "\nprecision: double (64-bit) everywhere\n";
+  out << "\nbackend used by run and check unless --backend says otherwise: " << default_backend << "\n";
+  out << "precision: double (64-bit) everywhere\n";
   return 0;
 }
 

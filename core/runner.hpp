@@ -18,7 +18,7 @@ struct RunOptions {
 // Exit codes (DESIGN §1): 0 ok, 2 invalid input, 3 numerically invalid.
 int run_command(const RunOptions& o, std::ostream& out, std::ostream& err);
 int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::ostream& err);
-int info_command(std::ostream& out);
+int info_command(std::ostream& out, const std::string& default_backend = "default");
 
 std::string dpm_version();
 std::string dpm_git_hash();

@@ -3,7 +3,10 @@
 // pair appears from both sides, so each particle gathers its own force
 // without atomics). Box walls enter the same list as pseudo-partners with
 // index -1 - wall, so a wall contact keeps its tangential history exactly as
-// a particle contact does. History is carried across rebuilds by partner id.
+// a particle contact does. History is carried across rebuilds by partner:
+// particles are never reordered during a run, so a particle's index is its
+// stable id (placement orders particles by id); a future locality reorder
+// must carry the history through the permutation.
 // Label family: dpm::neighbor.
 #include <Kokkos_Core.hpp>
 

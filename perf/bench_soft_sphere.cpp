@@ -81,13 +81,14 @@ struct Options {
   std::string cache_dir = std::string(DPM_SOURCE_DIR) + "/perf/results";
   bool use_cache = true;
   std::string label;
+  double skin = 0.0;  // soft_sphere.neighbor_skin; 0: the scene default
 };
 
 [[noreturn]] void usage(const char* msg) {
   if (msg) std::cerr << "bench_soft_sphere: " << msg << "\n";
   std::cerr << "usage: bench_soft_sphere [--dim 2|3] [--threads N] [--substeps N] [--warmup N]\n"
                "                         [--count N] [--write-lammps FILE] [--json FILE] [--no-cache]\n"
-               "                         [--label TEXT]\n";
+               "                         [--label TEXT] [--skin F (soft_sphere.neighbor_skin)]\n";
   std::exit(2);
 }
 
@@ -110,6 +111,7 @@ Options parse(int argc, char** argv) {
       else if (a == "--json") o.json = val();
       else if (a == "--no-cache") o.use_cache = false;
       else if (a == "--label") o.label = val();
+      else if (a == "--skin") o.skin = std::stod(val());
       else if (a == "-h" || a == "--help") usage(nullptr);
       else usage(("unknown option " + a).c_str());
     } catch (const std::logic_error&) {
@@ -138,7 +140,9 @@ std::string scene_text(const Options& o, double restitution, int substeps, doubl
   if (o.dim == 3) s << ", 0.0, " << kDepth3;
   s << "] }\n\n[collisions]\nrestitution = " << restitution << "\nfriction = " << kFriction
     << "\ntangential_restitution = 0.0\nwall = { restitution = " << restitution << ", friction = " << kFriction
-    << " }\n\n[soft_sphere]\nnormal_stiffness = " << kStiffness << "\n\n[effects]\ngravity = true\n";
+    << " }\n\n[soft_sphere]\nnormal_stiffness = " << kStiffness << "\n";
+  if (o.skin > 0.0) s << "neighbor_skin = " << o.skin << "\n";
+  s << "\n[effects]\ngravity = true\n";
   return s.str();
 }
 
