@@ -1,14 +1,18 @@
 #pragma once
-// Soft-sphere contact sweep over the full neighbour list: each particle
-// gathers the forces and torques of its own contacts (particles and walls) in
-// list order, so the sums are deterministic without atomics. Label family:
-// dpm::contact.
+// Soft-sphere contact sweep. Each particle gathers the forces and torques of
+// its own contacts (particles and walls) in list order, so the sums are
+// deterministic without atomics. Label family: dpm::contact.
 //
-// Two drivers share one gather: contact_forces() only evaluates F and T
-// (euler integrator, diagnostics, tests); contact_step() is the verlet
-// contact sub-step fused into one pass: it reads x, v, w, evaluates the
-// contacts, and writes the kicked and drifted state into the second buffers,
-// so no thread ever reads a value another thread writes in the same pass.
+// Two ways share one contact evaluation (ContactGather::entry):
+// - contact_forces(): the full list, every pair evaluated from both sides
+//   (the reference; euler integrator, tests);
+// - contact_pairs() + contact_step(): the half list, every pair evaluated
+//   once by its owner into a slot (pass 1, reads the state only), then each
+//   particle gathers its slots and integrates itself in place (pass 2, reads
+//   only its own state and the slots). No thread reads what another thread
+//   writes in the same pass; the result is bit for bit that of the full list
+//   followed by kick() and kick_drift() (tests/test_kernels.cpp). Measured
+//   on 2 CPU cores: 1.5-1.8x faster than the fused full list (docs/performance.md).
 #include <Kokkos_Core.hpp>
 
 #include "laws/soft_sphere.hpp"
