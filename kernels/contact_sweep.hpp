@@ -12,7 +12,8 @@
 //   only its own state and the slots). No thread reads what another thread
 //   writes in the same pass; the result is bit for bit that of the full list
 //   followed by kick() and kick_drift() (tests/test_kernels.cpp). Measured
-//   on 2 CPU cores: 1.5-1.8x faster than the fused full list (docs/performance.md).
+//   here: 1.7x faster than the fused full list on one thread, 1.2-1.65x on two
+//   (docs/performance.md); not yet measured on a GPU.
 #include <Kokkos_Core.hpp>
 
 #include "laws/soft_sphere.hpp"
