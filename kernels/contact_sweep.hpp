@@ -4,9 +4,9 @@
 // deterministic without atomics. Label family: dpm::contact.
 //
 // Two ways share one contact evaluation (ContactGather::entry):
-// - contact_forces(): the full list, every pair evaluated from both sides
-//   (the reference; euler integrator, tests);
-// - contact_pairs() + contact_step(): the half list, every pair evaluated
+// - contact_forces_reference(): the full list, every pair evaluated from
+//   both sides with a history per direction (the oracle of the tests);
+// - contact_pairs() + contact_step() / contact_forces(): every pair evaluated
 //   once by its owner into a slot (pass 1, reads the state only), then each
 //   particle gathers its slots and integrates itself in place (pass 2, reads
 //   only its own state and the slots). No thread reads what another thread
@@ -39,12 +39,11 @@ KOKKOS_INLINE_FUNCTION Vec<D> wall_normal(int w) {
 }
 
 // Evaluates the contacts of particle i. `entry(...)` evaluates one list
-// entry k (partner particle or wall), advancing its tangential displacement
-// by dt and returning the force on i and the arm n x F_t (the torque on i is
-// R_i times the arm, on a partner particle R_j times the same arm); it
-// returns false when the pair does not touch (history reset). The full-list
-// gather sums every entry of i; the half-list pass evaluates only the
-// entries i owns (walls and partners of larger index).
+// entry k (partner particle or wall) with the tangential displacement
+// hist(h), advancing it by dt, and returns the force on i and the arm
+// n x F_t (the torque on i is R_i times the arm, on a partner particle R_j
+// times the same arm); it returns false when the pair does not touch
+// (history reset).
 template <class Space, int D>
 struct ContactGather {
   static constexpr int R = SpinDim<D>::value;
@@ -53,8 +52,7 @@ struct ContactGather {
   Kokkos::View<double* [R], mem> w;
   Kokkos::View<double*, mem> rad;
   Kokkos::View<int*, mem> sp;
-  Kokkos::View<int*, mem> off, partner;
-  Kokkos::View<double* [D], mem> hist;
+  Kokkos::View<int*, mem> off, partner, slot;
   Kokkos::View<double*, mem> sqrt_meff;
   Kokkos::View<SoftSphereParams*, mem> pair, wall;
   int S;
@@ -62,12 +60,13 @@ struct ContactGather {
 
   ContactGather(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl, const ContactTables<Space>& tab,
                 const BoxGeometry& b)
-      : x(p.x), v(p.v), w(p.w), rad(p.radius), sp(p.species), off(nl.offset), partner(nl.partner), hist(nl.xi),
+      : x(p.x), v(p.v), w(p.w), rad(p.radius), sp(p.species), off(nl.offset), partner(nl.partner), slot(nl.slot),
         sqrt_meff(nl.sqrt_meff), pair(tab.pair), wall(tab.wall), S(tab.species), box(b) {}
 
-  KOKKOS_FORCEINLINE_FUNCTION bool entry(const int k, const Vec<D>& xi_, const Vec<D>& vi, const Spin<D>& wi,
-                                         const double ri, const int si, const double dt, Vec<D>& force,
-                                         Spin<D>& arm) const {
+  template <class HistView>
+  KOKKOS_FORCEINLINE_FUNCTION bool entry(const int k, const HistView& hist, const int h, const Vec<D>& xi_,
+                                         const Vec<D>& vi, const Spin<D>& wi, const double ri, const int si,
+                                         const double dt, Vec<D>& force, Spin<D>& arm) const {
     const int j = partner(k);
     if (j >= 0) {
       const Vec<D> d = load<D>(x, j) - xi_;
@@ -79,10 +78,10 @@ struct ContactGather {
         const Vec<D> nrm = inv * d;  // eq 2.40, a -> b
         const Spin<D> wsum = ri * wi + rad(j) * load<R>(w, j);
         const Vec<D> vab = (vi - load<D>(v, j)) + cross(wsum, nrm);  // eq 2.41
-        Vec<D> hk = load<D>(hist, k);
+        Vec<D> hk = load<D>(hist, h);
         const ContactForce<D> c =
-            soft_sphere_contact_sqrtm<D>(pair(si * S + sp(j)), nrm, rs - dist, vab, sqrt_meff(k), 1.0, dt, hk);
-        store<D>(hist, k, hk);
+            soft_sphere_contact_sqrtm<D>(pair(si * S + sp(j)), nrm, rs - dist, vab, sqrt_meff(slot(k)), 1.0, dt, hk);
+        store<D>(hist, h, hk);
         force = c.force;
         arm = c.torque;
         return true;
@@ -94,44 +93,29 @@ struct ContactGather {
       if (gap < ri) {
         const Vec<D> nrm = wall_normal<D>(wc);
         const Vec<D> vab = vi + cross(ri * wi, nrm);
-        Vec<D> hk = load<D>(hist, k);
-        const ContactForce<D> c = soft_sphere_contact_sqrtm<D>(wall(si), nrm, ri - gap, vab, sqrt_meff(k), 1.0, dt, hk);
-        store<D>(hist, k, hk);
+        Vec<D> hk = load<D>(hist, h);
+        const ContactForce<D> c =
+            soft_sphere_contact_sqrtm<D>(wall(si), nrm, ri - gap, vab, sqrt_meff(slot(k)), 1.0, dt, hk);
+        store<D>(hist, h, hk);
         force = c.force;
         arm = c.torque;
         return true;
       }
     }
-    if (hist(k, 0) != 0.0 || hist(k, D - 1) != 0.0 || (D == 3 && hist(k, 1) != 0.0))
-      store<D>(hist, k, Vec<D>::zero());  // contact ended: history reset
+    if (hist(h, 0) != 0.0 || hist(h, D - 1) != 0.0 || (D == 3 && hist(h, 1) != 0.0))
+      store<D>(hist, h, Vec<D>::zero());  // contact ended: history reset
     return false;
-  }
-
-  // full list: force and torque on i from all its entries, in list order
-  KOKKOS_FORCEINLINE_FUNCTION void operator()(const int i, const Vec<D>& xi_, const Vec<D>& vi, const Spin<D>& wi,
-                                              const double dt, Vec<D>& F, Spin<D>& T) const {
-    const double ri = rad(i);
-    const int si = sp(i);
-    F = Vec<D>::zero();
-    T = Spin<D>::zero();
-    const int e1 = off(i + 1);
-    for (int k = off(i); k < e1; ++k) {
-      Vec<D> fk;
-      Spin<D> ak;
-      if (entry(k, xi_, vi, wi, ri, si, dt, fk, ak)) {
-        F = F + fk;
-        T = T + ri * ak;
-      }
-    }
   }
 };
 
-// Computes f, t for every particle from the full list; advances the
-// tangential displacement by dt (dt = 0 evaluates without advancing it).
-// This is the reference evaluation (euler integrator, tests).
+// Full-list reference: every pair evaluated from both sides, each direction
+// with its own tangential displacement in `entry_hist` (one per list entry,
+// zero at the start of a test). Used by the tests as the oracle of the
+// half-list evaluation; the stepper does not use it.
 template <class Space, int D>
-void contact_forces(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
-                    const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
+void contact_forces_reference(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
+                              const ContactTables<Space>& tab, const BoxGeometry& box, double dt,
+                              const Kokkos::View<double* [D], typename Space::memory_space>& entry_hist) {
   constexpr int R = SpinDim<D>::value;
   const ContactGather<Space, D> gather(p, nl, tab, box);
   auto x = p.x;
@@ -139,19 +123,34 @@ void contact_forces(const ParticleViews<Space, D>& p, const NeighborList<Space, 
   auto w = p.w;
   auto f = p.f;
   auto t = p.t;
+  auto rad = p.radius;
+  auto sp = p.species;
+  auto off = nl.offset;
   Kokkos::parallel_for(
-      "dpm::contact::forces", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
+      "dpm::contact::reference", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
-        Vec<D> F;
-        Spin<D> T;
-        gather(i, load<D>(x, i), load<D>(v, i), load<R>(w, i), dt, F, T);
+        const Vec<D> xi_ = load<D>(x, i);
+        const Vec<D> vi = load<D>(v, i);
+        const Spin<D> wi = load<R>(w, i);
+        const double ri = rad(i);
+        Vec<D> F = Vec<D>::zero();
+        Spin<D> T = Spin<D>::zero();
+        for (int k = off(i); k < off(i + 1); ++k) {
+          Vec<D> fk;
+          Spin<D> ak;
+          if (gather.entry(k, entry_hist, k, xi_, vi, wi, ri, sp(i), dt, fk, ak)) {
+            F = F + fk;
+            T = T + ri * ak;
+          }
+        }
         store<D>(f, i, F);
         store<R>(t, i, T);
       });
 }
 
-// Half-list pass: every contact evaluated once, by its owner, into its slot
-// (force on the owner and arm n x F_t; zeros when the pair does not touch).
+// Half-list pass: every contact evaluated once, by its owner, with the
+// history of its slot; the force on the owner and the arm n x F_t go to the
+// slot (zeros when the pair does not touch).
 template <class Space, int D>
 void contact_pairs(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
                    const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
@@ -165,6 +164,7 @@ void contact_pairs(const ParticleViews<Space, D>& p, const NeighborList<Space, D
   auto off = nl.offset;
   auto partner = nl.partner;
   auto slot = nl.slot;
+  auto hist = nl.xi;
   auto force = nl.force;
   auto arm = nl.arm;
   Kokkos::parallel_for(
@@ -176,17 +176,64 @@ void contact_pairs(const ParticleViews<Space, D>& p, const NeighborList<Space, D
         const double ri = rad(i);
         const int si = sp(i);
         for (int k = off(i); k < off(i + 1); ++k) {
-          const int j = partner(k);
-          if (j >= 0 && j < i) continue;  // evaluated by j
+          if (!owns(i, partner(k))) continue;  // evaluated by the partner
+          const int q = slot(k);
           Vec<D> fk;
           Spin<D> ak;
-          if (!gather.entry(k, xi_, vi, wi, ri, si, dt, fk, ak)) {
+          if (!gather.entry(k, hist, q, xi_, vi, wi, ri, si, dt, fk, ak)) {
             fk = Vec<D>::zero();
             ak = Spin<D>::zero();
           }
-          store<D>(force, slot(k), fk);
-          store<R>(arm, slot(k), ak);
+          store<D>(force, q, fk);
+          store<R>(arm, q, ak);
         }
+      });
+}
+
+// Force and torque on particle i from its slots, in list order: the force of
+// an entry i does not own is minus the owner's, which is bit for bit the
+// value the full list computes from i's side (kernels/laws/soft_sphere.hpp).
+template <class Space, int D>
+struct SlotGather {
+  static constexpr int R = SpinDim<D>::value;
+  using mem = typename Space::memory_space;
+  Kokkos::View<int*, mem> off, partner, slot;
+  Kokkos::View<double* [D], mem> force;
+  Kokkos::View<double* [R], mem> arm;
+  explicit SlotGather(const NeighborList<Space, D>& nl)
+      : off(nl.offset), partner(nl.partner), slot(nl.slot), force(nl.force), arm(nl.arm) {}
+  KOKKOS_FORCEINLINE_FUNCTION void operator()(const int i, const double ri, Vec<D>& F, Spin<D>& T) const {
+    F = Vec<D>::zero();
+    T = Spin<D>::zero();
+    for (int k = off(i); k < off(i + 1); ++k) {
+      const int q = slot(k);
+      const Vec<D> fk = load<D>(force, q);
+      const Spin<D> ak = load<R>(arm, q);
+      F = F + (owns(i, partner(k)) ? fk : -fk);
+      T = T + ri * ak;
+    }
+  }
+};
+
+// Contact force and torque of every particle into f, t (euler integrator,
+// the first forces of a run): contact_pairs() followed by this gather.
+template <class Space, int D>
+void contact_forces(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
+                    const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
+  constexpr int R = SpinDim<D>::value;
+  contact_pairs<Space, D>(p, nl, tab, box, dt);
+  const SlotGather<Space, D> gather(nl);
+  auto f = p.f;
+  auto t = p.t;
+  auto rad = p.radius;
+  Kokkos::parallel_for(
+      "dpm::contact::gather", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
+        const int i = static_cast<int>(ii);
+        Vec<D> F;
+        Spin<D> T;
+        gather(i, rad(i), F, T);
+        store<D>(f, i, F);
+        store<R>(t, i, T);
       });
 }
 
@@ -213,11 +260,7 @@ double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, 
   auto rad = p.radius;
   auto mass = p.mass;
   auto work = p.work;
-  auto off = nl.offset;
-  auto partner = nl.partner;
-  auto slot = nl.slot;
-  auto force = nl.force;
-  auto arm = nl.arm;
+  const SlotGather<Space, D> gather(nl);
   auto x_build = nl.x_build;
   const double h = 0.5 * dt;
   double max_d2 = 0.0;
@@ -226,16 +269,9 @@ double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, 
       KOKKOS_LAMBDA(const long ii, double& m) {
         const int i = static_cast<int>(ii);
         const double ri = rad(i);
-        Vec<D> F = Vec<D>::zero();
-        Spin<D> T = Spin<D>::zero();
-        for (int k = off(i); k < off(i + 1); ++k) {
-          const int j = partner(k);
-          const int q = slot(k);
-          const Vec<D> fk = load<D>(force, q);
-          const Spin<D> ak = load<R>(arm, q);
-          F = F + ((j >= 0 && j < i) ? -fk : fk);
-          T = T + ri * ak;
-        }
+        Vec<D> F;
+        Spin<D> T;
+        gather(i, ri, F, T);
         Vec<D> vi = load<D>(v, i);
         Spin<D> wi = load<R>(w, i);
         const double inv_m = 1.0 / mass(i);

@@ -33,6 +33,7 @@ LedgerSums ledger_sums(const ParticleViews<Space, D>& p, const NeighborList<Spac
   auto off = nl.offset;
   auto partner = nl.partner;
   auto hist = nl.xi;
+  auto slot = nl.slot;
   auto pair = tab.pair;
   auto wall = tab.wall;
   const int S = tab.species;
@@ -51,11 +52,9 @@ LedgerSums ledger_sums(const ParticleViews<Space, D>& p, const NeighborList<Spac
         double el = 0.0, pc = 0.0, wcn = 0.0;
         for (int e = off(i); e < off(i + 1); ++e) {
           const int j = partner(e);
-          const Vec<D> xi = load<D>(hist, e);
+          if (!owns(i, j)) continue;  // each contact once, from its owner (slot history)
+          const Vec<D> xi = load<D>(hist, slot(e));
           if (j >= 0) {
-            // each pair once, from its owner (the smaller index): the half-list
-            // step keeps the tangential history there
-            if (j < i) continue;
             double d2 = 0.0;
             for (int k = 0; k < D; ++k) {
               const double d = x(j, k) - x(i, k);
