@@ -8,6 +8,12 @@ target_compile_definitions(dpm_core PRIVATE DPM_VERSION="${PROJECT_VERSION}")
 target_include_directories(dpm_core PRIVATE ${DPM_GENERATED})
 add_dependencies(dpm_core dpm_git_hash)
 
+# scene.cpp is host-only (toml++, which nvcc cannot parse): with a CUDA Kokkos
+# nvcc_wrapper compiles it with the host compiler alone.
+if("${Kokkos_DEVICES}" MATCHES "CUDA" AND CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
+  set_source_files_properties(scene.cpp PROPERTIES COMPILE_OPTIONS "--host-only")
+endif()
+
 add_executable(dpm main.cpp)
 target_link_libraries(dpm PRIVATE dpm_core CLI11::CLI11)
 target_compile_options(dpm PRIVATE ${DPM_WARNINGS})

@@ -13,7 +13,7 @@
 
 #include <toml++/toml.h>
 
-#include "../kernels/laws/soft_sphere.hpp"
+#include "../kernels/laws/soft_sphere_params.hpp"
 
 namespace dpm {
 
@@ -173,7 +173,6 @@ class TableReader {
     }
   }
   const std::string& file() const { return file_; }
-  const std::string& prefix() const { return prefix_; }
   const toml::table& raw() const { return t_; }
 
  private:

@@ -49,10 +49,10 @@ std::size_t estimate_bytes(const Scene& s) {
   // per particle: x at the list build, list offset, cell index and slot in the cell list
   const double fixed = sizeof(double) * D + 4 * sizeof(int);
   // list entries per particle in a dense packing with the default skin
-  // (measured: ~6 in 2-D, ~12 in 3-D): partner, slot (int), history (D
-  // doubles), sqrt(m_eff); about half of them own a slot with force and arm
+  // (measured: ~6 in 2-D, ~12 in 3-D): partner and slot (int); half of them
+  // own a slot: history (D), sqrt(m_eff), force (D) and arm (R) doubles
   const double entries = D == 2 ? 6.0 : 12.0;
-  const double per_entry = 2 * sizeof(int) + sizeof(double) * (D + 1) + 0.5 * sizeof(double) * (D + R);
+  const double per_entry = 2 * sizeof(int) + 0.5 * sizeof(double) * (2 * D + 1 + R);
   return static_cast<std::size_t>(n * (state + fixed + entries * per_entry));
 }
 
