@@ -4,7 +4,9 @@ add_library(dpm_core
 target_include_directories(dpm_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(dpm_core PUBLIC Kokkos::kokkos Eigen3::Eigen tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
 target_compile_options(dpm_core PRIVATE ${DPM_WARNINGS})
-target_compile_definitions(dpm_core PRIVATE DPM_VERSION="${PROJECT_VERSION}")
+# only runner.cpp needs the version (nvcc_wrapper's host-only path mangles
+# quoted definitions, so scene.cpp must not get it)
+set_source_files_properties(runner.cpp PROPERTIES COMPILE_DEFINITIONS DPM_VERSION="${PROJECT_VERSION}")
 target_include_directories(dpm_core PRIVATE ${DPM_GENERATED})
 add_dependencies(dpm_core dpm_git_hash)
 
