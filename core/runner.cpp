@@ -8,9 +8,9 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
-#include "../kernels/laws/soft_sphere.hpp"
 #include "output.hpp"
 #include "particles.hpp"
 #include "scene.hpp"
@@ -115,21 +115,12 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
     }
     if (s.model == "soft-sphere") {
       out << "contact times (eq 2.55; B2 = 1/m_a + 1/m_b, 1/m_a against a wall), smallest particles:\n";
-      const double kn = s.normal_stiffness, kt = s.tangential_stiffness_ratio * kn;
-      double worst = 1e300;
-      auto m_of = [](const SpeciesSpec& sp) { return sp.density * M_PI / 6.0 * std::pow(sp.min_diameter(), 3); };
-      for (int a = 0; a < S; ++a)
-        for (int b = a; b <= S; ++b) {
-          const bool wall = b == S;
-          const CollisionSpec& c = wall ? s.wall[a] : s.pair[a * S + b];
-          const double b2 = 1.0 / m_of(s.species[a]) + (wall ? 0.0 : 1.0 / m_of(s.species[b]));
-          const double tn = normal_contact_time(c.restitution, b2, kn);
-          const double tt = kt > 0 ? tangential_contact_time(c.tangential_restitution, b2, kt) : 1e300;
-          worst = std::min(worst, std::min(tn, tt));
-          out << "  " << s.species[a].name << "-" << (wall ? std::string("wall") : s.species[b].name)
-              << ": normal " << tn << " s (" << tn / s.contact_dt() << " contact steps), tangential " << tt
-              << " s (" << tt / s.contact_dt() << ")\n";
-        }
+      double worst = std::numeric_limits<double>::infinity();
+      for (const PairContactTime& c : contact_times(s)) {
+        worst = std::min(worst, c.shortest());
+        out << "  " << c.pair << ": normal " << c.normal << " s (" << c.normal / s.contact_dt()
+            << " contact steps), tangential " << c.tangential << " s (" << c.tangential / s.contact_dt() << ")\n";
+      }
       out << "  smallest contact time / DT_contact = " << worst / s.contact_dt() << " (needs > 3, thesis §5.3)\n";
     }
     const double snaps = std::floor(s.duration / s.output_interval + 1e-9) + 2;

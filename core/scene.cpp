@@ -467,22 +467,11 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
       const double dtc = s.contact_dt();
       double worst = std::numeric_limits<double>::infinity();
       std::string worst_pair;
-      auto mass_of = [](const SpeciesSpec& sp) { return sp.density * M_PI / 6.0 * std::pow(sp.min_diameter(), 3); };
-      for (int a = 0; a < S; ++a) {
-        for (int b = a; b <= S; ++b) {
-          const bool wall = b == S;
-          const CollisionSpec& c = wall ? s.wall[a] : s.pair[a * S + b];
-          const double b2 = 1.0 / mass_of(s.species[a]) + (wall ? 0.0 : 1.0 / mass_of(s.species[b]));
-          double t = normal_contact_time(c.restitution, b2, s.normal_stiffness);
-          if (s.tangential_stiffness_ratio > 0.0)
-            t = std::min(t, tangential_contact_time(c.tangential_restitution, b2,
-                                                    s.tangential_stiffness_ratio * s.normal_stiffness));
-          if (t < worst) {
-            worst = t;
-            worst_pair = s.species[a].name + "-" + (wall ? std::string("wall") : s.species[b].name);
-          }
+      for (const PairContactTime& c : contact_times(s))
+        if (c.shortest() < worst) {
+          worst = c.shortest();
+          worst_pair = c.pair;
         }
-      }
       if (!(worst / dtc > 3.0)) {
         std::ostringstream o;
         o << "contact time " << fmt(worst) << " s (eq 2.55, pair " << worst_pair << ") spans only "
@@ -504,6 +493,26 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
   }
   top.finish();
   return s;
+}
+
+std::vector<PairContactTime> contact_times(const Scene& s) {
+  const int S = s.species_count();
+  const double kn = s.normal_stiffness, kt = s.tangential_stiffness_ratio * kn;
+  auto mass_of = [](const SpeciesSpec& sp) { return sp.density * M_PI / 6.0 * std::pow(sp.min_diameter(), 3); };
+  std::vector<PairContactTime> out;
+  for (int a = 0; a < S; ++a)
+    for (int b = a; b <= S; ++b) {
+      const bool wall = b == S;
+      const CollisionSpec& c = wall ? s.wall[a] : s.pair[a * S + b];
+      const double b2 = 1.0 / mass_of(s.species[a]) + (wall ? 0.0 : 1.0 / mass_of(s.species[b]));
+      PairContactTime t;
+      t.pair = s.species[a].name + "-" + (wall ? std::string("wall") : s.species[b].name);
+      t.normal = normal_contact_time(c.restitution, b2, kn);
+      t.tangential = kt > 0.0 ? tangential_contact_time(c.tangential_restitution, b2, kt)
+                              : std::numeric_limits<double>::infinity();
+      out.push_back(t);
+    }
+  return out;
 }
 
 Scene parse_scene(const std::string& path, const std::vector<std::string>& overrides) {

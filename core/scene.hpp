@@ -90,6 +90,17 @@ struct Scene {
   int species_index(const std::string& name) const;  // -1 if absent
 };
 
+// Contact times of one pair kind (eqs 2.55 and 2.58, B2 = 1/m_a + 1/m_b, or
+// 1/m_a against a wall) for the smallest particles of the species, which
+// have the shortest contacts. tangential is infinite when k_t = 0.
+struct PairContactTime {
+  std::string pair;  // "a-b" or "a-wall"
+  double normal = 0.0, tangential = 0.0;
+  double shortest() const { return normal < tangential ? normal : tangential; }
+};
+// Every species pair and species-wall kind, in the order a <= b, wall last.
+std::vector<PairContactTime> contact_times(const Scene& s);
+
 // Reads and validates a scene. `overrides` are "key.path=value" strings
 // (value in TOML syntax; bare words are taken as strings).
 Scene parse_scene(const std::string& path, const std::vector<std::string>& overrides = {});

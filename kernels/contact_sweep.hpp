@@ -18,6 +18,7 @@
 
 #include "laws/soft_sphere.hpp"
 #include "neighbor_list.hpp"
+#include "integrate.hpp"
 #include "particle_views.hpp"
 
 namespace dpm {
@@ -68,40 +69,42 @@ struct ContactGather {
                                          const Vec<D>& vi, const Spin<D>& wi, const double ri, const int si,
                                          const double dt, Vec<D>& force, Spin<D>& arm) const {
     const int j = partner(k);
+    SoftSphereParams prm;
+    Vec<D> nrm, vab;
+    double overlap;
     if (j >= 0) {
       const Vec<D> d = load<D>(x, j) - xi_;
       const double d2 = dot(d, d);
       const double rs = ri + rad(j);
-      if (d2 < rs * rs) {
-        const double dist = sqrt_(d2);
-        const double inv = 1.0 / dist;
-        const Vec<D> nrm = inv * d;  // eq 2.40, a -> b
-        const Spin<D> wsum = ri * wi + rad(j) * load<R>(w, j);
-        const Vec<D> vab = (vi - load<D>(v, j)) + cross(wsum, nrm);  // eq 2.41
-        Vec<D> hk = load<D>(hist, h);
-        const ContactForce<D> c =
-            soft_sphere_contact_sqrtm<D>(pair(si * S + sp(j)), nrm, rs - dist, vab, sqrt_meff(slot(k)), 1.0, dt, hk);
-        store<D>(hist, h, hk);
-        force = c.force;
-        arm = c.torque;
-        return true;
-      }
+      if (!(d2 < rs * rs)) return reset(hist, h);
+      const double dist = sqrt_(d2);
+      const double inv = 1.0 / dist;
+      nrm = inv * d;  // eq 2.40, a -> b
+      const Spin<D> wsum = ri * wi + rad(j) * load<R>(w, j);
+      vab = (vi - load<D>(v, j)) + cross(wsum, nrm);  // eq 2.41
+      overlap = rs - dist;
+      prm = pair(si * S + sp(j));
     } else {
       const int wc = partner_wall(j);
       const int axis = wc / 2;
       const double gap = (wc % 2 == 0) ? xi_[axis] : box.length[axis] - xi_[axis];
-      if (gap < ri) {
-        const Vec<D> nrm = wall_normal<D>(wc);
-        const Vec<D> vab = vi + cross(ri * wi, nrm);
-        Vec<D> hk = load<D>(hist, h);
-        const ContactForce<D> c =
-            soft_sphere_contact_sqrtm<D>(wall(si), nrm, ri - gap, vab, sqrt_meff(slot(k)), 1.0, dt, hk);
-        store<D>(hist, h, hk);
-        force = c.force;
-        arm = c.torque;
-        return true;
-      }
+      if (!(gap < ri)) return reset(hist, h);
+      nrm = wall_normal<D>(wc);
+      vab = vi + cross(ri * wi, nrm);  // the wall does not move
+      overlap = ri - gap;
+      prm = wall(si);
     }
+    Vec<D> hk = load<D>(hist, h);
+    const ContactForce<D> c = soft_sphere_contact_sqrtm<D>(prm, nrm, overlap, vab, sqrt_meff(slot(k)), 1.0, dt, hk);
+    store<D>(hist, h, hk);
+    force = c.force;
+    arm = c.torque;
+    return true;
+  }
+
+  // a pair that does not touch has no history; returns false
+  template <class HistView>
+  KOKKOS_FORCEINLINE_FUNCTION static bool reset(const HistView& hist, const int h) {
     if (hist(h, 0) != 0.0 || hist(h, D - 1) != 0.0 || (D == 3 && hist(h, 1) != 0.0))
       store<D>(hist, h, Vec<D>::zero());  // contact ended: history reset
     return false;
@@ -275,38 +278,20 @@ double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, 
         Vec<D> vi = load<D>(v, i);
         Spin<D> wi = load<R>(w, i);
         const double inv_m = 1.0 / mass(i);
-        const double inv_i = 1.0 / (0.4 * mass(i) * ri * ri);  // I = 2/5 m R^2, eq 2.8
-        double wk = work(i);
-        {  // second half kick (kick())
-          double pw = 0.0;
-          for (int k = 0; k < D; ++k) pw += F[k] * vi[k];
-          for (int k = 0; k < R; ++k) pw += T[k] * wi[k];
-          wk += pw * h;
-          for (int k = 0; k < D; ++k) vi[k] += (F[k] * inv_m - (k == 1 ? g : 0.0)) * h;
-          for (int k = 0; k < R; ++k) wi[k] += T[k] * inv_i * h;
-        }
-        store<D>(v, i, vi);
-        store<R>(w, i, wi);
+        const double inv_i = inverse_inertia(mass(i), ri);
+        // second half kick (kick())
+        double wk = work(i) + power<D>(F, T, vi, wi) * h;
+        kick_one<D>(F, T, inv_m, inv_i, g, h, false, vi, wi);
         if (last) {
+          store<D>(v, i, vi);
+          store<R>(w, i, wi);
           store<D>(f, i, F);
           store<R>(t, i, T);
           work(i) = wk;
           return;
         }
-        {  // first half kick and drift of the next sub-step (kick_drift())
-          double pw = 0.0;
-          for (int k = 0; k < D; ++k) {
-            const double vk = vi[k] + (F[k] * inv_m - (k == 1 ? g : 0.0)) * h;
-            vi[k] = vk;
-            pw += F[k] * vk;
-          }
-          for (int k = 0; k < R; ++k) {
-            const double w1 = wi[k] + T[k] * inv_i * h;
-            wi[k] = w1;
-            pw += T[k] * w1;
-          }
-          wk += 0.5 * pw * dt;
-        }
+        // first half kick and drift of the next sub-step (kick_drift())
+        wk += 0.5 * kick_one<D>(F, T, inv_m, inv_i, g, h, false, vi, wi) * dt;
         double d2 = 0.0;
         for (int k = 0; k < D; ++k) {
           const double xk = x(i, k) + vi[k] * dt;

@@ -21,14 +21,51 @@
 
 namespace dpm {
 
-// v += (F/m) h, w += (T/I) h, x += v dt_drift; returns the largest squared
+// ---- one particle --------------------------------------------------------
+
+// 1 / I with I = 2/5 m R^2 (eq 2.8)
+KOKKOS_FORCEINLINE_FUNCTION double inverse_inertia(double m, double r) { return 1.0 / (0.4 * m * r * r); }
+
+// Power F.v + T.w of a force and torque at the given velocities.
+template <int D>
+KOKKOS_FORCEINLINE_FUNCTION double power(const Vec<D>& F, const Spin<D>& T, const Vec<D>& v, const Spin<D>& w) {
+  double pw = 0.0;
+  for (int k = 0; k < D; ++k) pw += F[k] * v[k];
+  for (int k = 0; k < SpinDim<D>::value; ++k) pw += T[k] * w[k];
+  return pw;
+}
+
+// Kick: v += (F/m - g e_y) h, w += (T/I) h. Returns F.u + T.u_w, where u is
+// the velocity after the kick or, with `midpoint`, the mean of the
+// velocities before and after it. `g` is a uniform external acceleration
+// along -y (gravity); it does no booked work (its work is the change of
+// potential energy).
+template <int D>
+KOKKOS_FORCEINLINE_FUNCTION double kick_one(const Vec<D>& F, const Spin<D>& T, double inv_m, double inv_i,
+                                            double g, double h, bool midpoint, Vec<D>& v, Spin<D>& w) {
+  double pw = 0.0;
+  for (int k = 0; k < D; ++k) {
+    const double v0 = v[k];
+    const double vk = v0 + (F[k] * inv_m - (k == 1 ? g : 0.0)) * h;
+    v[k] = vk;
+    pw += F[k] * (midpoint ? 0.5 * (v0 + vk) : vk);
+  }
+  for (int k = 0; k < SpinDim<D>::value; ++k) {
+    const double w0 = w[k];
+    const double wk = w0 + T[k] * inv_i * h;
+    w[k] = wk;
+    pw += T[k] * (midpoint ? 0.5 * (w0 + wk) : wk);
+  }
+  return pw;
+}
+
+// ---- kernels over all particles -------------------------------------------
+
+// Kick (kick_one), then x += v dt_drift; returns the largest squared
 // displacement since the list build (for the rebuild test).
-// Work: work += weight * (F.u + T.u_w) * dt_drift, where u is the velocity
-// after the kick (verlet: the half-step velocity that drives the drift) or,
-// with `midpoint`, the mean of the velocities before and after the kick
-// (euler: then the kick's kinetic-energy change equals the booked work).
-// `g` is a uniform external acceleration along -y (gravity) added to the
-// kick; it does no booked work (its work is the change of potential energy).
+// Work: work += weight * (F.u + T.u_w) * dt_drift, with u as in kick_one
+// (verlet: the half-step velocity that drives the drift; euler, with
+// `midpoint`: then the kick's kinetic-energy change equals the booked work).
 template <class Space, int D, class XB>
 double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h, double dt_drift,
                   double work_weight, bool midpoint, double g) {
@@ -45,25 +82,16 @@ double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h,
   Kokkos::parallel_reduce(
       "dpm::integrate::kick_drift", Kokkos::RangePolicy<Space>(0, p.size()),
       KOKKOS_LAMBDA(const long i, double& m) {
-        const double inv_m = 1.0 / mass(i);
-        const double inv_i = 1.0 / (0.4 * mass(i) * rad(i) * rad(i));  // I = 2/5 m R^2, eq 2.8
-        double pw = 0.0;
-        for (int k = 0; k < D; ++k) {
-          const double v0 = v(i, k);
-          const double vk = v0 + (f(i, k) * inv_m - (k == 1 ? g : 0.0)) * h;
-          v(i, k) = vk;
-          pw += f(i, k) * (midpoint ? 0.5 * (v0 + vk) : vk);
-        }
-        for (int k = 0; k < R; ++k) {
-          const double w0 = w(i, k);
-          const double wk = w0 + t(i, k) * inv_i * h;
-          w(i, k) = wk;
-          pw += t(i, k) * (midpoint ? 0.5 * (w0 + wk) : wk);
-        }
+        Vec<D> vi = load<D>(v, i);
+        Spin<D> wi = load<R>(w, i);
+        const double pw = kick_one<D>(load<D>(f, i), load<R>(t, i), 1.0 / mass(i), inverse_inertia(mass(i), rad(i)),
+                                      g, h, midpoint, vi, wi);
+        store<D>(v, i, vi);
+        store<R>(w, i, wi);
         work(i) += work_weight * pw * dt_drift;
         double d2 = 0.0;
         for (int k = 0; k < D; ++k) {
-          const double xk = x(i, k) + v(i, k) * dt_drift;
+          const double xk = x(i, k) + vi[k] * dt_drift;
           x(i, k) = xk;
           const double d = xk - x_build(i, k);
           d2 += d * d;
@@ -74,8 +102,8 @@ double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h,
   return max_d2;
 }
 
-// Second half kick of the verlet scheme: work += 0.5 (F.v_half) dt first,
-// then v += (F/m) h.
+// Second half kick of the verlet scheme: work += (F.v_half) work_dt first,
+// then the kick.
 template <class Space, int D>
 void kick(const ParticleViews<Space, D>& p, double h, double work_dt, double g) {
   constexpr int R = SpinDim<D>::value;
@@ -88,14 +116,14 @@ void kick(const ParticleViews<Space, D>& p, double h, double work_dt, double g) 
   auto work = p.work;
   Kokkos::parallel_for(
       "dpm::integrate::kick", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long i) {
-        const double inv_m = 1.0 / mass(i);
-        const double inv_i = 1.0 / (0.4 * mass(i) * rad(i) * rad(i));
-        double pw = 0.0;
-        for (int k = 0; k < D; ++k) pw += f(i, k) * v(i, k);
-        for (int k = 0; k < R; ++k) pw += t(i, k) * w(i, k);
-        work(i) += pw * work_dt;
-        for (int k = 0; k < D; ++k) v(i, k) += (f(i, k) * inv_m - (k == 1 ? g : 0.0)) * h;
-        for (int k = 0; k < R; ++k) w(i, k) += t(i, k) * inv_i * h;
+        const Vec<D> F = load<D>(f, i);
+        const Spin<D> T = load<R>(t, i);
+        Vec<D> vi = load<D>(v, i);
+        Spin<D> wi = load<R>(w, i);
+        work(i) += power<D>(F, T, vi, wi) * work_dt;
+        kick_one<D>(F, T, 1.0 / mass(i), inverse_inertia(mass(i), rad(i)), g, h, false, vi, wi);
+        store<D>(v, i, vi);
+        store<R>(w, i, wi);
       });
 }
 
