@@ -1,5 +1,7 @@
 #include "output.hpp"
 
+#include <csignal>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +12,15 @@
 
 namespace dpm {
 namespace {
+
+// Fault injection for the crash-safety test (docs/output.md): with
+// DPM_FAULT_KILL_IN_SNAPSHOT=N the process kills itself with SIGKILL in the
+// middle of writing snapshot N (its particle data written, its count not
+// yet), the worst moment for a crash. Unset in normal use.
+long fault_kill_snapshot() {
+  const char* s = std::getenv("DPM_FAULT_KILL_IN_SNAPSHOT");
+  return s && *s ? std::strtol(s, nullptr, 10) : -1;
+}
 
 struct H5Error : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -220,6 +231,10 @@ void OutputFile::write_snapshot(double time, long step, const HostParticles& p) 
   flush_series();
   write_record(file_, "particles/position", H5T_NATIVE_DOUBLE, snapshots_, p.position.data());
   write_record(file_, "particles/velocity", H5T_NATIVE_DOUBLE, snapshots_, p.velocity.data());
+  if (snapshots_ == fault_kill_snapshot()) {
+    check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+    std::raise(SIGKILL);
+  }
   write_record(file_, "particles/angular_velocity", H5T_NATIVE_DOUBLE, snapshots_, p.angular_velocity.data());
   write_record(file_, "particles/radius", H5T_NATIVE_DOUBLE, snapshots_, p.radius.data());
   write_record(file_, "particles/species", H5T_NATIVE_INT, snapshots_, p.species.data());

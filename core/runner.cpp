@@ -48,12 +48,13 @@ std::string human_bytes(double b) {
 
 const std::vector<std::string> kSeries = {"time",    "kinetic",       "rotational",    "potential",
                                           "elastic", "dissipated",    "total",         "pair_contacts",
-                                          "wall_contacts", "max_overlap", "list_rebuilds", "substeps"};
+                                          "wall_contacts", "max_overlap", "list_rebuilds", "substeps",
+                                          "iterations"};
 
 std::vector<double> series_row(const Ledger& l, long substeps) {
   return {l.time,       l.kinetic, l.rotational,    l.potential,     l.elastic,
           l.dissipated, l.total,   l.pair_contacts, l.wall_contacts, l.max_overlap,
-          static_cast<double>(l.list_rebuilds), static_cast<double>(substeps)};
+          static_cast<double>(l.list_rebuilds), static_cast<double>(substeps), static_cast<double>(l.iterations)};
 }
 
 // air at the thesis' conditions (chapter 3): ideal gas, M = 28.8e-3 kg/mol
@@ -84,7 +85,7 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
     if (s.dimension == 3) out << " x " << s.depth;
     out << " m, duration " << s.duration << " s, model " << s.model << "\n";
     out << "  DT = " << s.dt << " s, DT_contact = " << s.contact_dt() << " s (" << s.contact_substeps
-        << " sub-steps), integrator " << (s.integrator == Integrator::Euler ? "euler" : "verlet") << "\n";
+        << " sub-steps), integrator " << integrator_name(s.integrator) << "\n";
     double total_mass = 0.0;
     std::vector<double> mass(S, 0.0);
     std::vector<long> count(S, 0);

@@ -38,6 +38,10 @@ int Scene::species_index(const std::string& n) const {
   return -1;
 }
 
+const char* integrator_name(Integrator i) {
+  return i == Integrator::Euler ? "euler" : i == Integrator::Verlet ? "verlet" : "discrete-gradient";
+}
+
 namespace {
 
 std::string fmt(double v) {
@@ -337,8 +341,12 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
     s.contact_substeps = static_cast<int>(r.integer("contact_substeps", 10, 1, 1000000));
     s.output_interval = r.number("output_interval", s.duration / 10.0, 0.0, 1e6, true, "s");
     s.series_interval = r.number("series_interval", std::min(s.output_interval, s.duration) / 10.0, 0.0, 1e6, true, "s");
-    std::string integ = r.string("integrator", "verlet", {"euler", "verlet"});
-    s.integrator = integ == "euler" ? Integrator::Euler : Integrator::Verlet;
+    std::string integ = r.string("integrator", "verlet", {"euler", "verlet", "discrete-gradient"});
+    s.integrator = integ == "euler"   ? Integrator::Euler
+                   : integ == "verlet" ? Integrator::Verlet
+                                       : Integrator::DiscreteGradient;
+    s.iteration_tolerance = r.number("iteration_tolerance", 1e-10, 1e-15, 1e-3, false, "");
+    s.max_iterations = static_cast<int>(r.integer("max_iterations", 30, 2, 10000));
     if (s.dt > s.duration) r.fail("dt", "is longer than scene.duration (" + fmt(s.duration) + " s)", r.raw().get("dt"));
     r.finish();
   }

@@ -17,7 +17,7 @@ struct SceneError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class Integrator { Euler, Verlet };
+enum class Integrator { Euler, Verlet, DiscreteGradient };
 enum class SizeKind { Uniform, Lognormal };
 enum class PlacementKind { Lattice, Random, File };
 
@@ -66,6 +66,8 @@ struct Scene {
   double output_interval = 0.0;
   double series_interval = 0.0;
   Integrator integrator = Integrator::Verlet;
+  double iteration_tolerance = 1e-10;  // discrete-gradient: relative velocity change
+  int max_iterations = 30;             // discrete-gradient: per contact sub-step
 
   std::string model = "soft-sphere";
   std::vector<SpeciesSpec> species;
@@ -100,6 +102,9 @@ struct PairContactTime {
 };
 // Every species pair and species-wall kind, in the order a <= b, wall last.
 std::vector<PairContactTime> contact_times(const Scene& s);
+
+// The scene spelling of an integrator ("euler", "verlet", "discrete-gradient").
+const char* integrator_name(Integrator i);
 
 // Reads and validates a scene. `overrides` are "key.path=value" strings
 // (value in TOML syntax; bare words are taken as strings).

@@ -24,6 +24,7 @@ struct Ledger {
   double kinetic = 0, rotational = 0, potential = 0, elastic = 0, dissipated = 0, total = 0;
   double pair_contacts = 0, wall_contacts = 0, max_overlap = 0;
   long list_rebuilds = 0;
+  long iterations = 0;  // discrete-gradient fixed-point iterations so far (0 for the other integrators)
 };
 
 struct StageStat {

@@ -4,10 +4,12 @@
 // rebuilt whenever a particle has moved half the skin.
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "../kernels/contact_sweep.hpp"
 #include "../kernels/diagnostics.hpp"
+#include "../kernels/discrete_gradient.hpp"
 #include "../kernels/integrate.hpp"
 #include "simulation.hpp"
 
@@ -77,6 +79,19 @@ class SoftSphereStepper final : public Simulation {
     g_ = s.gravity ? s.gravity_acceleration : 0.0;
     dt_ = s.dt;
     dtc_ = s.contact_dt();
+    if (s.integrator == Integrator::DiscreteGradient) {  // its state exists only when it is used
+      dg_.x0 = decltype(dg_.x0)("dpm::dg::x0", n);
+      dg_.v0 = decltype(dg_.v0)("dpm::dg::v0", n);
+      dg_.w0 = decltype(dg_.w0)("dpm::dg::w0", n);
+      // A position carries a round-off of eps * (box size); through the
+      // stiffest spring it moves a velocity by k h / m times that, which is
+      // where the iteration stops improving.
+      double m_min = std::numeric_limits<double>::infinity(), k_max = 0.0, len = 0.0;
+      for (long i = 0; i < n; ++i) m_min = std::min(m_min, hp.mass[i]);
+      for (int k = 0; k < D; ++k) len = std::max(len, box_.length[k]);
+      k_max = s.normal_stiffness * std::max(1.0, s.tangential_stiffness_ratio);
+      if (n > 0) dg_floor_ = 4.0 * std::numeric_limits<double>::epsilon() * len * k_max * dtc_ / m_min;
+    }
     rebuild();
     timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, 0.0); });
     Ledger l0 = ledger();
@@ -86,9 +101,9 @@ class SoftSphereStepper final : public Simulation {
   void advance() override {
     const bool verlet = scene_.integrator == Integrator::Verlet;
     const double half_skin2 = 0.25 * skin_ * skin_;
-    // euler (thesis): external impulse once per DT; verlet: the external
-    // acceleration enters every contact sub-step's kicks
-    if (!verlet && g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, dt_); });
+    // euler (thesis): external impulse once per DT; verlet and
+    // discrete-gradient: the external acceleration enters every sub-step
+    if (scene_.integrator == Integrator::Euler && g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, dt_); });
     const double ga = verlet ? g_ : 0.0;
     if (verlet) {
       // first half kick and drift with the forces of the last evaluation,
@@ -103,6 +118,16 @@ class SoftSphereStepper final : public Simulation {
           contact_pairs<Space, D>(p_, nl_, tab_, box_, dtc_);
           d2 = contact_step<Space, D>(p_, nl_, dtc_, ga, last);
         });
+        ++substeps_;
+      }
+    } else if (scene_.integrator == Integrator::DiscreteGradient) {
+      for (int s = 0; s < scene_.contact_substeps; ++s) {
+        double d2 = 0.0, vmax = 0.0;
+        timed("contact", [&] { d2 = dg_substep(vmax); });
+        // the list must hold every pair that can touch during the next
+        // sub-step, which moves a particle by at most about dt vmax
+        const double reach = 0.5 * skin_ - 2.0 * dtc_ * vmax;
+        if (reach <= 0.0 || d2 > reach * reach) rebuild();
         ++substeps_;
       }
     } else {
@@ -124,7 +149,8 @@ class SoftSphereStepper final : public Simulation {
   long substeps_done() const override { return substeps_; }
   std::string backend() const override { return backend_; }
   const std::map<std::string, StageStat>& stages() const override { return stages_; }
-  std::size_t bytes() const override { return p_.bytes() + nl_.bytes() + cl_.bytes(); }
+  std::size_t bytes() const override { return p_.bytes() + nl_.bytes() + cl_.bytes() + dg_.bytes(); }
+  long iterations() const { return iterations_; }
 
   Ledger ledger() override {
     LedgerSums s;
@@ -141,6 +167,7 @@ class SoftSphereStepper final : public Simulation {
     l.wall_contacts = s.wall_contacts;
     l.max_overlap = s.max_overlap;
     l.list_rebuilds = rebuilds_;
+    l.iterations = iterations_;
     if (!s.finite) fail_nonfinite();
     if (s.max_overlap > scene_.max_overlap) fail_overlap(s.max_overlap);
     return l;
@@ -187,8 +214,37 @@ class SoftSphereStepper final : public Simulation {
     timed("neighbor", [&] {
       bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
       build_neighbor_list<Space, D>(p_.x, p_.radius, p_.mass, p_.size(), skin_, box_, grid_, cl_, nl_);
+      if (dg_.x0.extent(0) > 0 && dg_.xi_new.extent(0) != nl_.xi.extent(0))
+      {
+        dg_.xi_new = decltype(dg_.xi_new)("dpm::dg::xi_new", nl_.xi.extent(0));
+        dg_.f_t = decltype(dg_.f_t)("dpm::dg::f_t", nl_.xi.extent(0));
+      }
     });
     ++rebuilds_;
+  }
+
+  // One discrete-gradient contact sub-step (kernels/discrete_gradient.hpp):
+  // fixed-point iteration to scene.iteration_tolerance of the largest speed.
+  // Returns the largest squared displacement since the list build and sets
+  // vmax to the largest speed at the start of the sub-step.
+  double dg_substep(double& vmax) {
+    vmax = dg_begin<Space, D>(p_, dg_, dtc_, g_);
+    const double tol = std::max(scene_.iteration_tolerance * (vmax + std::abs(g_) * dtc_), dg_floor_);
+    double change = 0.0;
+    for (int it = 0; it < scene_.max_iterations; ++it) {
+      dg_contact_pairs<Space, D>(p_, dg_, nl_, tab_, box_, dtc_, it == 0);
+      change = dg_update<Space, D>(p_, dg_, nl_, dtc_, g_);
+      ++iterations_;
+      if (!(change > tol)) return dg_finish<Space, D>(p_, dg_, nl_, dtc_);
+    }
+    std::ostringstream o;
+    o.precision(4);
+    o << "the discrete-gradient iteration did not converge in time.max_iterations = " << scene_.max_iterations
+      << " iterations at t = " << time_ << " s (last velocity change " << change << " m/s, tolerance "
+      << tol << " m/s). The contact sub-step is too long for the stiffness: raise "
+      << "time.contact_substeps (or time.max_iterations), or use integrator = \"verlet\".";
+    if (!std::isfinite(change)) fail_nonfinite();
+    throw NumericalError(o.str());
   }
 
   std::string where(long i, const HostParticles& hp) const {
@@ -264,7 +320,9 @@ class SoftSphereStepper final : public Simulation {
   BoxGeometry box_;
   CellGrid<D> grid_;
   double skin_ = 0, g_ = 0, dt_ = 0, dtc_ = 0, time_ = 0, elastic0_ = 0;
-  long step_ = 0, substeps_ = 0, rebuilds_ = 0;
+  DgState<Space, D> dg_;
+  double dg_floor_ = 0.0;  // round-off floor of the iteration's velocity change
+  long step_ = 0, substeps_ = 0, rebuilds_ = 0, iterations_ = 0;
   std::map<std::string, StageStat> stages_;
 };
 

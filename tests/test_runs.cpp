@@ -134,6 +134,15 @@ TEST_CASE("same scene and seed: same bits on 1 and 2 threads and on Serial (3-D)
   check_determinism(pour_3d("det3d", 0.06), "det3d");
 }
 
+TEST_CASE("same scene and seed: same bits on 1 and 2 threads and on Serial (2-D, discrete-gradient)",
+          "[determinism][discrete-gradient]") {
+  std::string text = pour_2d("detdg", 0.03);
+  const std::string from = "contact_substeps = 10\n";
+  REQUIRE(text.find(from) != std::string::npos);
+  text.replace(text.find(from), from.size(), from + "integrator = \"discrete-gradient\"\n");
+  check_determinism(text, "detdg");
+}
+
 TEST_CASE("a run restarted from its own final snapshot reproduces the positions", "[output]") {
   ScratchDir dir("restart");
   std::string scene = dir.write("a.toml", pour_2d("first", 0.05));
@@ -173,10 +182,46 @@ TEST_CASE("a run restarted from its own final snapshot reproduces the positions"
   CHECK(diff == 0);  // snapshot 0 of the restart is the last snapshot of the first run, bit for bit
 }
 
+// Compares the first `count` snapshots' positions and velocities of two files.
+long snapshot_differences(const std::string& a_file, const std::string& b_file, long count, size_t per) {
+  long diff = 0;
+  for (const char* what : {"particles/position", "particles/velocity"}) {
+    auto a = read_doubles(a_file, what);
+    auto b = read_doubles(b_file, what);
+    if (a.size() < count * per || b.size() < count * per) return -1;
+    for (size_t i = 0; i < count * per; ++i)
+      if (a[i] != b[i]) ++diff;
+  }
+  return diff;
+}
+
+TEST_CASE("a crash while a snapshot is written keeps every counted snapshot (fault injected)", "[output]") {
+  // DPM_FAULT_KILL_IN_SNAPSHOT=4: SIGKILL after snapshot 4's particle data,
+  // before its count (docs/output.md), the worst moment for a crash.
+  ScratchDir dir("crash");
+  std::string scene = dir.write("k.toml", pour_2d("killed", 2.0));
+  auto ref = run_dpm("run " + scene + " -q --set scene.duration=0.1 --out " + dir.file("ref"));
+  REQUIRE(ref.exit_code == 0);
+  auto r = run_command("DPM_FAULT_KILL_IN_SNAPSHOT=4 " + std::string(DPM_BINARY) + " run " + scene + " -q --out " +
+                       dir.file("k"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 128 + SIGKILL);
+  const std::string f = dir.file("k") + "/killed.h5";
+  CHECK(read_count(f, "snapshots/count") == 4);
+  CHECK(snapshot_differences(f, dir.file("ref") + "/killed.h5", 4, 560 * 2) == 0);
+  // the XDMF lists the counted snapshots only
+  std::ifstream x(dir.file("k") + "/killed.xdmf");
+  std::stringstream ss;
+  ss << x.rdbuf();
+  const std::string xdmf = ss.str();
+  size_t grids = 0;
+  for (size_t at = xdmf.find("<Time "); at != std::string::npos; at = xdmf.find("<Time ", at + 1)) ++grids;
+  CHECK(grids == 4);
+}
+
 TEST_CASE("snapshots reported as written survive kill -9", "[output]") {
   ScratchDir dir("kill");
   std::string scene = dir.write("k.toml", pour_2d("killed", 2.0));
-  // reference: an uninterrupted run of the first snapshots
   auto ref = run_dpm("run " + scene + " -q --set scene.duration=0.06 --out " + dir.file("ref"));
   REQUIRE(ref.exit_code == 0);
   const std::string log = dir.file("progress.log");
@@ -184,34 +229,36 @@ TEST_CASE("snapshots reported as written survive kill -9", "[output]") {
                           " 2>&1 & echo $!";
   auto started = run_command(cmd);
   const int pid = std::stoi(started.output);
-  // wait until the progress output reports snapshot 3
-  bool seen = false;
-  for (int i = 0; i < 600 && !seen; ++i) {
+  // the background run is killed however this test ends
+  struct Killer {
+    int pid;
+    ~Killer() { kill(pid, SIGKILL); }
+  } killer{pid};
+  // wait (polling, no fixed deadline shorter than the run itself) until the
+  // progress output reports snapshot 1, then kill at once
+  bool seen = false, alive = true;
+  for (int i = 0; i < 12000 && !seen && alive; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     std::ifstream in(log);
     std::stringstream ss;
     ss << in.rdbuf();
-    seen = ss.str().find("snapshot 3 written") != std::string::npos;
+    seen = ss.str().find("snapshot 1 written") != std::string::npos;
+    alive = kill(pid, 0) == 0;
   }
   REQUIRE(seen);
   kill(pid, SIGKILL);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // it is not our child (the shell started it): wait, bounded, until it is gone
+  for (int i = 0; i < 100 && kill(pid, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   const std::string f = dir.file("k") + "/killed.h5";
   const long count = read_count(f, "snapshots/count");
-  CHECK(count >= 4);
+  CHECK(count >= 2);
   // the reported snapshots are complete and identical to the uninterrupted run
-  auto a = read_doubles(f, "particles/position");
-  auto b = read_doubles(dir.file("ref") + "/killed.h5", "particles/position");
-  const size_t per = 560 * 2;
-  long diff = 0;
-  for (size_t i = 0; i < 4 * per; ++i)
-    if (a[i] != b[i]) ++diff;
-  CHECK(diff == 0);
+  CHECK(snapshot_differences(f, dir.file("ref") + "/killed.h5", 2, 560 * 2) == 0);
 }
 
-TEST_CASE("energy ledger closes for the default scene", "[ledger]") {
+TEST_CASE("energy ledger closes for the default scene: at rest, total equals the initial total to 1e-6", "[ledger]") {
   ScratchDir dir("ledger");
-  SECTION("full default run: total energy at rest equals the initial total to 1e-6") {
+  {
     auto r = run_dpm("run " + source_file("cases/settle_2d.toml") + " -q --out " + dir.file("d"));
     REQUIRE(r.exit_code == 0);
     const std::string f = dir.file("d") + "/settle_2d.h5";
@@ -224,7 +271,11 @@ TEST_CASE("energy ledger closes for the default scene", "[ledger]") {
     CHECK(diss[n - 1] > 0.3 * total[0]);  // a real ledger: most of the energy went into dissipation
     CHECK(std::abs(total[n - 1] - total[0]) <= 1e-6 * std::abs(total[0]));
   }
-  SECTION("with dissipation: kinetic + potential + rotational + elastic + dissipated constant at every instant") {
+}
+
+TEST_CASE("energy ledger closes with dissipation: kinetic + potential + rotational + elastic + dissipated constant at every instant", "[ledger]") {
+  ScratchDir dir("ledger-instant");
+  {
     // The ledger's error is the velocity-Verlet work-energy defect
     // (DT_contact^2 / 8m) |F|^2, bounded and ~DT_contact^2: at the default
     // 10 sub-steps it peaks at 1e-5 during the impacts of the pour, at 40
@@ -239,4 +290,74 @@ TEST_CASE("energy ledger closes for the default scene", "[ledger]") {
     for (long i = 0; i < n; ++i) worst = std::max(worst, std::abs(total[i] - total[0]) / std::abs(total[0]));
     CHECK(worst <= 1e-6);
   }
+}
+
+namespace {
+const char* const kElasticSmooth =
+    " --set collisions.restitution=1 --set collisions.friction=0 --set collisions.wall.restitution=1"
+    " --set collisions.wall.friction=0";
+}  // namespace
+
+TEST_CASE("elastic smooth contacts conserve total energy to 1e-6 over the default scene's pour (discrete-gradient)",
+          "[ledger][discrete-gradient]") {
+  // The default scene with e = 1, mu = 0 (walls too): kinetic + potential +
+  // rotational + elastic energy must stay at its initial value, and nothing
+  // may be booked as dissipated. 0.25 s covers the fall of the whole pour and
+  // the first impacts of the lower third of the 2,400 particles. With
+  // "verlet" the same run drifts by ~3e-4; the full 1.5 s scene is measured
+  // in docs/performance.md (too long for the test suite).
+  ScratchDir dir("elastic");
+  auto r = run_dpm("run " + source_file("cases/settle_2d.toml") + " -q --threads 1 --set scene.duration=0.25" +
+                   " --set time.integrator=\"discrete-gradient\"" + kElasticSmooth + " --out " + dir.file("e"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string f = dir.file("e") + "/settle_2d.h5";
+  const long n = read_count(f, "series/count");
+  REQUIRE(n > 50);
+  auto kin = read_doubles(f, "series/kinetic");
+  auto pot = read_doubles(f, "series/potential");
+  auto rot = read_doubles(f, "series/rotational");
+  auto el = read_doubles(f, "series/elastic");
+  auto diss = read_doubles(f, "series/dissipated");
+  auto contacts = read_doubles(f, "series/wall_contacts");
+  const double e0 = kin[0] + pot[0] + rot[0] + el[0];
+  double worst = 0.0, worst_diss = 0.0, most_contacts = 0.0;
+  for (long i = 0; i < n; ++i) {
+    worst = std::max(worst, std::abs(kin[i] + pot[i] + rot[i] + el[i] - e0) / std::abs(e0));
+    worst_diss = std::max(worst_diss, std::abs(diss[i]) / std::abs(e0));
+    most_contacts = std::max(most_contacts, contacts[i]);
+  }
+  INFO("worst relative energy error " << worst << ", booked dissipation " << worst_diss);
+  CHECK(kin[n - 1] > 0.1 * e0);    // the particles did fall: energy moved from potential to kinetic
+  CHECK(most_contacts > 20.0);     // and hit the floor
+  CHECK(worst <= 1e-6);
+  CHECK(worst_diss <= 1e-6);
+}
+
+TEST_CASE("discrete-gradient: with dissipation the ledger closes at every instant", "[ledger][discrete-gradient]") {
+  ScratchDir dir("dg-ledger");
+  auto r = run_dpm("run " + source_file("cases/settle_2d.toml") +
+                   " -q --threads 1 --set scene.duration=0.15 --set time.integrator=\"discrete-gradient\" --out " +
+                   dir.file("d"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string f = dir.file("d") + "/settle_2d.h5";
+  const long n = read_count(f, "series/count");
+  auto total = read_doubles(f, "series/total");
+  auto diss = read_doubles(f, "series/dissipated");
+  double worst = 0.0;
+  for (long i = 0; i < n; ++i) worst = std::max(worst, std::abs(total[i] - total[0]) / std::abs(total[0]));
+  CHECK(diss[n - 1] > 0.01 * total[0]);  // energy was dissipated
+  CHECK(worst <= 1e-9);                  // and all of it is accounted for
+}
+
+TEST_CASE("discrete-gradient: an iteration that cannot converge stops with exit code 3 and names the key",
+          "[discrete-gradient]") {
+  ScratchDir dir("dg-fail");
+  auto r = run_dpm("run " + source_file("cases/settle_2d.toml") +
+                   " -q --set scene.duration=0.1 --set time.integrator=\"discrete-gradient\" --set time.max_iterations=2"
+                   " --set time.iteration_tolerance=1e-15 --out " + dir.file("f"));
+  CHECK(r.exit_code == 3);
+  CHECK(r.output.find("time.max_iterations") != std::string::npos);
+  CHECK(r.output.find("contact_substeps") != std::string::npos);
 }

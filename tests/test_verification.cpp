@@ -492,3 +492,58 @@ TEST_CASE("settled pile at rest, overlaps below 1 % of the diameter at k_n = 1e4
     CHECK(floor_force / weight == Approx(1.0).epsilon(0.01));
   }
 }
+
+TEST_CASE("discrete-gradient integrator: elastic contacts conserve energy at every contact phase, verlet does not",
+          "[verification][soft-sphere][discrete-gradient]") {
+  // Head-on elastic smooth pair and wall impact at 21 steps per contact
+  // (k_n = 1e4 N/m, DT_contact = 1e-5 s as the default scene), the contact
+  // starting at 12 phases within a step. The kinetic energy after the
+  // contact must equal the kinetic energy before it: the independent value.
+  // Verlet's error depends on the phase (~(w dt)^2 / 8 = 0.3 % bound); the
+  // discrete gradient makes the spring's work over every step exactly
+  // -dU, so only the iteration tolerance (1e-10) and round-off remain.
+  for (bool wall : {false, true}) {
+    double worst[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      for (int i = 0; i < 12; ++i) {
+        SceneDef def;
+        def.kn = 1e4;
+        def.dt = 1e-5;
+        def.integrator = k == 0 ? "verlet" : "discrete-gradient";
+        const Binary r = run_head_on(def, wall, 0.5 * 1e-5 * (2.0 + (i + 0.5) / 12), 0.5);
+        worst[k] = std::max(worst[k], std::abs(r.ke_after - r.ke_before) / r.ke_before);
+        if (k == 1) {
+          // the contact itself is the analytic one (eq 2.55, e = 1): the
+          // mid-point rule is second order, 21 steps per contact
+          const double tc = contact_time_eq255(1.0, wall ? 1.0 / kMass : 2.0 / kMass, def.kn);
+          CHECK(r.t_contact == Approx(tc).epsilon(5e-3));
+          CHECK(r.restitution == Approx(1.0).epsilon(1e-9));
+        }
+      }
+    }
+    INFO((wall ? "wall" : "pair") << ": worst |dE|/E verlet " << worst[0] << ", discrete-gradient " << worst[1]);
+    CHECK(worst[0] > 1e-4);   // verlet: the contact-phase error the scheme removes
+    CHECK(worst[1] < 1e-9);
+  }
+}
+
+TEST_CASE("discrete-gradient integrator: dissipative contacts rebound with e and the dash-pot's work is the loss",
+          "[verification][soft-sphere][discrete-gradient]") {
+  // e = 0.9 head-on at 1000 steps per contact: the rebound ratio is e (eq
+  // 2.56) to the first-order error of the dash-pot in time, as for the other
+  // integrators, and the contact time is eq 2.55.
+  for (bool wall : {false, true}) {
+    SceneDef def;
+    def.e = 0.9;
+    def.dt = 0.37e-5;
+    def.kn = 800.0;
+    def.integrator = "discrete-gradient";
+    const double b2 = wall ? 1.0 / kMass : 2.0 / kMass;
+    const double tc = contact_time_eq255(0.9, b2, def.kn);
+    def.dt = tc / 1000.0;
+    const Binary r = run_head_on(def, wall, 0.37 * 0.02 * def.dt, 0.02);
+    INFO((wall ? "wall" : "pair"));
+    CHECK(r.t_contact == Approx(tc).epsilon(1e-3));
+    CHECK(std::log(r.restitution) == Approx(std::log(0.9)).epsilon(1.5 * std::sqrt(kPi * kPi + std::log(0.9) * std::log(0.9)) / 1000.0));
+  }
+}
