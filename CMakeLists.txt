@@ -8,6 +8,12 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 option(DPM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(DPM_BUILD_TESTS "Build the Catch2 tests" ON)
 option(DPM_BUILD_PERF "Build the benchmarks" ON)
+# Code for the CPU of the build machine (-march=native: AVX2/AVX-512 and FMA
+# where it has them). Off by default: the binary then runs on any CPU of the
+# architecture. Results are bitwise reproducible for a given binary on any
+# thread count either way, but differ between a native and a generic build
+# (fused multiply-adds round once).
+option(DPM_NATIVE "Optimise for the build machine's CPU (-march=native)" OFF)
 set(DPM_REQUIRE_BACKEND "" CACHE STRING "Kokkos backend the preset needs (OPENMP, CUDA, or empty)")
 
 find_package(Kokkos REQUIRED)
@@ -32,6 +38,9 @@ add_custom_target(dpm_git_hash
   BYPRODUCTS ${DPM_GENERATED}/dpm_git_hash.hpp)
 
 set(DPM_WARNINGS -Wall -Wextra)
+if(DPM_NATIVE)
+  add_compile_options(-march=native)
+endif()
 if(DPM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

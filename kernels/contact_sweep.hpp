@@ -49,8 +49,8 @@ template <class Space, int D>
 struct ContactGather {
   static constexpr int R = SpinDim<D>::value;
   using mem = typename Space::memory_space;
-  Kokkos::View<double* [D], mem> x, v;
-  Kokkos::View<double* [R], mem> w;
+  Rows<double, D> x, v;
+  Rows<double, R> w;
   Kokkos::View<double*, mem> rad;
   Kokkos::View<int*, mem> sp;
   Kokkos::View<int*, mem> off, partner, slot;
@@ -153,23 +153,19 @@ void contact_forces_reference(const ParticleViews<Space, D>& p, const NeighborLi
 
 // Half-list pass: every contact evaluated once, by its owner, with the
 // history of its slot; the force on the owner and the arm n x F_t go to the
-// slot (zeros when the pair does not touch).
+// slot (zeros when the pair does not touch), and the owner's sums over its
+// owned entries, in list order, to own_force and own_torque.
 template <class Space, int D>
 void contact_pairs(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
                    const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
   constexpr int R = SpinDim<D>::value;
   const ContactGather<Space, D> gather(p, nl, tab, box);
-  auto x = p.x;
-  auto v = p.v;
-  auto w = p.w;
+  const Rows<double, D> x(p.x), v(p.v), hist(nl.xi), force(nl.force), own_force(nl.own_force);
+  const Rows<double, R> w(p.w), arm(nl.arm), own_torque(nl.own_torque);
   auto rad = p.radius;
   auto sp = p.species;
   auto off = nl.offset;
-  auto partner = nl.partner;
-  auto slot = nl.slot;
-  auto hist = nl.xi;
-  auto force = nl.force;
-  auto arm = nl.arm;
+  auto first_slot = nl.first_slot;
   Kokkos::parallel_for(
       "dpm::contact::pairs", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
@@ -178,9 +174,12 @@ void contact_pairs(const ParticleViews<Space, D>& p, const NeighborList<Space, D
         const Spin<D> wi = load<R>(w, i);
         const double ri = rad(i);
         const int si = sp(i);
-        for (int k = off(i); k < off(i + 1); ++k) {
-          if (!owns(i, partner(k))) continue;  // evaluated by the partner
-          const int q = slot(k);
+        // the owned entries lead the particle's list, their slots consecutive
+        const int k0 = off(i), q0 = first_slot(i), owned = first_slot(i + 1) - q0;
+        Vec<D> F = Vec<D>::zero();
+        Spin<D> T = Spin<D>::zero();
+        for (int m = 0; m < owned; ++m) {
+          const int k = k0 + m, q = q0 + m;
           Vec<D> fk;
           Spin<D> ak;
           if (!gather.entry(k, hist, q, xi_, vi, wi, ri, si, dt, fk, ak)) {
@@ -189,7 +188,11 @@ void contact_pairs(const ParticleViews<Space, D>& p, const NeighborList<Space, D
           }
           store<D>(force, q, fk);
           store<R>(arm, q, ak);
+          F = F + fk;
+          T = T + ri * ak;
         }
+        store<D>(own_force, i, F);
+        store<R>(own_torque, i, T);
       });
 }
 
@@ -200,20 +203,36 @@ template <class Space, int D>
 struct SlotGather {
   static constexpr int R = SpinDim<D>::value;
   using mem = typename Space::memory_space;
-  Kokkos::View<int*, mem> off, partner, slot;
-  Kokkos::View<double* [D], mem> force;
-  Kokkos::View<double* [R], mem> arm;
+  Kokkos::View<int*, mem> off, slot, first_slot;
+  Rows<double, D> force, own_force;
+  Rows<double, R> arm, own_torque;
   explicit SlotGather(const NeighborList<Space, D>& nl)
-      : off(nl.offset), partner(nl.partner), slot(nl.slot), force(nl.force), arm(nl.arm) {}
+      : off(nl.offset), slot(nl.slot), first_slot(nl.first_slot), force(nl.force), own_force(nl.own_force),
+        arm(nl.arm), own_torque(nl.own_torque) {}
+  // The same after contact_pairs(), which left the owned part of the sum in
+  // own_force and own_torque: only the mirrors are read from the slots.
+  KOKKOS_FORCEINLINE_FUNCTION void after_pairs(const int i, const double ri, Vec<D>& F, Spin<D>& T) const {
+    F = load<D>(own_force, i);
+    T = load<R>(own_torque, i);
+    for (int k = off(i) + (first_slot(i + 1) - first_slot(i)); k < off(i + 1); ++k) {
+      const int q = slot(k);
+      F = F + (-load<D>(force, q));
+      T = T + ri * load<R>(arm, q);
+    }
+  }
   KOKKOS_FORCEINLINE_FUNCTION void operator()(const int i, const double ri, Vec<D>& F, Spin<D>& T) const {
     F = Vec<D>::zero();
     T = Spin<D>::zero();
-    for (int k = off(i); k < off(i + 1); ++k) {
+    // owned entries first (consecutive slots), then the mirrors: list order
+    const int q0 = first_slot(i), q1 = first_slot(i + 1);
+    for (int q = q0; q < q1; ++q) {
+      F = F + load<D>(force, q);
+      T = T + ri * load<R>(arm, q);
+    }
+    for (int k = off(i) + (q1 - q0); k < off(i + 1); ++k) {
       const int q = slot(k);
-      const Vec<D> fk = load<D>(force, q);
-      const Spin<D> ak = load<R>(arm, q);
-      F = F + (owns(i, partner(k)) ? fk : -fk);
-      T = T + ri * ak;
+      F = F + (-load<D>(force, q));
+      T = T + ri * load<R>(arm, q);
     }
   }
 };
@@ -234,7 +253,7 @@ void contact_forces(const ParticleViews<Space, D>& p, const NeighborList<Space, 
         const int i = static_cast<int>(ii);
         Vec<D> F;
         Spin<D> T;
-        gather(i, rad(i), F, T);
+        gather.after_pairs(i, rad(i), F, T);
         store<D>(f, i, F);
         store<R>(t, i, T);
       });
@@ -255,16 +274,12 @@ template <class Space, int D>
 double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl, double dt, double g,
                     bool last) {
   constexpr int R = SpinDim<D>::value;
-  auto x = p.x;
-  auto v = p.v;
-  auto w = p.w;
-  auto f = p.f;
-  auto t = p.t;
+  const Rows<double, D> x(p.x), v(p.v), f(p.f), x_build(nl.x_build);
+  const Rows<double, R> w(p.w), t(p.t);
   auto rad = p.radius;
   auto mass = p.mass;
   auto work = p.work;
   const SlotGather<Space, D> gather(nl);
-  auto x_build = nl.x_build;
   const double h = 0.5 * dt;
   double max_d2 = 0.0;
   Kokkos::parallel_reduce(
@@ -274,7 +289,7 @@ double contact_step(const ParticleViews<Space, D>& p, const NeighborList<Space, 
         const double ri = rad(i);
         Vec<D> F;
         Spin<D> T;
-        gather(i, ri, F, T);
+        gather.after_pairs(i, ri, F, T);
         Vec<D> vi = load<D>(v, i);
         Spin<D> wi = load<R>(w, i);
         const double inv_m = 1.0 / mass(i);

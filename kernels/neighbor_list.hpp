@@ -8,6 +8,12 @@
 // the mirror entry (j -> i) points at the same slot. So every contact has one
 // history, and a wall contact keeps it exactly as a particle contact does.
 //
+// Each particle's entries are ordered owned first (in candidate order), then
+// the mirrors (in candidate order), and its owned entries' slots are
+// consecutive from first_slot(i): the contact pass loops over the owned
+// entries without a test, and the gather reads the owned forces as they are
+// and the mirror forces negated, in list order.
+//
 // History is carried across rebuilds by partner: particles are never
 // reordered during a run, so a particle's index is its stable id (placement
 // orders particles by id); a future locality reorder must carry the history
@@ -32,15 +38,21 @@ struct NeighborList {
   Kokkos::View<int*, mem> offset;   // [N + 1]
   Kokkos::View<int*, mem> partner;  // per entry: particle index, or -1 - wall
   Kokkos::View<int*, mem> slot;     // per entry: slot of the contact
+  Kokkos::View<int*, mem> first_slot;  // [N + 1]: slot of particle i's first owned entry
   Kokkos::View<double* [D], mem> xi;     // per slot: tangential displacement (eq 2.46)
   Kokkos::View<double*, mem> sqrt_meff;  // per slot: sqrt(1/B2) of the pair (eq 2.16)
   Kokkos::View<double* [D], mem> force;  // per slot: force on the owner, last evaluation
   Kokkos::View<double* [R], mem> arm;    // per slot: n x F_t of the last evaluation
   Kokkos::View<double* [D], mem> x_build;  // positions at the last build
+  // per particle: sum of its owned entries' forces and torques of the last
+  // contact pass, in list order (the gather adds the mirrors to it)
+  Kokkos::View<double* [D], mem> own_force;
+  Kokkos::View<double* [R], mem> own_torque;
   int owned = 0;
   std::size_t bytes() const {
-    return (offset.span() + partner.span() + slot.span()) * sizeof(int) +
-           (xi.span() + sqrt_meff.span() + force.span() + arm.span() + x_build.span()) * sizeof(double);
+    return (offset.span() + partner.span() + slot.span() + first_slot.span()) * sizeof(int) +
+           (xi.span() + sqrt_meff.span() + force.span() + arm.span() + x_build.span() + own_force.span() +
+            own_torque.span()) * sizeof(double);
   }
   long entries() const { return static_cast<long>(partner.extent(0)); }
 };
@@ -93,9 +105,10 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   const NeighborList<Space, D> old = nl;
   NeighborList<Space, D> fresh;
   fresh.offset = Kokkos::View<int*, mem>("dpm::neighbor::offset", n + 1);
-  fresh.x_build = old.x_build.extent(0) == static_cast<size_t>(n)
-                      ? old.x_build
-                      : Kokkos::View<double* [D], mem>("dpm::neighbor::x_build", n);
+  const bool same_n = old.x_build.extent(0) == static_cast<size_t>(n);
+  fresh.x_build = same_n ? old.x_build : Kokkos::View<double* [D], mem>("dpm::neighbor::x_build", n);
+  fresh.own_force = same_n ? old.own_force : Kokkos::View<double* [D], mem>("dpm::neighbor::own_force", n);
+  fresh.own_torque = same_n ? old.own_torque : Kokkos::View<double* [R], mem>("dpm::neighbor::own_torque", n);
   auto offset = fresh.offset;
   auto cell_start = cl.cell_start;
   auto sorted = cl.sorted;
@@ -114,6 +127,7 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
         owned_counts(i) = own;
       });
   Kokkos::View<int*, mem> first_slot("dpm::neighbor::first_slot", n + 1);
+  fresh.first_slot = first_slot;
   Kokkos::parallel_scan(
       "dpm::neighbor::offsets", Kokkos::RangePolicy<Space>(0, n + 1),
       KOKKOS_LAMBDA(const long i, int& acc, const bool final) {
@@ -148,15 +162,17 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   auto old_partner = old.partner;
   auto old_slot = old.slot;
   auto old_xi = old.xi;
-  // entries in candidate order; owned entries get their slot, history and mass
+  // owned entries first, then mirrors, each in candidate order; owned entries
+  // get their slot, history and mass
   Kokkos::parallel_for(
       "dpm::neighbor::fill", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
-        int e = offset(i);
         int q = first_slot(i);
+        int e_own = offset(i), e_mirror = offset(i) + (first_slot(i + 1) - first_slot(i));
         for_each_candidate<D>(i, x, r, skin, b, grid, cell_start, sorted, [&](int p) {
-          partner(e) = p;
           if (owns(i, p)) {
+            const int e = e_own++;
+            partner(e) = p;
             slot(e) = q;
             for (int k = 0; k < D; ++k) xi(q, k) = 0.0;
             if (have_old)
@@ -168,8 +184,9 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
             const double mi = mass(i);
             sqrt_meff(q) = p >= 0 ? sqrt_(mi * mass(p) / (mi + mass(p))) : sqrt_(mi);  // wall: B2 = 1/m
             ++q;
+          } else {
+            partner(e_mirror++) = p;
           }
-          ++e;
         });
         for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
       });
@@ -177,11 +194,10 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   Kokkos::parallel_for(
       "dpm::neighbor::mirror_slots", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
-        for (int e = offset(i); e < offset(i + 1); ++e) {
+        for (int e = offset(i) + (first_slot(i + 1) - first_slot(i)); e < offset(i + 1); ++e) {
           const int j = partner(e);
-          if (owns(i, j)) continue;
           slot(e) = -1;
-          for (int e2 = offset(j); e2 < offset(j + 1); ++e2)
+          for (int e2 = offset(j); e2 < offset(j) + (first_slot(j + 1) - first_slot(j)); ++e2)
             if (partner(e2) == i) {
               slot(e) = slot(e2);
               break;

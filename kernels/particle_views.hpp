@@ -41,6 +41,24 @@ struct ParticleViews {
   }
 };
 
+// Rows of C values of a View<T*[C]> as a bare pointer with the row length a
+// compile-time constant: a(i, k) is p[i * C + k]. The Views here are
+// allocated unpadded (LayoutRight, no AllowPadding), so this is the same
+// element; the hot kernels use it to drop the View's run-time stride from
+// every index. Host and device alike.
+template <class T, int C>
+struct Rows {
+  T* p = nullptr;
+  Rows() = default;
+  template <class V>
+  explicit Rows(const V& v) : p(v.data()) {
+    static_assert(V::rank == 2, "Rows: a View<T*[C]>");
+    if (v.extent(0) > 1 && v.stride_0() != static_cast<size_t>(C))
+      Kokkos::abort("dpm::Rows: a padded view (row stride differs from its length)");
+  }
+  KOKKOS_FORCEINLINE_FUNCTION T& operator()(int i, int k) const { return p[i * C + k]; }
+};
+
 template <int D, class View>
 KOKKOS_INLINE_FUNCTION Vec<D> load(const View& a, int i) {
   Vec<D> r;

@@ -6,15 +6,17 @@
 #
 #   perf/run_soft_sphere.sh            # builds build/perf if needed, runs 2-D and 3-D
 #   DIMS=2 REPEAT=3 perf/run_soft_sphere.sh
+#   NATIVE=1 perf/run_soft_sphere.sh   # dpm built with DPM_NATIVE=ON (-march=native), in build/perf-native
 #
-# Environment: BUILD_DIR (default build/perf), DIMS ("2 3"), SUBSTEPS (5000),
+# Environment: NATIVE (0; 1: DPM_NATIVE=ON), BUILD_DIR (default build/perf or build/perf-native), DIMS ("2 3"), SUBSTEPS (5000),
 # REPEAT (1: each figure is the best of REPEAT runs), LMP (lmp), MPIRUN (mpirun),
 # NO_LAMMPS=1 (skip LAMMPS). Results: perf/results/soft_sphere.jsonl (one line
 # per dpm run, and one per LAMMPS run), logs in perf/results/.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
-BUILD_DIR=${BUILD_DIR:-build/perf}
+NATIVE=${NATIVE:-0}
+if [[ $NATIVE == 1 ]]; then BUILD_DIR=${BUILD_DIR:-build/perf-native}; else BUILD_DIR=${BUILD_DIR:-build/perf}; fi
 DIMS=${DIMS:-"2 3"}
 SUBSTEPS=${SUBSTEPS:-5000}
 REPEAT=${REPEAT:-1}
@@ -26,7 +28,8 @@ export OMP_PROC_BIND=spread OMP_PLACES=threads
 
 if [[ ! -x "$BUILD_DIR/bench_soft_sphere" ]] || [[ -n "${REBUILD:-}" ]]; then
   [[ -f "$BUILD_DIR/CMakeCache.txt" ]] ||
-    cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DKokkos_ROOT="$ROOT/.cache/kokkos" >/dev/null
+    cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DKokkos_ROOT="$ROOT/.cache/kokkos" \
+      -DDPM_NATIVE=$([[ $NATIVE == 1 ]] && echo ON || echo OFF) >/dev/null
 fi
 cmake --build "$BUILD_DIR" --target bench_soft_sphere -j2 >/dev/null
 BENCH="$BUILD_DIR/bench_soft_sphere"
@@ -45,6 +48,7 @@ fi
 echo "# $(date -u +%FT%TZ)  $(nproc) cores: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
 echo "# git $(git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)$(git diff --quiet HEAD -- core kernels 2>/dev/null || echo ' (core/kernels modified)')"
 echo "# load average at start: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo "# dpm build: $BUILD_DIR, DPM_NATIVE=$(grep -s '^DPM_NATIVE:' "$BUILD_DIR/CMakeCache.txt" | cut -d= -f2)"
 
 best() {  # best() FIELD LOGS...: the largest value of "FIELD: value" over the logs
   local f=$1; shift

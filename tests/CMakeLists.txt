@@ -28,6 +28,13 @@ foreach(src ${DPM_TEST_SOURCES})
   set(threads 1)
   if(name STREQUAL "test_kernels")
     set(threads 2)
+    # The half-list == full-list tests compare two evaluation orders of the
+    # same operations bit for bit; that identity holds for IEEE operations,
+    # not for fused multiply-adds placed differently in the two paths (a
+    # DPM_NATIVE build on an FMA machine), so this test compiles without
+    # contraction. The dpm binary itself is tested as built (determinism,
+    # verification).
+    target_compile_options(${name} PRIVATE -ffp-contract=off)
   endif()
   catch_discover_tests(${name} PROPERTIES ENVIRONMENT
     "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive;OMP_NUM_THREADS=${threads}")

@@ -476,16 +476,31 @@ TEST_CASE("settled pile at rest, overlaps below 1 % of the diameter at k_n = 1e4
     for (int i = 0; i < 4000; ++i) sim->advance();  // 0.4 s
     const Ledger l = sim->ledger();
     const HostParticles p = sim->snapshot();
-    double vmax = 0, floor_force = 0;
+    // The pile is every particle touching another one: it must be at rest.
+    // The walls are frictionless (floor too), so a particle that ends up
+    // alone on the floor keeps sliding: it must lie on the floor with no
+    // vertical motion.
+    double vmax = 0, floor_force = 0, lone_vy = 0;
+    long lone = 0;
     for (long i = 0; i < p.size(); ++i) {
       double v2 = 0;
       for (int k = 0; k < dim; ++k) v2 += p.velocity[i * dim + k] * p.velocity[i * dim + k];
-      vmax = std::max(vmax, std::sqrt(v2));
+      bool touches = false;
+      for (long j = 0; j < p.size() && !touches; ++j) touches = j != i && distance(p, i, j) < p.radius[i] + p.radius[j];
+      if (touches) {
+        vmax = std::max(vmax, std::sqrt(v2));
+      } else {
+        ++lone;
+        lone_vy = std::max(lone_vy, std::abs(p.velocity[i * dim + 1]));
+        CHECK(p.position[i * dim + 1] < p.radius[i]);  // on the floor
+      }
       const double ov = p.radius[i] - p.position[i * dim + 1];
       if (ov > 0) floor_force += def.kn * ov;
     }
+    CHECK(lone <= 2);
+    CHECK(lone_vy < 1e-6);
     const double weight = p.size() * kMass * 9.81;
-    INFO(dim << "-D pile of " << p.size() << ": max speed " << vmax << " m/s, max overlap " << 100 * l.max_overlap
+    INFO(dim << "-D pile of " << p.size() << " (" << lone << " sliding alone): max speed " << vmax << " m/s, max overlap " << 100 * l.max_overlap
              << " % of d, floor force / weight " << floor_force / weight);
     CHECK(vmax < 1e-3);
     CHECK(l.max_overlap < 0.01);
