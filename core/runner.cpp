@@ -46,15 +46,20 @@ std::string human_bytes(double b) {
   return o.str();
 }
 
-const std::vector<std::string> kSeries = {"time",    "kinetic",       "rotational",    "potential",
-                                          "elastic", "dissipated",    "total",         "pair_contacts",
-                                          "wall_contacts", "max_overlap", "list_rebuilds", "substeps",
-                                          "iterations"};
+const std::vector<std::string> kSeries = {
+    "time",          "kinetic",         "rotational",         "potential",           "elastic",
+    "dissipated",    "total",           "pair_contacts",      "wall_contacts",       "max_overlap",
+    "list_rebuilds", "substeps",        "iterations",         "collisions",          "wall_collisions",
+    "sliding_collisions", "sticking_collisions", "elastic_collisions", "dissipated_normal", "dissipated_tangential",
+    "step_collisions", "step_max_per_particle"};
 
 std::vector<double> series_row(const Ledger& l, long substeps) {
+  auto d = [](long v) { return static_cast<double>(v); };
   return {l.time,       l.kinetic, l.rotational,    l.potential,     l.elastic,
           l.dissipated, l.total,   l.pair_contacts, l.wall_contacts, l.max_overlap,
-          static_cast<double>(l.list_rebuilds), static_cast<double>(substeps), static_cast<double>(l.iterations)};
+          d(l.list_rebuilds), d(substeps), d(l.iterations), d(l.collisions), d(l.wall_collisions),
+          d(l.sliding_collisions), d(l.sticking_collisions), d(l.elastic_collisions), l.dissipated_normal,
+          l.dissipated_tangential, d(l.step_collisions), d(l.step_max_per_particle)};
 }
 
 // air at the thesis' conditions (chapter 3): ideal gas, M = 28.8e-3 kg/mol
@@ -84,8 +89,11 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
     out << "  " << s.dimension << "-D, domain " << s.width << " x " << s.height;
     if (s.dimension == 3) out << " x " << s.depth;
     out << " m, duration " << s.duration << " s, model " << s.model << "\n";
-    out << "  DT = " << s.dt << " s, DT_contact = " << s.contact_dt() << " s (" << s.contact_substeps
-        << " sub-steps), integrator " << integrator_name(s.integrator) << "\n";
+    if (s.hard_sphere())
+      out << "  DT = " << s.dt << " s (external forces; collisions event-driven inside it)\n";
+    else
+      out << "  DT = " << s.dt << " s, DT_contact = " << s.contact_dt() << " s (" << s.contact_substeps
+          << " sub-steps), integrator " << integrator_name(s.integrator) << "\n";
     double total_mass = 0.0;
     std::vector<double> mass(S, 0.0);
     std::vector<long> count(S, 0);
@@ -123,6 +131,31 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
             << " contact steps), tangential " << c.tangential << " s (" << c.tangential / s.contact_dt() << ")\n";
       }
       out << "  smallest contact time / DT_contact = " << worst / s.contact_dt() << " (needs > 3, thesis §5.3)\n";
+    }
+    if (s.hard_sphere()) {
+      // neighbour square (thesis §2.4, Fig 6.1) and what it tolerates
+      const double L = s.hs_neighbor_list_size, dmin = s.min_diameter();
+      out << "hard-sphere neighbour list: square (cube) of side " << L << " (R_a + R_b) per pair";
+      for (int a = 0; a < S; ++a)
+        for (int b = a; b < S; ++b)
+          out << (a + b ? ", " : ": ") << s.species[a].name << "-" << s.species[b].name << " "
+              << L * 0.5 * (s.species[a].diameter + s.species[b].diameter) * 1e3 << " mm";
+      const double margin = (0.5 * L - 1.0) * dmin;
+      out << "\n  list margin (D_nblist/2 - 1) D_min = " << margin * 1e3 << " mm; rebuilt every "
+          << s.hs_neighbor_list_interval << " steps (" << s.hs_neighbor_list_interval * s.dt
+          << " s) and when a particle has moved " << 0.125 * margin * 1e3
+          << " mm; a relative speed above about " << std::setprecision(3) << 0.75 * margin / s.dt
+          << std::setprecision(6) << " m/s within one step can miss a collision (then exit 3)\n";
+      out << "  elastic below (MINCO) " << s.hs_elastic_below << " m/s; at most " << s.hs_max_collisions_per_particle
+          << " collisions per particle per step; overlap tolerance " << s.hs_overlap_tolerance
+          << " of the smaller diameter; event search " << s.hs_event_search << "\n";
+      if (s.dimension == 3) {
+        double d = 0.0;
+        for (const auto& sp : s.species) d = std::max(d, sp.diameter);
+        out << "  bed depth " << s.depth / d << " particle diameters"
+            << (s.depth < 5.0 * d ? " (below 5: the run stops with exit code 3, thesis ch. 4 §6)" : " (>= 5, thesis ch. 4 §6)")
+            << "\n";
+      }
     }
     const double snaps = std::floor(s.duration / s.output_interval + 1e-9) + 2;
     const double file_bytes = snaps * p.size() * (8.0 * (2 * s.dimension + (s.dimension == 2 ? 1 : 3) + 1) + 8.0);
@@ -248,7 +281,13 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
   if (!o.quiet) {
     out << "summary: " << s.name << ", " << sim->particle_count() << " particles, t = " << sim->time() << " s in "
         << human_time(wall) << " (" << sim->step() << " steps, " << sim->substeps_done() << " contact sub-steps)\n";
-    if (wall > 0)
+    if (wall > 0 && s.hard_sphere())
+      out << "  throughput " << std::scientific << std::setprecision(3)
+          << static_cast<double>(last.collisions + last.wall_collisions) / wall << " collisions/s ("
+          << std::defaultfloat << last.collisions << " pair, " << last.wall_collisions << " wall), "
+          << std::scientific << wall / std::max(sim->time(), 1e-300) << " wall s per simulated s\n"
+          << std::defaultfloat;
+    else if (wall > 0)
       out << "  throughput " << std::scientific << std::setprecision(3)
           << static_cast<double>(sim->substeps_done()) * sim->particle_count() / wall
           << " particle-substeps/s, " << wall / std::max(sim->time(), 1e-300) << " wall s per simulated s\n"

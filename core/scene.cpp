@@ -353,9 +353,6 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
   {  // [particles]
     TableReader r(*top.table("particles", true), "particles", label);
     s.model = r.string("model", "soft-sphere", {"soft-sphere", "hard-sphere"});
-    if (s.model == "hard-sphere")
-      r.fail("model", "the hard-sphere model is not available in this version of dpm (planned: issue #3); "
-                      "use \"soft-sphere\"", r.raw().get("model"));
     const toml::node* sn = r.node("species");
     if (!sn) r.fail("species", "is required: at least one [[particles.species]] table");
     auto arr = sn->as_array();
@@ -470,6 +467,10 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
       s.tangential_stiffness_ratio = r.number("tangential_stiffness_ratio", 2.0 / 7.0, 0.0, 100.0);
       s.neighbor_skin = r.number("neighbor_skin", 0.25, 0.0, 10.0, true);
       s.max_overlap = r.number("max_overlap", 0.1, 0.0, 1.0, true);
+      // the contact-time check concerns the soft-sphere model only: a scene
+      // that also runs with the hard-sphere model keeps its [soft_sphere]
+      // table, validated key by key but not against the time step
+      if (s.model == "soft-sphere") {
       // eq 2.55 / 2.58 with B2 per pair kind: the smallest contact time in the
       // scene must span at least 3 contact steps (thesis §5.3).
       const double dtc = s.contact_dt();
@@ -488,6 +489,19 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
           << static_cast<long>(std::floor(3.0 * s.dt / worst)) + 1 << " or lower the stiffness";
         r.fail("normal_stiffness", o.str(), st->get("normal_stiffness"));
       }
+      }
+      r.finish();
+    }
+  }
+  {  // [hard_sphere]: optional; validated whatever the model, so that one scene runs with both
+    if (const toml::table* ht = top.table("hard_sphere", false)) {
+      TableReader r(*ht, "hard_sphere", label);
+      s.hs_neighbor_list_size = r.number("neighbor_list_size", 3.0, 2.0, 1000.0, true, "diameters");
+      s.hs_neighbor_list_interval = static_cast<int>(r.integer("neighbor_list_interval", 2, 1, 1000000));
+      s.hs_elastic_below = r.number("elastic_below", 1.0e-4, 0.0, 1e3, false, "m/s");
+      s.hs_max_collisions_per_particle = r.integer("max_collisions_per_particle", 1000, 1, 1000000000);
+      s.hs_overlap_tolerance = r.number("overlap_tolerance", 1.0e-6, 0.0, 0.1, true);
+      s.hs_event_search = r.string("event_search", "tree", {"tree", "heap"});
       r.finish();
     }
   }

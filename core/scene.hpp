@@ -81,10 +81,19 @@ struct Scene {
   double neighbor_skin = 0.25;            // fraction of the largest diameter
   double max_overlap = 0.1;               // fraction of the smaller diameter: beyond it the run stops (exit 3)
 
+  // [hard_sphere] (thesis ch. 2 §2.3-2.4, docs/scenes.md)
+  double hs_neighbor_list_size = 3.0;     // D_nblist: side of the neighbour square in units of R_a + R_b
+  int hs_neighbor_list_interval = 2;      // dt_nblist in steps DT
+  double hs_elastic_below = 1.0e-4;       // MINCO, m/s
+  long hs_max_collisions_per_particle = 1000;  // per step DT: beyond it the run stops (exit 3)
+  double hs_overlap_tolerance = 1.0e-6;   // fraction of the smaller diameter: beyond it the run stops (exit 3)
+  std::string hs_event_search = "tree";   // "tree" (tournament tree over per-particle minima) or "heap"
+
   bool gravity = true;
   double gravity_acceleration = 9.81;  // m/s^2, along -y
 
   double contact_dt() const { return dt / contact_substeps; }
+  bool hard_sphere() const { return model == "hard-sphere"; }
   int species_count() const { return static_cast<int>(species.size()); }
   long particle_count() const;
   double max_diameter() const;

@@ -7,8 +7,10 @@ namespace dpm {
 
 // Defined in the instance files, one per execution space.
 std::unique_ptr<Simulation> make_soft_sphere_default(const Scene&, const HostParticles&);
+std::unique_ptr<Simulation> make_hard_sphere_default(const Scene&, const HostParticles&);
 #if defined(DPM_HAVE_SERIAL_BACKEND)
 std::unique_ptr<Simulation> make_soft_sphere_serial(const Scene&, const HostParticles&);
+std::unique_ptr<Simulation> make_hard_sphere_serial(const Scene&, const HostParticles&);
 #endif
 
 std::vector<std::string> available_backends() {
@@ -31,9 +33,10 @@ int backend_concurrency(const std::string& backend) {
 
 std::unique_ptr<Simulation> make_simulation(const Scene& scene, const HostParticles& particles,
                                             const std::string& backend) {
-  if (backend == "default") return make_soft_sphere_default(scene, particles);
+  const bool hs = scene.hard_sphere();
+  if (backend == "default") return hs ? make_hard_sphere_default(scene, particles) : make_soft_sphere_default(scene, particles);
 #if defined(DPM_HAVE_SERIAL_BACKEND)
-  if (backend == "serial") return make_soft_sphere_serial(scene, particles);
+  if (backend == "serial") return hs ? make_hard_sphere_serial(scene, particles) : make_soft_sphere_serial(scene, particles);
 #endif
   std::ostringstream o;
   o << "unknown backend '" << backend << "'; this build has:";
@@ -44,6 +47,16 @@ std::unique_ptr<Simulation> make_simulation(const Scene& scene, const HostPartic
 std::size_t estimate_bytes(const Scene& s) {
   const double n = static_cast<double>(s.particle_count());
   const int D = s.dimension, R = D == 2 ? 1 : 3;
+  if (s.hard_sphere()) {
+    // state: x, v, f (D), w, t (R), radius, mass, work, t_ref, event time
+    // (double), species, id, event partner, cell, slot (int), x at the build
+    // (D); list entries: the particles of a dense packing in the square of
+    // side D_nblist (about 0.9 D_nblist^2 in 2-D, 0.74 D_nblist^3 in 3-D)
+    const double state = sizeof(double) * (4 * D + 2 * R + 5) + 5 * sizeof(int);
+    const double L = s.hs_neighbor_list_size;
+    const double entries = D == 2 ? 0.9 * L * L : 0.74 * L * L * L;
+    return static_cast<std::size_t>(n * (state + 1.2 * entries * sizeof(int)));
+  }
   // state: x, v, f (D), w, t (R), radius, mass, work (double), species, id (int)
   const double state = sizeof(double) * (3 * D + 2 * R + 3) + 2 * sizeof(int);
   // per particle: x at the list build, list offset, cell index and slot in the cell list

@@ -25,6 +25,13 @@ struct Ledger {
   double pair_contacts = 0, wall_contacts = 0, max_overlap = 0;
   long list_rebuilds = 0;
   long iterations = 0;  // discrete-gradient fixed-point iterations so far (0 for the other integrators)
+  // hard-sphere model (0 for the soft-sphere model): cumulative counts since t = 0
+  long collisions = 0, wall_collisions = 0;  // particle-particle and particle-wall collisions processed
+  long sliding_collisions = 0, sticking_collisions = 0;  // eqs 2.21-2.22, pairs and walls together
+  long elastic_collisions = 0;  // normal impact velocity below MINCO (e = 1 used)
+  double dissipated_normal = 0, dissipated_tangential = 0;  // J, eqs 2.27-2.29 (dissipated = their sum)
+  long step_collisions = 0;        // collisions (pairs + walls) in the last step DT
+  long step_max_per_particle = 0;  // most collisions of one particle in the last step DT
 };
 
 struct StageStat {

@@ -1,0 +1,443 @@
+#pragma once
+// Hard-sphere stepper (thesis ch. 2 §2.3-2.4, Fig 2.6): in each step DT
+//   1. external forces (gravity) as one impulse, v_y -= g DT       [kernel]
+//   2. earliest event of every particle (list pairs and walls)     [kernel]
+//   3. the events in time order, each advancing only the particles
+//      involved (lazy update) and re-predicting their neighbours   [host, serial]
+//   4. every particle moved to the end of DT                       [kernel]
+//   5. checks: NaN, overlaps of list pairs and walls beyond
+//      hard_sphere.overlap_tolerance, and, when a particle has moved
+//      far enough since the list build that a pair outside the list
+//      could have met, an all-pairs overlap search (missed collision) [kernels]
+//   6. neighbour-list rebuild every hard_sphere.neighbor_list_interval
+//      steps, and earlier when a particle has moved a quarter of the list
+//      margin (so that a pair outside the list cannot meet within the
+//      next steps unless a particle crosses a quarter margin in one step) [kernels]
+// The data layout and the event order are described in
+// kernels/hard_sphere_events.hpp. Step 3 runs on host views: with a host
+// execution space these alias the state, with a device space the state is
+// copied to host mirrors and back around it.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+#include "../kernels/hard_sphere_events.hpp"
+#include "../kernels/integrate.hpp"
+#include "simulation.hpp"
+
+namespace dpm {
+
+template <class Space, int D>
+class HardSphereStepper final : public Simulation {
+  static constexpr int R = SpinDim<D>::value;
+  using mem = typename Space::memory_space;
+
+ public:
+  HardSphereStepper(const Scene& s, const HostParticles& hp, std::string backend)
+      : scene_(s), backend_(std::move(backend)) {
+    const long n = hp.size();
+    if (D == 3) check_depth(s, hp);
+    p_.allocate(n);
+    {
+      auto x = Kokkos::create_mirror_view(p_.x);
+      auto v = Kokkos::create_mirror_view(p_.v);
+      auto w = Kokkos::create_mirror_view(p_.w);
+      auto r = Kokkos::create_mirror_view(p_.radius);
+      auto m = Kokkos::create_mirror_view(p_.mass);
+      auto sp = Kokkos::create_mirror_view(p_.species);
+      auto id = Kokkos::create_mirror_view(p_.id);
+      for (long i = 0; i < n; ++i) {
+        for (int k = 0; k < D; ++k) x(i, k) = hp.position[i * D + k];
+        for (int k = 0; k < D; ++k) v(i, k) = hp.velocity[i * D + k];
+        for (int k = 0; k < R; ++k) w(i, k) = hp.angular_velocity[i * R + k];
+        r(i) = hp.radius[i];
+        m(i) = hp.mass[i];
+        sp(i) = hp.species[i];
+        id(i) = hp.id[i];
+      }
+      Kokkos::deep_copy(p_.x, x);
+      Kokkos::deep_copy(p_.v, v);
+      Kokkos::deep_copy(p_.w, w);
+      Kokkos::deep_copy(p_.radius, r);
+      Kokkos::deep_copy(p_.mass, m);
+      Kokkos::deep_copy(p_.species, sp);
+      Kokkos::deep_copy(p_.id, id);
+    }
+    ev_.allocate(n);
+    const int S = s.species_count();
+    S_ = S;
+    for (int a = 0; a < S; ++a)
+      for (int b = 0; b < S; ++b) pair_.push_back(params(s.pair[a * S + b]));
+    for (int a = 0; a < S; ++a) wall_.push_back(params(s.wall[a]));
+    box_.length[0] = s.width;
+    box_.length[1] = s.height;
+    box_.length[2] = D == 3 ? s.depth : 0.0;
+    double rmax = 0.0, rmin = std::numeric_limits<double>::infinity();
+    for (long i = 0; i < n; ++i) {
+      rmax = std::max(rmax, hp.radius[i]);
+      rmin = std::min(rmin, hp.radius[i]);
+    }
+    if (n == 0) rmax = rmin = 0.5 * s.max_diameter();
+    half_side_ = 0.5 * s.hs_neighbor_list_size;
+    margin_ = (half_side_ - 1.0) * 2.0 * rmin;
+    grid_ = make_cell_grid<D>(box_.length, half_side_ * 2.0 * rmax);
+    g_ = s.gravity ? s.gravity_acceleration : 0.0;
+    dt_ = s.dt;
+    rebuild();
+    const OverlapScan o = list_overlaps<Space, D>(p_.x, p_.radius, nl_, box_, s.hs_overlap_tolerance);
+    if (o.max_overlap > s.hs_overlap_tolerance) fail_overlap(o.max_overlap, false);
+  }
+
+  void advance() override {
+    if (g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, dt_); });
+    timed("predict", [&] { predict_all<Space, D>(device_inputs(), ev_); });
+    CollisionLimitHit limit;
+    timed("events", [&] { process_events(limit); });
+    if (limit.hit) fail_limit(limit);
+    StepEnd end;
+    timed("drift", [&] { end = drift_to_end<Space, D>(p_.x, p_.v, ev_.t_ref, nl_.x_build, dt_); });
+    ++step_;
+    time_ = step_ * dt_;
+    ++since_build_;
+    if (!end.finite) fail_nonfinite();
+    timed("checks", [&] {
+      const OverlapScan o = list_overlaps<Space, D>(p_.x, p_.radius, nl_, box_, scene_.hs_overlap_tolerance);
+      if (o.max_overlap > scene_.hs_overlap_tolerance) fail_overlap(o.max_overlap, false);
+      if (2.0 * end.max_displacement >= margin_) {
+        // a pair outside the list may have met: look at all pairs
+        bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
+        const double ov = all_pair_overlap<Space, D>(p_.x, p_.radius, grid_, cl_);
+        ++missed_checks_;
+        if (ov > scene_.hs_overlap_tolerance) fail_overlap(ov, true, end.max_displacement);
+      }
+    });
+    if (since_build_ >= scene_.hs_neighbor_list_interval || 2.0 * end.max_displacement >= 0.25 * margin_) rebuild();
+  }
+
+  double time() const override { return time_; }
+  long step() const override { return step_; }
+  long particle_count() const override { return p_.size(); }
+  long substeps_done() const override { return step_; }
+  std::string backend() const override { return backend_; }
+  const std::map<std::string, StageStat>& stages() const override { return stages_; }
+  std::size_t bytes() const override { return p_.bytes() + nl_.bytes() + cl_.bytes() + ev_.bytes(); }
+
+  Ledger ledger() override {
+    Ledger l;
+    timed("diagnostics", [&] {
+      const std::vector<double> e = energies();
+      const OverlapScan o = list_overlaps<Space, D>(p_.x, p_.radius, nl_, box_, scene_.hs_overlap_tolerance);
+      l.kinetic = e[0];
+      l.rotational = e[1];
+      l.potential = e[2];
+      l.pair_contacts = o.touching_pairs;
+      l.wall_contacts = o.touching_walls;
+      l.max_overlap = o.max_overlap;
+      if (!(e[3] == 0.0)) fail_nonfinite();
+    });
+    l.time = time_;
+    l.elastic = 0.0;
+    l.dissipated = tally_.dissipated_normal + tally_.dissipated_tangential;
+    l.total = l.kinetic + l.rotational + l.potential + l.dissipated;
+    l.list_rebuilds = rebuilds_;
+    l.collisions = tally_.pair;
+    l.wall_collisions = tally_.wall;
+    l.sliding_collisions = tally_.sliding;
+    l.sticking_collisions = tally_.sticking;
+    l.elastic_collisions = tally_.elastic;
+    l.dissipated_normal = tally_.dissipated_normal;
+    l.dissipated_tangential = tally_.dissipated_tangential;
+    l.step_collisions = tally_.step_collisions;
+    l.step_max_per_particle = tally_.step_max_per_particle;
+    return l;
+  }
+
+  HostParticles snapshot() const override {
+    HostParticles hp;
+    hp.dimension = D;
+    const long n = p_.size();
+    auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.x);
+    auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.v);
+    auto w = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.w);
+    auto r = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.radius);
+    auto m = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.mass);
+    auto sp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.species);
+    auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.id);
+    hp.position.resize(n * D);
+    hp.velocity.resize(n * D);
+    hp.angular_velocity.resize(n * R);
+    for (long i = 0; i < n; ++i) {
+      for (int k = 0; k < D; ++k) hp.position[i * D + k] = x(i, k);
+      for (int k = 0; k < D; ++k) hp.velocity[i * D + k] = v(i, k);
+      for (int k = 0; k < R; ++k) hp.angular_velocity[i * R + k] = w(i, k);
+      hp.radius.push_back(r(i));
+      hp.mass.push_back(m(i));
+      hp.species.push_back(sp(i));
+      hp.id.push_back(id(i));
+    }
+    return hp;
+  }
+
+  const CollisionTally& tally() const { return tally_; }
+  long missed_checks() const { return missed_checks_; }
+
+ private:
+  HardSphereParams params(const CollisionSpec& c) const {
+    HardSphereParams p;
+    p.restitution = c.restitution;
+    p.friction = c.friction;
+    p.tangential_restitution = c.tangential_restitution;
+    p.elastic_below = scene_.hs_elastic_below;
+    return p;
+  }
+
+  template <class F>
+  void timed(const char* stage, F&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    Kokkos::fence();
+    StageStat& st = stages_[stage];
+    st.calls += 1;
+    st.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  DevicePredictInputs<Space, D> device_inputs() const {
+    DevicePredictInputs<Space, D> in;
+    in.x = p_.x;
+    in.v = p_.v;
+    in.t_ref = ev_.t_ref;
+    in.radius = p_.radius;
+    in.offset = nl_.offset;
+    in.partner = nl_.partner;
+    for (int k = 0; k < 3; ++k) in.length[k] = box_.length[k];
+    in.horizon = dt_;
+    in.n = p_.size();
+    return in;
+  }
+
+  // Step 3 on host views (aliases of the state for a host execution space).
+  void process_events(CollisionLimitHit& limit) {
+    auto x = Kokkos::create_mirror_view(p_.x);
+    auto v = Kokkos::create_mirror_view(p_.v);
+    auto w = Kokkos::create_mirror_view(p_.w);
+    auto t_ref = Kokkos::create_mirror_view(ev_.t_ref);
+    auto ev_t = Kokkos::create_mirror_view(ev_.ev_time);
+    auto ev_p = Kokkos::create_mirror_view(ev_.ev_partner);
+    auto rad = Kokkos::create_mirror_view(p_.radius);
+    auto mass = Kokkos::create_mirror_view(p_.mass);
+    auto sp = Kokkos::create_mirror_view(p_.species);
+    auto off = Kokkos::create_mirror_view(nl_.offset);
+    auto partner = Kokkos::create_mirror_view(nl_.partner);
+    Kokkos::deep_copy(x, p_.x);
+    Kokkos::deep_copy(v, p_.v);
+    Kokkos::deep_copy(w, p_.w);
+    Kokkos::deep_copy(t_ref, ev_.t_ref);
+    Kokkos::deep_copy(ev_t, ev_.ev_time);
+    Kokkos::deep_copy(ev_p, ev_.ev_partner);
+    Kokkos::deep_copy(rad, p_.radius);
+    Kokkos::deep_copy(mass, p_.mass);
+    Kokkos::deep_copy(sp, p_.species);
+    Kokkos::deep_copy(off, nl_.offset);
+    Kokkos::deep_copy(partner, nl_.partner);
+    using XV = decltype(x);
+    using SV = decltype(t_ref);
+    using IV = decltype(off);
+    using WV = decltype(w);
+    PredictInputs<D, XV, XV, SV, IV> in;
+    in.x = x;
+    in.v = v;
+    in.t_ref = t_ref;
+    in.radius = rad;
+    in.offset = off;
+    in.partner = partner;
+    for (int k = 0; k < 3; ++k) in.length[k] = box_.length[k];
+    in.horizon = dt_;
+    in.n = p_.size();
+    SerialEventProcessor<D, XV, SV, IV, WV> proc(in, w, mass, sp, ev_t, ev_p, pair_, wall_, S_,
+                                                  scene_.hs_event_search == "heap");
+    proc.run(scene_.hs_max_collisions_per_particle, tally_, limit);
+    Kokkos::deep_copy(p_.x, x);
+    Kokkos::deep_copy(p_.v, v);
+    Kokkos::deep_copy(p_.w, w);
+    Kokkos::deep_copy(ev_.t_ref, t_ref);
+    Kokkos::deep_copy(ev_.ev_time, ev_t);
+    Kokkos::deep_copy(ev_.ev_partner, ev_p);
+  }
+
+  void rebuild() {
+    timed("neighbor", [&] {
+      bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
+      build_hard_sphere_list<Space, D>(p_.x, p_.radius, p_.size(), half_side_, grid_, cl_, nl_);
+    });
+    ++rebuilds_;
+    since_build_ = 0;
+  }
+
+  // KE, rotational, potential energy and a non-finite flag, fixed-block sums.
+  std::vector<double> energies() const {
+    const long n = p_.size();
+    Kokkos::View<double**, mem> vals("dpm::hard_sphere::energy_vals", n, 4);
+    auto x = p_.x;
+    auto v = p_.v;
+    auto w = p_.w;
+    auto rad = p_.radius;
+    auto mass = p_.mass;
+    const double g = g_;
+    Kokkos::parallel_for(
+        "dpm::hard_sphere::energies", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
+          double v2 = 0.0, w2 = 0.0, bad = 0.0;
+          for (int k = 0; k < D; ++k) v2 += v(i, k) * v(i, k);
+          for (int k = 0; k < R; ++k) w2 += w(i, k) * w(i, k);
+          for (int k = 0; k < D; ++k)
+            if (!(x(i, k) - x(i, k) == 0.0) || !(v(i, k) - v(i, k) == 0.0)) bad = 1.0;
+          const double m = mass(i), r = rad(i);
+          vals(i, 0) = 0.5 * m * v2;
+          vals(i, 1) = 0.5 * 0.4 * m * r * r * w2;  // I = 2/5 m R^2 (eq 2.8)
+          vals(i, 2) = m * g * x(i, 1);
+          vals(i, 3) = bad;
+        });
+    return block_column_sums<Space>(vals);
+  }
+
+  // ---- failures (exit code 3) -------------------------------------------
+
+  static void check_depth(const Scene& s, const HostParticles& hp) {
+    double d = 0.0;  // the largest species diameter (count median)
+    for (const SpeciesSpec& sp : s.species) d = std::max(d, sp.diameter);
+    (void)hp;
+    if (s.depth < 5.0 * d) {
+      std::ostringstream o;
+      o.precision(4);
+      o << "the 3-D bed is " << s.depth / d << " particle diameters deep (domain.depth = " << s.depth
+        << " m, D = " << d << " m): below 5 diameters the hard-sphere model jams between the front and back "
+        << "walls (thesis ch. 4 §6). Make domain.depth at least " << 5.0 * d
+        << " m, or use the soft-sphere model (particles.model = \"soft-sphere\").";
+      throw NumericalError(o.str());
+    }
+  }
+
+  std::string where(long i, const HostParticles& hp) const {
+    std::ostringstream o;
+    o.precision(6);
+    o << "particle " << hp.id[i] << " (species \"" << scene_.species[hp.species[i]].name << "\") at (";
+    for (int k = 0; k < D; ++k) o << (k ? ", " : "") << hp.position[i * D + k];
+    o << ") m";
+    return o.str();
+  }
+  static const char* wall_name(int w) {
+    static const char* names[] = {"left (x = 0)", "right (x = width)", "bottom (y = 0)", "top (y = height)",
+                                  "back (z = 0)", "front (z = depth)"};
+    return names[w];
+  }
+
+  [[noreturn]] void fail_limit(const CollisionLimitHit& h) const {
+    HostParticles hp = snapshot();  // positions at the particles' own reference times
+    std::ostringstream o;
+    o.precision(6);
+    o << where(h.particle, hp) << " took part in more than hard_sphere.max_collisions_per_particle = "
+      << scene_.hs_max_collisions_per_particle << " collisions within one step DT = " << dt_ << " s, at t = "
+      << step_ * dt_ + h.time << " s (last with ";
+    if (h.partner >= 0) o << "particle " << hp.id[h.partner];
+    else o << "the " << wall_name(partner_wall(h.partner)) << " wall";
+    o << "). This is a static zone or inelastic collapse (thesis ch. 4 §1, ch. 6): particles in lasting contact "
+         "cannot be represented by binary collisions. Use the soft-sphere model (particles.model = "
+         "\"soft-sphere\"); raise the limit only if the bed is dense but still moving.";
+    throw NumericalError(o.str());
+  }
+
+  [[noreturn]] void fail_nonfinite() const {
+    HostParticles hp = snapshot();
+    long bad = -1;
+    for (long i = 0; i < hp.size() && bad < 0; ++i)
+      for (int k = 0; k < D; ++k)
+        if (!std::isfinite(hp.position[i * D + k]) || !std::isfinite(hp.velocity[i * D + k])) bad = i;
+    std::ostringstream o;
+    o << "the particle state became non-finite (NaN or infinity) at t = " << time_ << " s";
+    if (bad >= 0) o << ", first at particle " << hp.id[bad];
+    o << ". Check the scene's velocities and collision parameters.";
+    throw NumericalError(o.str());
+  }
+
+  // The worst overlap (host search, the rare path): over all pairs within
+  // R_i + R_j (cell grid) and the walls; `missed` says the list check did
+  // not see it (a pair outside the list).
+  [[noreturn]] void fail_overlap(double ov, bool missed, double moved = 0.0) {
+    HostParticles hp = snapshot();
+    const long n = hp.size();
+    bin_particles<Space, D>(p_.x, n, grid_, cl_);
+    auto cs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cl_.cell_start);
+    auto so = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cl_.sorted);
+    auto xh = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.x);
+    auto rh = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.radius);
+    auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl_.offset);
+    auto par = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl_.partner);
+    long a = -1, b = -1;
+    double worst = -1.0;
+    for (long i = 0; i < n; ++i) {
+      for (int w = 0; w < 2 * D; ++w) {
+        const double gap = (w % 2 == 0) ? xh(i, w / 2) : box_.length[w / 2] - xh(i, w / 2);
+        const double o = (rh(i) - gap) / (2.0 * rh(i));
+        if (o > worst) {
+          worst = o;
+          a = i;
+          b = -1 - w;
+        }
+      }
+      for_each_in_square<D>(static_cast<int>(i), xh, rh, 1.0, grid_, cs, so, [&](int j) {
+        if (j < i) return;
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) d2 += (xh(j, k) - xh(i, k)) * (xh(j, k) - xh(i, k));
+        const double o = (rh(i) + rh(j) - std::sqrt(d2)) / (2.0 * std::min(rh(i), rh(j)));
+        if (o > worst) {
+          worst = o;
+          a = i;
+          b = j;
+        }
+      });
+    }
+    bool in_list = false;
+    if (b >= 0)
+      for (int e = off(a); e < off(a + 1); ++e) in_list = in_list || par(e) == b;
+    std::ostringstream o;
+    o.precision(4);
+    o << "overlap of " << 100.0 * ov << " % of the diameter at t = " << time_
+      << " s exceeds hard_sphere.overlap_tolerance = " << 100.0 * scene_.hs_overlap_tolerance << " %: ";
+    if (a >= 0) {
+      o << where(a, hp);
+      if (b >= 0) o << " and " << where(b, hp);
+      else o << " against the " << wall_name(-1 - b) << " wall";
+    }
+    if (b >= 0 && (missed || !in_list)) {
+      o << ". The pair was not in the neighbour list: a collision was missed because the list is too small for "
+           "the particle speeds (a particle moved up to "
+        << (moved > 0 ? moved : margin_) << " m on one axis since the list build; the list margin is " << margin_
+        << " m). Raise hard_sphere.neighbor_list_size (now " << scene_.hs_neighbor_list_size
+        << ") or lower hard_sphere.neighbor_list_interval (now " << scene_.hs_neighbor_list_interval
+        << "), or shorten time.dt.";
+    } else {
+      o << ". The collision was lost to round-off, typically in a static zone where particles rest on each other "
+           "(thesis ch. 4 §1): use the soft-sphere model (particles.model = \"soft-sphere\").";
+    }
+    throw NumericalError(o.str());
+  }
+
+  Scene scene_;
+  std::string backend_;
+  ParticleViews<Space, D> p_;
+  HardSphereEvents<Space> ev_;
+  HardSphereList<Space, D> nl_;
+  CellList<Space> cl_;
+  BoxGeometry box_;
+  CellGrid<D> grid_;
+  std::vector<HardSphereParams> pair_, wall_;
+  int S_ = 1;
+  double half_side_ = 1.5, margin_ = 0, g_ = 0, dt_ = 0, time_ = 0;
+  long step_ = 0, rebuilds_ = 0, since_build_ = 0, missed_checks_ = 0;
+  CollisionTally tally_;
+  std::map<std::string, StageStat> stages_;
+};
+
+}  // namespace dpm
