@@ -65,7 +65,12 @@ const std::vector<Malformed> kMalformed = {
     {"lattice_too_small.toml", "particles.species[0].placement", 23, "fewer than count = 20"},
     {"bad_integrator.toml", "time.integrator", 14, "must be one of \"euler\", \"verlet\", \"discrete-gradient\", got \"rk4\""},
     {"iteration_tolerance_range.toml", "time.iteration_tolerance", 15, "must lie in"},
-    {"hard_sphere_model.toml", "particles.model", 16, "not available"},
+    {"hard_sphere_list_size.toml", "hard_sphere.neighbor_list_size", 29, "must lie in (2, 1000] diameters, got 2"},
+    {"hard_sphere_interval_type.toml", "hard_sphere.neighbor_list_interval", 29, "must be an integer, got a float"},
+    {"hard_sphere_unknown_key.toml", "hard_sphere.max_collisions_per_particel", 29, "unknown key"},
+    {"hard_sphere_max_collisions.toml", "hard_sphere.max_collisions_per_particle", 29, "must lie in [1, 1000000000], got 0"},
+    {"hard_sphere_elastic_below.toml", "hard_sphere.elastic_below", 29, "must lie in [0, 1000] m/s, got -0.0001"},
+    {"hard_sphere_event_search.toml", "hard_sphere.event_search", 29, "must be one of \"tree\", \"heap\", got \"list\""},
     {"region_entries.toml", "particles.species[0].placement.region", 23, "must have 4 entries, got 6"},
     {"too_big.toml", "particles.species[0].diameter", 21, "do not fit in the domain"},
     {"dt_too_long.toml", "time.dt", 12, "longer than scene.duration"},
@@ -363,4 +368,40 @@ TEST_CASE("the complete example of docs/scenes.md passes dpm check", "[scenes]")
   INFO(r.output);
   CHECK(r.exit_code == 0);
   CHECK(contains(r.output, "particles: 500,"));
+}
+
+TEST_CASE("the hard-sphere model: [hard_sphere] defaults, and [soft_sphere] is optional and not checked against dt",
+          "[scenes][hard-sphere]") {
+  const std::string text = std::string(kSmall);
+  const dpm::Scene h = dpm::parse_scene_text(text, "small.toml", {"particles.model=\"hard-sphere\""});
+  CHECK(h.hard_sphere());
+  CHECK(h.hs_neighbor_list_size == 3.0);       // thesis §2.4: D_nblist = 3 D_p for bubbling beds
+  CHECK(h.hs_neighbor_list_interval == 2);     // "updated every second time step"
+  CHECK(h.hs_elastic_below == 1.0e-4);         // MINCO
+  CHECK(h.hs_max_collisions_per_particle == 1000);
+  CHECK(h.hs_overlap_tolerance == 1.0e-6);
+  CHECK(h.hs_event_search == "tree");
+  // a stiffness far too high for the contact sub-step is an error for the
+  // soft-sphere model only
+  const std::vector<std::string> stiff = {"soft_sphere.normal_stiffness=1e12"};
+  CHECK_THROWS_AS(dpm::parse_scene_text(text, "small.toml", stiff), dpm::SceneError);
+  auto hs = stiff;
+  hs.push_back("particles.model=\"hard-sphere\"");
+  CHECK_NOTHROW(dpm::parse_scene_text(text, "small.toml", hs));
+  // but its keys are still validated
+  CHECK_THROWS_AS(dpm::parse_scene_text(text, "small.toml", {"particles.model=\"hard-sphere\"", "soft_sphere.stiffnes=1"}),
+                  dpm::SceneError);
+  // and the soft-sphere model accepts (and validates) a [hard_sphere] table
+  CHECK_NOTHROW(dpm::parse_scene_text(text, "small.toml", {"hard_sphere.neighbor_list_size=8"}));
+  CHECK_THROWS_AS(dpm::parse_scene_text(text, "small.toml", {"hard_sphere.neighbor_list_size=1"}), dpm::SceneError);
+}
+
+TEST_CASE("dpm check prints the hard-sphere derived quantities", "[scenes][hard-sphere]") {
+  auto r = run_dpm("check " + source_file("cases/settle_2d.toml") + " --set particles.model=hard-sphere");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(contains(r.output, "model hard-sphere"));
+  CHECK(contains(r.output, "aluminium-aluminium 12 mm"));  // 3 x 4 mm square
+  CHECK(contains(r.output, "list margin (D_nblist/2 - 1) D_min = 2 mm"));
+  CHECK(contains(r.output, "elastic below (MINCO) 0.0001 m/s"));
 }
