@@ -181,6 +181,33 @@ class HardSphereStepper final : public Simulation {
     return hp;
   }
 
+  // (public: nvcc does not allow a device lambda in a private member function)
+  // KE, rotational, potential energy and a non-finite flag, fixed-block sums.
+  std::vector<double> energies() const {
+    const long n = p_.size();
+    Kokkos::View<double**, mem> vals("dpm::hard_sphere::energy_vals", n, 4);
+    auto x = p_.x;
+    auto v = p_.v;
+    auto w = p_.w;
+    auto rad = p_.radius;
+    auto mass = p_.mass;
+    const double g = g_;
+    Kokkos::parallel_for(
+        "dpm::hard_sphere::energies", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
+          double v2 = 0.0, w2 = 0.0, bad = 0.0;
+          for (int k = 0; k < D; ++k) v2 += v(i, k) * v(i, k);
+          for (int k = 0; k < R; ++k) w2 += w(i, k) * w(i, k);
+          for (int k = 0; k < D; ++k)
+            if (!(x(i, k) - x(i, k) == 0.0) || !(v(i, k) - v(i, k) == 0.0)) bad = 1.0;
+          const double m = mass(i), r = rad(i);
+          vals(i, 0) = 0.5 * m * v2;
+          vals(i, 1) = 0.5 * 0.4 * m * r * r * w2;  // I = 2/5 m R^2 (eq 2.8)
+          vals(i, 2) = m * g * x(i, 1);
+          vals(i, 3) = bad;
+        });
+    return block_column_sums<Space>(vals);
+  }
+
   const CollisionTally& tally() const { return tally_; }
   long missed_checks() const { return missed_checks_; }
 
@@ -274,32 +301,6 @@ class HardSphereStepper final : public Simulation {
     });
     ++rebuilds_;
     since_build_ = 0;
-  }
-
-  // KE, rotational, potential energy and a non-finite flag, fixed-block sums.
-  std::vector<double> energies() const {
-    const long n = p_.size();
-    Kokkos::View<double**, mem> vals("dpm::hard_sphere::energy_vals", n, 4);
-    auto x = p_.x;
-    auto v = p_.v;
-    auto w = p_.w;
-    auto rad = p_.radius;
-    auto mass = p_.mass;
-    const double g = g_;
-    Kokkos::parallel_for(
-        "dpm::hard_sphere::energies", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
-          double v2 = 0.0, w2 = 0.0, bad = 0.0;
-          for (int k = 0; k < D; ++k) v2 += v(i, k) * v(i, k);
-          for (int k = 0; k < R; ++k) w2 += w(i, k) * w(i, k);
-          for (int k = 0; k < D; ++k)
-            if (!(x(i, k) - x(i, k) == 0.0) || !(v(i, k) - v(i, k) == 0.0)) bad = 1.0;
-          const double m = mass(i), r = rad(i);
-          vals(i, 0) = 0.5 * m * v2;
-          vals(i, 1) = 0.5 * 0.4 * m * r * r * w2;  // I = 2/5 m R^2 (eq 2.8)
-          vals(i, 2) = m * g * x(i, 1);
-          vals(i, 3) = bad;
-        });
-    return block_column_sums<Space>(vals);
   }
 
   // ---- failures (exit code 3) -------------------------------------------

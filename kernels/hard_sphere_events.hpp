@@ -352,7 +352,7 @@ class SerialEventProcessor {
           break;
         }
         repredict(a);
-        refresh_partners_of(a, a, -1);
+        refresh_partners_of(a, a, a);  // only a changed
       }
     }
     tally.step_collisions = step_total;
@@ -416,7 +416,7 @@ class SerialEventProcessor {
     earliest_event<D>(in_, i, t, p);
     set_event(i, t, p);
   }
-  // Partners c of `i` after a collision of a and b (b < 0: a wall event).
+  // Partners c of `i` after a collision of a and b (b = a: a wall event).
   void refresh_partners_of(int i, int a, int b) {
     for (int e = in_.offset(i); e < in_.offset(i + 1); ++e) {
       const int c = in_.partner(e);

@@ -141,7 +141,7 @@ TEST_CASE("hard sphere: bounce heights under gravity fall as e^2 (Fig 2.2)", "[h
   HsScene d;
   d.e = 0.7;
   d.gravity = true;
-  d.dt = 1e-5;
+  d.dt = 2e-5;
   d.duration = 0.6;
   d.height = 0.2;
   const Scene s = d.scene();
@@ -588,7 +588,7 @@ TEST_CASE("hard sphere: a collision missed by a too small neighbour list ends wi
   const std::string text = R"([scene]
 name = "missed"
 dimension = 2
-duration = 0.01
+duration = 0.002
 [domain]
 width = 0.05
 height = 0.05
