@@ -6,16 +6,16 @@
 #
 #   perf/run_soft_sphere.sh            # builds build/perf if needed, runs 2-D and 3-D
 #   DIMS=2 REPEAT=3 perf/run_soft_sphere.sh
-#   NATIVE=1 perf/run_soft_sphere.sh   # dpm built with DPM_NATIVE=ON (-march=native), in build/perf-native
+#   NATIVE=0 perf/run_soft_sphere.sh   # the portable build (DPM_NATIVE=OFF), in build/perf
 #
-# Environment: NATIVE (0; 1: DPM_NATIVE=ON), BUILD_DIR (default build/perf or build/perf-native), DIMS ("2 3"), SUBSTEPS (5000),
+# Environment: NATIVE (1: DPM_NATIVE=ON as the openmp preset; 0: portable), BUILD_DIR (default build/perf or build/perf-native), DIMS ("2 3"), SUBSTEPS (5000),
 # REPEAT (1: each figure is the best of REPEAT runs), LMP (lmp), MPIRUN (mpirun),
 # NO_LAMMPS=1 (skip LAMMPS). Results: perf/results/soft_sphere.jsonl (one line
 # per dpm run, and one per LAMMPS run), logs in perf/results/.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
-NATIVE=${NATIVE:-0}
+NATIVE=${NATIVE:-1}
 if [[ $NATIVE == 1 ]]; then BUILD_DIR=${BUILD_DIR:-build/perf-native}; else BUILD_DIR=${BUILD_DIR:-build/perf}; fi
 DIMS=${DIMS:-"2 3"}
 SUBSTEPS=${SUBSTEPS:-5000}
