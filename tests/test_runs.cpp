@@ -298,22 +298,27 @@ const char* const kElasticSmooth =
     " --set collisions.wall.friction=0";
 }  // namespace
 
-TEST_CASE("elastic smooth contacts conserve total energy to 1e-6 over the default scene's pour (discrete-gradient)",
+TEST_CASE("elastic smooth contacts conserve total energy to 1e-6 over the default scene (discrete-gradient)",
           "[ledger][discrete-gradient]") {
   // The default scene with e = 1, mu = 0 (walls too): kinetic + potential +
   // rotational + elastic energy must stay at its initial value, and nothing
-  // may be booked as dissipated. 0.25 s covers the fall of the whole pour and
-  // the first impacts of the lower third of the 2,400 particles. With
-  // "verlet" the same run drifts by ~3e-4; the full 1.5 s scene is measured
-  // in docs/performance.md (too long for the test suite).
+  // may be booked as dissipated, over the whole 1.5 s of the scene (the
+  // elastic particles never settle: about 1e7 contacts). With "verlet" the
+  // same run drifts by 2.4e-4 in its first 0.2 s. The overlap guard is
+  // raised to 20 %: elastic particles falling 0.5 m meet at up to ~6 m/s,
+  // about 10 % overlap at k_n = 1e4 N/m, and where exactly is chaotic (it
+  // differs between a portable and a native build). The iteration tolerance
+  // 1e-8 (default 1e-10) bounds the energy error near 1e-8 at 18 % less cost
+  // (docs/performance.md).
   ScratchDir dir("elastic");
-  auto r = run_dpm("run " + source_file("cases/settle_2d.toml") + " -q --threads 1 --set scene.duration=0.25" +
+  auto r = run_dpm("run " + source_file("cases/settle_2d.toml") + " -q --threads 1 --set soft_sphere.max_overlap=0.2" +
+                   " --set time.iteration_tolerance=1e-8" +
                    " --set time.integrator=\"discrete-gradient\"" + kElasticSmooth + " --out " + dir.file("e"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string f = dir.file("e") + "/settle_2d.h5";
   const long n = read_count(f, "series/count");
-  REQUIRE(n > 50);
+  REQUIRE(n > 250);
   auto kin = read_doubles(f, "series/kinetic");
   auto pot = read_doubles(f, "series/potential");
   auto rot = read_doubles(f, "series/rotational");
