@@ -26,6 +26,7 @@
 
 #include "../kernels/hard_sphere_events.hpp"
 #include "../kernels/integrate.hpp"
+#include "particle_transfer.hpp"
 #include "simulation.hpp"
 
 namespace dpm {
@@ -40,32 +41,7 @@ class HardSphereStepper final : public Simulation {
       : scene_(s), backend_(std::move(backend)) {
     const long n = hp.size();
     if (D == 3) check_depth(s, hp);
-    p_.allocate(n);
-    {
-      auto x = Kokkos::create_mirror_view(p_.x);
-      auto v = Kokkos::create_mirror_view(p_.v);
-      auto w = Kokkos::create_mirror_view(p_.w);
-      auto r = Kokkos::create_mirror_view(p_.radius);
-      auto m = Kokkos::create_mirror_view(p_.mass);
-      auto sp = Kokkos::create_mirror_view(p_.species);
-      auto id = Kokkos::create_mirror_view(p_.id);
-      for (long i = 0; i < n; ++i) {
-        for (int k = 0; k < D; ++k) x(i, k) = hp.position[i * D + k];
-        for (int k = 0; k < D; ++k) v(i, k) = hp.velocity[i * D + k];
-        for (int k = 0; k < R; ++k) w(i, k) = hp.angular_velocity[i * R + k];
-        r(i) = hp.radius[i];
-        m(i) = hp.mass[i];
-        sp(i) = hp.species[i];
-        id(i) = hp.id[i];
-      }
-      Kokkos::deep_copy(p_.x, x);
-      Kokkos::deep_copy(p_.v, v);
-      Kokkos::deep_copy(p_.w, w);
-      Kokkos::deep_copy(p_.radius, r);
-      Kokkos::deep_copy(p_.mass, m);
-      Kokkos::deep_copy(p_.species, sp);
-      Kokkos::deep_copy(p_.id, id);
-    }
+    upload_particles<Space, D>(hp, p_);
     ev_.allocate(n);
     const int S = s.species_count();
     S_ = S;
@@ -155,31 +131,7 @@ class HardSphereStepper final : public Simulation {
     return l;
   }
 
-  HostParticles snapshot() const override {
-    HostParticles hp;
-    hp.dimension = D;
-    const long n = p_.size();
-    auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.x);
-    auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.v);
-    auto w = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.w);
-    auto r = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.radius);
-    auto m = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.mass);
-    auto sp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.species);
-    auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.id);
-    hp.position.resize(n * D);
-    hp.velocity.resize(n * D);
-    hp.angular_velocity.resize(n * R);
-    for (long i = 0; i < n; ++i) {
-      for (int k = 0; k < D; ++k) hp.position[i * D + k] = x(i, k);
-      for (int k = 0; k < D; ++k) hp.velocity[i * D + k] = v(i, k);
-      for (int k = 0; k < R; ++k) hp.angular_velocity[i * R + k] = w(i, k);
-      hp.radius.push_back(r(i));
-      hp.mass.push_back(m(i));
-      hp.species.push_back(sp(i));
-      hp.id.push_back(id(i));
-    }
-    return hp;
-  }
+  HostParticles snapshot() const override { return download_particles<Space, D>(p_); }
 
   // (public: nvcc does not allow a device lambda in a private member function)
   // KE, rotational, potential energy and a non-finite flag, fixed-block sums.

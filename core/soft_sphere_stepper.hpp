@@ -6,11 +6,13 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "../kernels/contact_sweep.hpp"
 #include "../kernels/diagnostics.hpp"
 #include "../kernels/discrete_gradient.hpp"
 #include "../kernels/integrate.hpp"
+#include "particle_transfer.hpp"
 #include "simulation.hpp"
 
 namespace dpm {
@@ -23,32 +25,7 @@ class SoftSphereStepper final : public Simulation {
   SoftSphereStepper(const Scene& s, const HostParticles& hp, std::string backend)
       : scene_(s), backend_(std::move(backend)) {
     const long n = hp.size();
-    p_.allocate(n);
-    {
-      auto x = Kokkos::create_mirror_view(p_.x);
-      auto v = Kokkos::create_mirror_view(p_.v);
-      auto w = Kokkos::create_mirror_view(p_.w);
-      auto r = Kokkos::create_mirror_view(p_.radius);
-      auto m = Kokkos::create_mirror_view(p_.mass);
-      auto sp = Kokkos::create_mirror_view(p_.species);
-      auto id = Kokkos::create_mirror_view(p_.id);
-      for (long i = 0; i < n; ++i) {
-        for (int k = 0; k < D; ++k) x(i, k) = hp.position[i * D + k];
-        for (int k = 0; k < D; ++k) v(i, k) = hp.velocity[i * D + k];
-        for (int k = 0; k < R; ++k) w(i, k) = hp.angular_velocity[i * R + k];
-        r(i) = hp.radius[i];
-        m(i) = hp.mass[i];
-        sp(i) = hp.species[i];
-        id(i) = hp.id[i];
-      }
-      Kokkos::deep_copy(p_.x, x);
-      Kokkos::deep_copy(p_.v, v);
-      Kokkos::deep_copy(p_.w, w);
-      Kokkos::deep_copy(p_.radius, r);
-      Kokkos::deep_copy(p_.mass, m);
-      Kokkos::deep_copy(p_.species, sp);
-      Kokkos::deep_copy(p_.id, id);
-    }
+    upload_particles<Space, D>(hp, p_);
     // contact parameters per pair kind
     const int S = s.species_count();
     tab_.species = S;
@@ -173,31 +150,7 @@ class SoftSphereStepper final : public Simulation {
     return l;
   }
 
-  HostParticles snapshot() const override {
-    HostParticles hp;
-    hp.dimension = D;
-    const long n = p_.size();
-    auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.x);
-    auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.v);
-    auto w = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.w);
-    auto r = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.radius);
-    auto m = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.mass);
-    auto sp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.species);
-    auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p_.id);
-    hp.position.resize(n * D);
-    hp.velocity.resize(n * D);
-    hp.angular_velocity.resize(n * R);
-    for (long i = 0; i < n; ++i) {
-      for (int k = 0; k < D; ++k) hp.position[i * D + k] = x(i, k);
-      for (int k = 0; k < D; ++k) hp.velocity[i * D + k] = v(i, k);
-      for (int k = 0; k < R; ++k) hp.angular_velocity[i * R + k] = w(i, k);
-      hp.radius.push_back(r(i));
-      hp.mass.push_back(m(i));
-      hp.species.push_back(sp(i));
-      hp.id.push_back(id(i));
-    }
-    return hp;
-  }
+  HostParticles snapshot() const override { return download_particles<Space, D>(p_); }
 
  private:
   template <class F>
@@ -235,7 +188,11 @@ class SoftSphereStepper final : public Simulation {
       dg_contact_pairs<Space, D>(p_, dg_, nl_, tab_, box_, dtc_, it == 0);
       change = dg_update<Space, D>(p_, dg_, nl_, dtc_, g_);
       ++iterations_;
-      if (!(change > tol)) return dg_finish<Space, D>(p_, dg_, nl_, dtc_);
+      if (!(change > tol)) {
+        const double d2 = dg_finish<Space, D>(p_, dg_, nl_, dtc_);
+        std::swap(nl_.xi, dg_.xi_new);  // the new histories; the old buffer is the next sub-step's scratch
+        return d2;
+      }
     }
     std::ostringstream o;
     o.precision(4);

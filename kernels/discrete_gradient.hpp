@@ -182,6 +182,41 @@ void dg_contact_pairs(const ParticleViews<Space, D>& p, const DgState<Space, D>&
       });
 }
 
+// The iterate of one particle from its start state and the force F, torque
+// T: v' = v0 + h (F / m - g e_y), x' = x0 + h (v0 + v') / 2,
+// w' = w0 + h T / I. Returns the largest change of a velocity component
+// (and of R w) against the previous iterate.
+template <class Space, int D>
+struct DgIterate {
+  static constexpr int R = SpinDim<D>::value;
+  using mem = typename Space::memory_space;
+  Kokkos::View<double* [D], mem> x, v, x0, v0;
+  Kokkos::View<double* [R], mem> w, w0;
+  Kokkos::View<double*, mem> rad, mass;
+  DgIterate(const ParticleViews<Space, D>& p, const DgState<Space, D>& s)
+      : x(p.x), v(p.v), x0(s.x0), v0(s.v0), w(p.w), w0(s.w0), rad(p.radius), mass(p.mass) {}
+  KOKKOS_FORCEINLINE_FUNCTION double operator()(const int i, const Vec<D>& F, const Spin<D>& T, const double h,
+                                                const double g) const {
+    const double ri = rad(i);
+    const double inv_m = 1.0 / mass(i), inv_i = inverse_inertia(mass(i), ri);
+    double c = 0.0;
+    for (int k = 0; k < D; ++k) {
+      const double vk = v0(i, k) + (F[k] * inv_m - (k == 1 ? g : 0.0)) * h;
+      const double dv = vk - v(i, k);
+      c = c > (dv < 0 ? -dv : dv) ? c : (dv < 0 ? -dv : dv);
+      v(i, k) = vk;
+      x(i, k) = x0(i, k) + 0.5 * (v0(i, k) + vk) * h;
+    }
+    for (int k = 0; k < R; ++k) {
+      const double wk = w0(i, k) + T[k] * inv_i * h;
+      const double dw = (wk - w(i, k)) * ri;
+      c = c > (dw < 0 ? -dw : dw) ? c : (dw < 0 ? -dw : dw);
+      w(i, k) = wk;
+    }
+    return c;
+  }
+};
+
 // Pass 2 of an iteration: each particle gathers its slots and updates its
 // iterate v', w', x' from the start state. Returns the largest change of a
 // velocity component (and of R w) against the previous iterate.
@@ -189,41 +224,20 @@ template <class Space, int D>
 double dg_update(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, const NeighborList<Space, D>& nl,
                  double h, double g) {
   constexpr int R = SpinDim<D>::value;
-  auto x = p.x;
-  auto v = p.v;
-  auto w = p.w;
+  const DgIterate<Space, D> iterate(p, s);
+  const SlotGather<Space, D> gather(nl);
   auto f = p.f;
   auto t = p.t;
-  auto x0 = s.x0;
-  auto v0 = s.v0;
-  auto w0 = s.w0;
   auto rad = p.radius;
-  auto mass = p.mass;
-  const SlotGather<Space, D> gather(nl);
   double change = 0.0;
   Kokkos::parallel_reduce(
       "dpm::dg::update", Kokkos::RangePolicy<Space>(0, p.size()),
       KOKKOS_LAMBDA(const long ii, double& m) {
         const int i = static_cast<int>(ii);
-        const double ri = rad(i);
         Vec<D> F;
         Spin<D> T;
-        gather(i, ri, F, T);
-        const double inv_m = 1.0 / mass(i), inv_i = inverse_inertia(mass(i), ri);
-        double c = 0.0;
-        for (int k = 0; k < D; ++k) {
-          const double vk = v0(i, k) + (F[k] * inv_m - (k == 1 ? g : 0.0)) * h;
-          const double dv = vk - v(i, k);
-          c = c > (dv < 0 ? -dv : dv) ? c : (dv < 0 ? -dv : dv);
-          v(i, k) = vk;
-          x(i, k) = x0(i, k) + 0.5 * (v0(i, k) + vk) * h;
-        }
-        for (int k = 0; k < R; ++k) {
-          const double wk = w0(i, k) + T[k] * inv_i * h;
-          const double dw = (wk - w(i, k)) * ri;
-          c = c > (dw < 0 ? -dw : dw) ? c : (dw < 0 ? -dw : dw);
-          w(i, k) = wk;
-        }
+        gather(i, rad(i), F, T);
+        const double c = iterate(i, F, T, h, g);
         store<D>(f, i, F);
         store<R>(t, i, T);
         if (c > m) m = c;
@@ -238,6 +252,7 @@ double dg_update(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, c
 template <class Space, int D>
 double dg_begin(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, double h, double g) {
   constexpr int R = SpinDim<D>::value;
+  const DgIterate<Space, D> iterate(p, s);
   auto x = p.x;
   auto v = p.v;
   auto w = p.w;
@@ -247,27 +262,22 @@ double dg_begin(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, do
   auto v0 = s.v0;
   auto w0 = s.w0;
   auto rad = p.radius;
-  auto mass = p.mass;
   double vmax = 0.0;
   Kokkos::parallel_reduce(
       "dpm::dg::begin", Kokkos::RangePolicy<Space>(0, p.size()),
-      KOKKOS_LAMBDA(const long i, double& m) {
-        const double inv_m = 1.0 / mass(i), inv_i = inverse_inertia(mass(i), rad(i));
+      KOKKOS_LAMBDA(const long ii, double& m) {
+        const int i = static_cast<int>(ii);
         double s2 = 0.0;
         for (int k = 0; k < D; ++k) {
-          const double vk = v(i, k);
           x0(i, k) = x(i, k);
-          v0(i, k) = vk;
-          s2 += vk * vk;
-          const double vn = vk + (f(i, k) * inv_m - (k == 1 ? g : 0.0)) * h;
-          v(i, k) = vn;
-          x(i, k) = x(i, k) + 0.5 * (vk + vn) * h;
+          v0(i, k) = v(i, k);
+          s2 += v(i, k) * v(i, k);
         }
         for (int k = 0; k < R; ++k) {
           w0(i, k) = w(i, k);
           s2 += w(i, k) * w(i, k) * rad(i) * rad(i);
-          w(i, k) = w(i, k) + t(i, k) * inv_i * h;
         }
+        iterate(i, load<D>(f, i), load<R>(t, i), h, g);
         if (s2 > m) m = s2;
       },
       Kokkos::Max<double>(vmax));
@@ -275,8 +285,8 @@ double dg_begin(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, do
 }
 
 // After convergence: book the work h (F . v_m + T . w_m) of the contact
-// forces, take the new histories, and return the largest squared
-// displacement since the list build.
+// forces and return the largest squared displacement since the list build.
+// (The stepper then takes the new histories, s.xi_new, into the list.)
 template <class Space, int D>
 double dg_finish(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, const NeighborList<Space, D>& nl,
                  double h) {
@@ -305,7 +315,6 @@ double dg_finish(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, c
         if (d2 > m) m = d2;
       },
       Kokkos::Max<double>(max_d2));
-  Kokkos::deep_copy(nl.xi, s.xi_new);
   return max_d2;
 }
 
