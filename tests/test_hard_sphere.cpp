@@ -16,6 +16,7 @@
 #include "../core/scene.hpp"
 #include "../core/simulation.hpp"
 #include "../kernels/laws/hard_sphere.hpp"
+#include "determinism.hpp"
 #include "h5read.hpp"
 #include "helpers.hpp"
 
@@ -737,30 +738,11 @@ void hs_determinism(int dim) {
   using namespace dpm::test;
   ScratchDir dir("hs-det");
   const std::string name = "hsdet" + std::to_string(dim);
-  const std::string scene = dir.write(name + ".toml", hs_pour(name, dim));
-  auto r1 = run_dpm("run " + scene + " -q --threads 1 --out " + dir.file("t1"));
-  auto r2 = run_dpm("run " + scene + " -q --threads 2 --out " + dir.file("t2"));
-  auto rs = run_dpm("run " + scene + " -q --backend serial --out " + dir.file("s"));
-  INFO(r1.output + r2.output + rs.output);
-  REQUIRE(r1.exit_code == 0);
-  REQUIRE(r2.exit_code == 0);
-  REQUIRE(rs.exit_code == 0);
-  const std::string f = "/" + name + ".h5";
-  for (const char* col : {"particles/position", "particles/velocity", "particles/angular_velocity", "series/total",
-                          "series/collisions", "series/dissipated_tangential"}) {
-    INFO(col);
-    const auto a = read_doubles(dir.file("t1") + f, col);
-    for (const char* other : {"t2", "s"}) {
-      const auto b = read_doubles(dir.file(other) + f, col);
-      REQUIRE(a.size() == b.size());
-      long diff = 0;  // unwritten capacity holds NaN
-      for (size_t i = 0; i < a.size(); ++i)
-        if (!(a[i] == b[i]) && !(std::isnan(a[i]) && std::isnan(b[i]))) ++diff;
-      CHECK(diff == 0);
-    }
-  }
-  const auto coll = read_doubles(dir.file("t1") + f, "series/collisions");
-  const long nrows = read_count(dir.file("t1") + f, "series/count");
+  const std::string f = check_determinism(dir, hs_pour(name, dim), name,
+                                          {"particles/position", "particles/velocity", "particles/angular_velocity",
+                                           "series/total", "series/collisions", "series/dissipated_tangential"});
+  const auto coll = read_doubles(f, "series/collisions");
+  const long nrows = read_count(f, "series/count");
   CHECK(coll[nrows - 1] > 1000);
 }
 }  // namespace

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <thread>
 
+#include "determinism.hpp"
 #include "h5read.hpp"
 #include "helpers.hpp"
 
@@ -95,33 +96,9 @@ normal_stiffness = 2000.0
 const std::vector<std::string> kCompared = {"particles/position", "particles/velocity", "particles/angular_velocity",
                                             "series/total",       "series/dissipated", "series/elastic"};
 
-void require_bitwise_equal(const std::string& a, const std::string& b) {
-  REQUIRE(read_count(a, "snapshots/count") == read_count(b, "snapshots/count"));
-  REQUIRE(read_count(a, "snapshots/count") > 2);
-  for (const auto& name : kCompared) {
-    auto va = read_doubles(a, name), vb = read_doubles(b, name);
-    REQUIRE(va.size() == vb.size());
-    long diff = 0;
-    for (size_t i = 0; i < va.size(); ++i)
-      if (!(va[i] == vb[i]) && !(std::isnan(va[i]) && std::isnan(vb[i]))) ++diff;
-    INFO(name);
-    CHECK(diff == 0);
-  }
-}
-
 void check_determinism(const std::string& text, const std::string& name) {
   ScratchDir dir("det");
-  std::string scene = dir.write(name + ".toml", text);
-  auto r1 = run_dpm("run " + scene + " -q --threads 1 --out " + dir.file("t1"));
-  auto r2 = run_dpm("run " + scene + " -q --threads 2 --out " + dir.file("t2"));
-  auto rs = run_dpm("run " + scene + " -q --backend serial --out " + dir.file("serial"));
-  INFO(r1.output + r2.output + rs.output);
-  REQUIRE(r1.exit_code == 0);
-  REQUIRE(r2.exit_code == 0);
-  REQUIRE(rs.exit_code == 0);
-  const std::string f = "/" + name + ".h5";
-  require_bitwise_equal(dir.file("t1") + f, dir.file("t2") + f);
-  require_bitwise_equal(dir.file("t1") + f, dir.file("serial") + f);
+  dpm::test::check_determinism(dir, text, name, kCompared);
 }
 
 }  // namespace
