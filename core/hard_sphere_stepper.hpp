@@ -20,10 +20,12 @@
 //      far enough since the list build that a pair outside the list
 //      could have met, an overlap search over all pairs of the particles
 //      that moved that far (missed collision)                      [kernels]
-//   6. neighbour-list rebuild every hard_sphere.neighbor_list_interval
-//      steps, and earlier when a particle has moved a quarter of the list
-//      margin (so that a pair outside the list cannot meet within the
-//      next steps unless a particle crosses a quarter margin in one step) [kernels]
+//   6. neighbour-list rebuild when a particle has moved an eighth of the
+//      list margin (a pair a quarter of it), and every
+//      hard_sphere.neighbor_list_interval steps when that is set (> 0;
+//      the schedule does not change the trajectory, see docs/scenes.md):
+//      a pair outside the list then cannot meet within the next step
+//      unless the two close in by 3/4 of the margin in that step   [kernels]
 // The data layout and the event order are described in
 // kernels/hard_sphere_events.hpp. Step 3 runs on host views: with a host
 // execution space these alias the records, with a device space the records
@@ -171,7 +173,8 @@ class HardSphereStepper final : public Simulation {
         if (ov > scene_.hs_overlap_tolerance) fail_overlap(ov, true, end.max_displacement);
       }
     });
-    if (since_build_ >= scene_.hs_neighbor_list_interval || 2.0 * end.max_displacement >= 0.25 * margin_) rebuild();
+    const int every = scene_.hs_neighbor_list_interval;  // 0: no fixed schedule
+    if ((every > 0 && since_build_ >= every) || 2.0 * end.max_displacement >= 0.25 * margin_) rebuild();
   }
 
   double time() const override { return time_; }
@@ -466,7 +469,8 @@ class HardSphereStepper final : public Simulation {
            "the particle speeds (a particle moved up to "
         << (moved > 0 ? moved : margin_) << " m on one axis since the list build; the list margin is " << margin_
         << " m). Raise hard_sphere.neighbor_list_size (now " << scene_.hs_neighbor_list_size
-        << ") or lower hard_sphere.neighbor_list_interval (now " << scene_.hs_neighbor_list_interval
+        << "), rebuild it every step (hard_sphere.neighbor_list_interval = 1; now "
+        << scene_.hs_neighbor_list_interval << (scene_.hs_neighbor_list_interval == 0 ? ", by displacement only" : "")
         << "), or shorten time.dt.";
     } else {
       o << ". The collision was lost to round-off, typically in a static zone where particles rest on each other "

@@ -239,9 +239,10 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
           out << (a + b ? ", " : ": ") << s.species[a].name << "-" << s.species[b].name << " "
               << L * 0.5 * (s.species[a].diameter + s.species[b].diameter) * 1e3 << " mm";
       const double margin = (0.5 * L - 1.0) * dmin;
-      out << "\n  list margin (D_nblist/2 - 1) D_min = " << margin * 1e3 << " mm; rebuilt every "
-          << s.hs_neighbor_list_interval << " steps (" << s.hs_neighbor_list_interval * s.dt
-          << " s) and when a particle has moved " << 0.125 * margin * 1e3
+      out << "\n  list margin (D_nblist/2 - 1) D_min = " << margin * 1e3 << " mm; rebuilt ";
+      if (s.hs_neighbor_list_interval > 0)
+        out << "every " << s.hs_neighbor_list_interval << " steps (" << s.hs_neighbor_list_interval * s.dt << " s) and ";
+      out << "when a particle has moved " << 0.125 * margin * 1e3
           << " mm; a relative speed above about " << std::setprecision(3) << 0.75 * margin / s.dt
           << std::setprecision(6) << " m/s within one step can miss a collision (then exit 3)\n";
       out << "  elastic below (MINCO) " << s.hs_elastic_below << " m/s; at most " << s.hs_max_collisions_per_particle

@@ -660,7 +660,7 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
     if (const toml::table* ht = top.table("hard_sphere", false)) {
       TableReader r(*ht, "hard_sphere", label);
       s.hs_neighbor_list_size = r.number("neighbor_list_size", 3.0, 2.0, 1000.0, true, "diameters");
-      s.hs_neighbor_list_interval = static_cast<int>(r.integer("neighbor_list_interval", 2, 1, 1000000));
+      s.hs_neighbor_list_interval = static_cast<int>(r.integer("neighbor_list_interval", 0, 0, 1000000));
       s.hs_elastic_below = r.number("elastic_below", 1.0e-4, 0.0, 1e3, false, "m/s");
       s.hs_max_collisions_per_particle = r.integer("max_collisions_per_particle", 1000, 1, 1000000000);
       s.hs_overlap_tolerance = r.number("overlap_tolerance", 1.0e-6, 0.0, 0.1, true);

@@ -98,7 +98,7 @@ struct Scene {
 
   // [hard_sphere] (thesis ch. 2 §2.3-2.4, docs/scenes.md)
   double hs_neighbor_list_size = 3.0;     // D_nblist: side of the neighbour square in units of R_a + R_b
-  int hs_neighbor_list_interval = 2;      // dt_nblist in steps DT
+  int hs_neighbor_list_interval = 0;      // dt_nblist in steps DT; 0: rebuilt only by displacement
   double hs_elastic_below = 1.0e-4;       // MINCO, m/s
   long hs_max_collisions_per_particle = 1000;  // per step DT: beyond it the run stops (exit 3)
   double hs_overlap_tolerance = 1.0e-6;   // fraction of the smaller diameter: beyond it the run stops (exit 3)

@@ -834,3 +834,44 @@ TEST_CASE("hard sphere: same bits on 1 and 2 threads and on Serial (2-D pour)", 
 TEST_CASE("hard sphere: same bits on 1 and 2 threads and on Serial (3-D pour)", "[hard-sphere][determinism]") {
   hs_determinism(3);
 }
+
+// The list schedule is a cost, not an accuracy knob: a list rebuilt at other
+// times holds other far pairs, but none of them has an event within a step
+// (a pair that could meet is in every valid list, and one missing ends the
+// run), so the trajectory is the same bits with the default (rebuilt only by
+// displacement) as with a rebuild at every step.
+namespace {
+void hs_schedule_independent(int dim) {
+  using namespace dpm::test;
+  ScratchDir dir("hs-sched");
+  const std::string name = "hssched" + std::to_string(dim);
+  const std::string scene = dir.write(name + ".toml", hs_pour(name, dim));
+  auto every = run_dpm("run " + scene + " -q --threads 1 --set hard_sphere.neighbor_list_interval=1 --out " +
+                       dir.file("every"));
+  auto lazy = run_dpm("run " + scene + " -q --threads 1 --out " + dir.file("lazy"));
+  INFO(every.output + lazy.output);
+  REQUIRE(every.exit_code == 0);
+  REQUIRE(lazy.exit_code == 0);
+  const std::string a = dir.file("every") + "/" + name + ".h5", b = dir.file("lazy") + "/" + name + ".h5";
+  require_bitwise_equal(a, b,
+                        {"particles/position", "particles/velocity", "particles/angular_velocity", "series/total",
+                         "series/collisions", "series/wall_collisions", "series/dissipated_normal",
+                         "series/dissipated_tangential"});
+  const long rows = read_count(a, "series/count");
+  const double steps = read_doubles(a, "series/time")[rows - 1] / 1.0e-4;
+  const double r_every = read_doubles(a, "series/list_rebuilds")[rows - 1];
+  const double r_lazy = read_doubles(b, "series/list_rebuilds")[rows - 1];
+  CHECK(r_every >= std::floor(steps + 0.5));  // one per step (and the first build)
+  CHECK(r_lazy < r_every);                    // the schedule did differ
+  CHECK(read_doubles(a, "series/collisions")[rows - 1] > 1000);
+}
+}  // namespace
+
+TEST_CASE("hard sphere: the neighbour-list schedule does not change the trajectory (2-D pour)",
+          "[hard-sphere][determinism]") {
+  hs_schedule_independent(2);
+}
+TEST_CASE("hard sphere: the neighbour-list schedule does not change the trajectory (3-D pour)",
+          "[hard-sphere][determinism]") {
+  hs_schedule_independent(3);
+}

@@ -394,7 +394,7 @@ TEST_CASE("the hard-sphere model: [hard_sphere] defaults, and [soft_sphere] is o
   const dpm::Scene h = dpm::parse_scene_text(text, "small.toml", {"particles.model=\"hard-sphere\""});
   CHECK(h.hard_sphere());
   CHECK(h.hs_neighbor_list_size == 3.0);       // thesis §2.4: D_nblist = 3 D_p for bubbling beds
-  CHECK(h.hs_neighbor_list_interval == 2);     // "updated every second time step"
+  CHECK(h.hs_neighbor_list_interval == 0);     // rebuilt by displacement only (the thesis' every second step: 2)
   CHECK(h.hs_elastic_below == 1.0e-4);         // MINCO
   CHECK(h.hs_max_collisions_per_particle == 1000);
   CHECK(h.hs_overlap_tolerance == 1.0e-6);
