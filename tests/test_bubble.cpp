@@ -3,12 +3,15 @@
 // above a void-fraction threshold that holds the probe's cell, on void
 // fraction fields set by hand (a disc of known cells on a grid with dx != dy,
 // two disconnected regions, a diagonal-only contact, cells exactly at the
-// threshold, a seed below it), the scene keys and their validation, and the
-// series column d_<name> and the summary's report_times through the dpm
-// binary, against the test's own connected-region search on the void
-// fraction stored in the output.
+// threshold, a seed below it); the split of a field into the freeboard (what
+// reaches the top row) and the bubbles in the bed (hand-built regions, and a
+// random field against the test's own search); the scene keys and their
+// validation; and the series column d_<name> and the summary's report_times
+// through the dpm binary, against the test's own connected-region search on
+// the void fraction stored in the output.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <regex>
@@ -51,10 +54,11 @@ double diameter_of_cells(long n, double dx, double dy) { return std::sqrt(4.0 * 
 
 // The test's own region search: label the seed, then sweep the grid until
 // no above-threshold cell with a labelled face neighbour is left unlabelled
-// (eps[j * nx + i], i, j from 0). Returns the number of cells.
-long region_cells(const std::vector<double>& eps, int nx, int ny, int i0, int j0, double threshold) {
-  if (!(eps[static_cast<size_t>(j0) * nx + i0] > threshold)) return 0;
+// (eps[j * nx + i], i, j from 0). Returns the membership of every cell (all
+// 0 when the seed is not above the threshold).
+std::vector<int> region_of(const std::vector<double>& eps, int nx, int ny, int i0, int j0, double threshold) {
   std::vector<int> in(eps.size(), 0);
+  if (!(eps[static_cast<size_t>(j0) * nx + i0] > threshold)) return in;
   in[static_cast<size_t>(j0) * nx + i0] = 1;
   for (bool changed = true; changed;) {
     changed = false;
@@ -70,8 +74,13 @@ long region_cells(const std::vector<double>& eps, int nx, int ny, int i0, int j0
         }
       }
   }
+  return in;
+}
+
+// The number of cells of the region that holds the seed.
+long region_cells(const std::vector<double>& eps, int nx, int ny, int i0, int j0, double threshold) {
   long n = 0;
-  for (int v : in) n += v;
+  for (int v : region_of(eps, nx, ny, i0, j0, threshold)) n += v;
   return n;
 }
 
@@ -153,6 +162,154 @@ TEST_CASE("bubble diameter: cells that meet only at corners are not connected", 
   CHECK(bubble_equivalent_diameter(g, centre_x(g, 1), centre_y(g, 1), 0.8) ==
         Approx(diameter_of_cells(3, g.dx(), g.dy())).epsilon(1e-12));
   CHECK(bubble_equivalent_diameter(g, centre_x(g, 3), centre_y(g, 2), 0.8) == 0.0);
+}
+
+TEST_CASE("bubbles in the bed: the freeboard is what reaches the top row, every other region is a bubble",
+          "[bubble]") {
+  // 30 x 24 cells of 1 x 1.5 mm. Freeboard: the top four rows (j = 21..24)
+  // with a dent of 3 x 2 cells (i = 5..7, j = 19..20), and a region of 4 x 7
+  // cells (24..27 x 10..16) that has broken through to it along a channel of
+  // one column (i = 25, j = 17..20). Bubbles: A, a block of 6 x 5 cells
+  // (12..17 x 8..12) in the bed; B, 3 x 2 cells on the distributor (14..16 x
+  // 1..2, like a bubble forming at an orifice); C, 2 x 4 cells at the left
+  // wall (1..2 x 10..13); single cells F at the right wall (30, 5) and E at
+  // (8, 18), which meets the dent only at a corner.
+  const int nx = 30, ny = 24;
+  GasSolver g(closed_box(nx, ny), 0.03, 0.036, 1e-4, 9.81, false);
+  auto box = [](int i, int j, int i0, int i1, int j0, int j1) { return i >= i0 && i <= i1 && j >= j0 && j <= j1; };
+  auto freeboard = [&](int i, int j) {
+    return j >= 21 || box(i, j, 5, 7, 19, 20) || box(i, j, 24, 27, 10, 16) || box(i, j, 25, 25, 17, 20);
+  };
+  auto bubble = [&](int i, int j) {
+    return box(i, j, 12, 17, 8, 12) || box(i, j, 14, 16, 1, 2) || box(i, j, 1, 2, 10, 13) || (i == 30 && j == 5) ||
+           (i == 8 && j == 18);
+  };
+  set_field(g, [&](int i, int j) { return freeboard(i, j) || bubble(i, j); }, 0.97, 0.41);
+  const double dx = g.dx(), dy = g.dy();
+  const BedBubbles b = find_bubbles(g, 0.8);
+  CHECK(b.freeboard.cells == 4 * 30 + 3 * 2 + 4 * 7 + 4);
+  CHECK(b.freeboard.bottom == Approx(9 * dy).epsilon(1e-12));  // the broken-through region's lowest row, j = 10
+  CHECK(b.freeboard.top == Approx(24 * dy).epsilon(1e-12));
+  REQUIRE(b.bubbles.size() == 5);
+  // largest first; the two single cells bottom-up
+  const long cells[5] = {30, 8, 6, 1, 1};
+  for (int k = 0; k < 5; ++k) {
+    INFO("bubble " << k);
+    CHECK(b.bubbles[k].cells == cells[k]);
+    CHECK(b.bubbles[k].equivalent_diameter == Approx(diameter_of_cells(cells[k], dx, dy)).epsilon(1e-12));
+  }
+  const BubbleRegion& a = b.bubbles[0];
+  CHECK(a.x == Approx(14.0 * dx).epsilon(1e-12));  // the centres of i = 12..17 at (i - 0.5) dx
+  CHECK(a.y == Approx(9.5 * dy).epsilon(1e-12));
+  CHECK(a.bottom == Approx(7 * dy).epsilon(1e-12));
+  CHECK(a.top == Approx(12 * dy).epsilon(1e-12));
+  // the region the point probe sees from inside it is the same
+  CHECK(bubble_equivalent_diameter(g, a.x, a.y, 0.8) == a.equivalent_diameter);
+  CHECK(b.bubbles[1].x == Approx(1.0 * dx).epsilon(1e-12));  // C at the left wall
+  CHECK(b.bubbles[2].bottom == 0.0);                        // B sits on the distributor
+  CHECK(b.bubbles[2].top == Approx(2 * dy).epsilon(1e-12));
+  CHECK(b.bubbles[3].x == Approx(29.5 * dx).epsilon(1e-12));  // F (row 5) before E (row 18)
+  CHECK(b.bubbles[3].y == Approx(4.5 * dy).epsilon(1e-12));
+  CHECK(b.bubbles[4].y == Approx(17.5 * dy).epsilon(1e-12));
+
+  // the broken-through region stops being a bubble when its channel closes
+  g.void_fraction(25, 18) = 0.5;
+  g.initialize();
+  const BedBubbles closed = find_bubbles(g, 0.8);
+  CHECK(closed.freeboard.cells == 4 * 30 + 3 * 2 + 2);
+  CHECK(closed.freeboard.bottom == Approx(18 * dy).epsilon(1e-12));
+  REQUIRE(closed.bubbles.size() == 6);
+  CHECK(closed.bubbles[0].cells == 30);         // A
+  CHECK(closed.bubbles[1].cells == 4 * 7 + 1);  // D and the lowest cell of the channel, now a bubble
+  CHECK(closed.bubbles[1].bottom == Approx(9 * dy).epsilon(1e-12));
+  CHECK(closed.bubbles[1].top == Approx(17 * dy).epsilon(1e-12));
+}
+
+TEST_CASE("bubbles in the bed: a bed without voids, a box without particles", "[bubble]") {
+  GasSolver g(closed_box(10, 8), 0.05, 0.04, 1e-4, 9.81, false);
+  set_field(g, [](int, int) { return false; }, 0.9, 0.4);
+  BedBubbles b = find_bubbles(g, 0.8);
+  CHECK(b.freeboard.cells == 0);
+  CHECK(b.freeboard.equivalent_diameter == 0.0);
+  CHECK(b.bubbles.empty());
+  // all gas: one freeboard from the distributor to the top, no bubble
+  set_field(g, [](int, int) { return true; }, 0.9, 0.4);
+  b = find_bubbles(g, 0.8);
+  CHECK(b.freeboard.cells == 80);
+  CHECK(b.freeboard.bottom == 0.0);
+  CHECK(b.freeboard.top == Approx(0.04).epsilon(1e-12));
+  CHECK(b.bubbles.empty());
+}
+
+TEST_CASE("bubbles in the bed: a random field against the test's own region search", "[bubble]") {
+  // about half the cells above the threshold, near the percolation point of
+  // the square lattice: regions of every size and shape, some reaching the top
+  const int nx = 23, ny = 17;
+  GasSolver g(closed_box(nx, ny), 0.023, 0.034, 1e-4, 9.81, false);
+  std::vector<double> eps(static_cast<size_t>(nx) * ny);
+  unsigned long long state = 12345;
+  for (double& e : eps) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;  // Knuth's MMIX LCG
+    e = 0.4 + 0.6 * static_cast<double>(state >> 11) / 9007199254740992.0;
+  }
+  for (int j = 1; j <= ny; ++j)
+    for (int i = 1; i <= nx; ++i) g.void_fraction(i, j) = eps[static_cast<size_t>(j - 1) * nx + (i - 1)];
+  g.initialize();
+  const double threshold = 0.65;
+  // reference: the union of the regions of the top row's cells, then the
+  // other regions in the order of their lowest, leftmost cell
+  std::vector<int> taken(eps.size(), 0);
+  long freeboard = 0;
+  for (int i = 0; i < nx; ++i) {
+    const auto in = region_of(eps, nx, ny, i, ny - 1, threshold);
+    for (size_t c = 0; c < in.size(); ++c)
+      if (in[c] && !taken[c]) {
+        taken[c] = 1;
+        ++freeboard;
+      }
+  }
+  struct Ref {
+    long cells;
+    double x, y;
+    int j_low, j_high;
+  };
+  std::vector<Ref> ref;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const size_t c0 = static_cast<size_t>(j) * nx + i;
+      if (taken[c0] || !(eps[c0] > threshold)) continue;
+      const auto in = region_of(eps, nx, ny, i, j, threshold);
+      Ref r{0, 0.0, 0.0, ny, -1};
+      for (int jj = 0; jj < ny; ++jj)
+        for (int ii = 0; ii < nx; ++ii)
+          if (in[static_cast<size_t>(jj) * nx + ii]) {
+            taken[static_cast<size_t>(jj) * nx + ii] = 1;
+            ++r.cells;
+            r.x += (ii + 0.5) * g.dx();
+            r.y += (jj + 0.5) * g.dy();
+            r.j_low = std::min(r.j_low, jj);
+            r.j_high = std::max(r.j_high, jj);
+          }
+      r.x /= r.cells;
+      r.y /= r.cells;
+      ref.push_back(r);
+    }
+  std::stable_sort(ref.begin(), ref.end(), [](const Ref& a, const Ref& b) { return a.cells > b.cells; });
+  REQUIRE(freeboard > 0);
+  REQUIRE(ref.size() > 10);
+  REQUIRE(ref[0].cells > 5);
+
+  const BedBubbles b = find_bubbles(g, threshold);
+  CHECK(b.freeboard.cells == freeboard);
+  REQUIRE(b.bubbles.size() == ref.size());
+  for (size_t k = 0; k < ref.size(); ++k) {
+    INFO("bubble " << k << " of " << ref.size());
+    CHECK(b.bubbles[k].cells == ref[k].cells);
+    CHECK(b.bubbles[k].x == Approx(ref[k].x).epsilon(1e-12));
+    CHECK(b.bubbles[k].y == Approx(ref[k].y).epsilon(1e-12));
+    CHECK(b.bubbles[k].bottom == Approx(ref[k].j_low * g.dy()).margin(1e-15));
+    CHECK(b.bubbles[k].top == Approx((ref[k].j_high + 1) * g.dy()).epsilon(1e-12));
+  }
 }
 
 namespace {
