@@ -9,6 +9,13 @@
 
 namespace dpm {
 
+// What separate_overlaps did (sweeps = 0: not asked for).
+struct SeparationStats {
+  long sweeps = 0;
+  long moved = 0;                 // particles moved
+  double max_overlap_before = 0;  // largest pair overlap at the start, m
+  double max_displacement = 0;    // largest distance a particle moved, m
+};
 struct HostParticles {
   int dimension = 2;
   std::vector<double> position;          // N x D
@@ -18,6 +25,7 @@ struct HostParticles {
   std::vector<double> mass;
   std::vector<int> species;
   std::vector<int> id;
+  SeparationStats separated;  // placement.separate (place_particles)
   long size() const { return static_cast<long>(radius.size()); }
   int spin_dim() const { return dimension == 2 ? 1 : 3; }
 };
@@ -46,6 +54,20 @@ std::vector<double> draw_diameters(const SpeciesSpec& s, long count, Rng& rng);
 // region lies outside the domain, the count does not fit, or particles
 // overlap at t = 0.
 HostParticles place_particles(const Scene& scene);
+
+// Pushes overlapping particles apart before a run (placement key
+// `separate`, file placements: a soft-sphere state holds its contacts'
+// overlaps, which the hard-sphere model cannot start from). Gauss-Seidel
+// sweeps bottom-up (the particles in order of height) over the pairs of a
+// cell grid: a pair closer than (R_a + R_b)(1 + 1e-9) moves apart along its
+// line of centres, the upper particle by the share 1/2 + |n_y|/2 of the
+// shortfall and the lower by the rest (one sweep lifts a column compressed
+// by its weight); a particle reaching beyond a wall is put back inside. The sweeps end when no pair is closer than
+// (R_a + R_b)(1 + 5e-10) and every particle lies inside the box. Serial, in
+// a fixed order: the same bits on every run. Velocities and spins are kept.
+// Throws SceneError when `max_sweeps` do not suffice (no room: the particles
+// do not fit the box).
+SeparationStats separate_overlaps(const Scene& scene, HostParticles& p, long max_sweeps = 100000);
 
 // Brute-force-free overlap and containment check (cell grid); throws
 // SceneError with the offending pair.

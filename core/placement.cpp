@@ -308,8 +308,115 @@ HostParticles place_particles(const Scene& s) {
     out.species.push_back(p.species[i]);
     out.id.push_back(p.id[i]);
   }
+  bool separate = false;
+  for (const SpeciesSpec& sp : s.species) separate |= sp.placement.kind == PlacementKind::File && sp.placement.separate;
+  if (separate) out.separated = separate_overlaps(s, out);
   check_initial_state(s, out);
   return out;
+}
+
+SeparationStats separate_overlaps(const Scene& s, HostParticles& p, long max_sweeps) {
+  const int D = s.dimension;
+  const long N = p.size();
+  const double L[3] = {s.width, s.height, s.depth};
+  constexpr double kPush = 1e-9, kAccept = 5e-10;  // relative clearance pushed to, and accepted
+  SeparationStats st;
+  double dmax = 0.0;
+  for (long i = 0; i < N; ++i) dmax = std::max(dmax, 2.0 * p.radius[i]);
+  const std::vector<double> start = p.position;
+  std::vector<char> moved(static_cast<size_t>(N), 0);
+  auto put_inside = [&](long i) {  // a particle beyond a wall goes to the clearance inside it
+    bool out = false;
+    const double R = p.radius[i];
+    for (int k = 0; k < D; ++k) {
+      double& x = p.position[i * D + k];
+      if (2.0 * R * (1.0 + kPush) >= L[k])
+        throw SceneError(where(s, static_cast<size_t>(p.species[i])) + ": key 'particles.species[" +
+                         std::to_string(p.species[i]) + "].placement.separate': particle " + std::to_string(p.id[i]) +
+                         " is as wide as the domain");
+      if (x < R * (1.0 + kAccept)) x = R * (1.0 + kPush), out = true;
+      else if (L[k] - x < R * (1.0 + kAccept)) x = L[k] - R * (1.0 + kPush), out = true;
+    }
+    return out;
+  };
+  {  // the largest overlap before any move
+    PlacementGrid grid(s, std::max(dmax, 1e-300));
+    for (long i = 0; i < N; ++i) grid.cells[grid.index_of(&p.position[i * D])].push_back(static_cast<int>(i));
+    for (long i = 0; i < N; ++i)
+      grid.any_near(&p.position[i * D], 1, [&](int j) {
+        if (j == i) return false;
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) d2 += (p.position[j * D + k] - p.position[i * D + k]) * (p.position[j * D + k] - p.position[i * D + k]);
+        st.max_overlap_before = std::max(st.max_overlap_before, p.radius[i] + p.radius[j] - std::sqrt(d2));
+        return false;
+      });
+  }
+  // bottom-up sweeps: the particles in order of height, each pair once from
+  // its lower member; the upper one takes the vertical part of the push, so
+  // that one sweep lifts a column compressed by its own weight (a
+  // gravity-loaded bed) instead of passing the correction up a layer per
+  // sweep
+  std::vector<long> order(static_cast<size_t>(N)), rank(static_cast<size_t>(N));
+  for (st.sweeps = 1; st.sweeps <= max_sweeps; ++st.sweeps) {
+    std::iota(order.begin(), order.end(), 0L);
+    std::sort(order.begin(), order.end(), [&](long a, long b) {
+      const double ya = p.position[a * D + 1], yb = p.position[b * D + 1];
+      return ya < yb || (ya == yb && a < b);
+    });
+    for (long q = 0; q < N; ++q) rank[order[q]] = q;
+    PlacementGrid grid(s, std::max(dmax, 1e-300));
+    for (long i = 0; i < N; ++i) grid.cells[grid.index_of(&p.position[i * D])].push_back(static_cast<int>(i));
+    bool any = false;
+    for (long q = 0; q < N; ++q) {
+      const long i = order[q];
+      if (put_inside(i)) {
+        any = true;
+        moved[i] = 1;
+      }
+      double* xi = &p.position[i * D];
+      grid.any_near(xi, 1, [&](int j) {
+        if (rank[j] <= q) return false;  // each pair once, from its lower member
+        double* xj = &p.position[static_cast<size_t>(j) * D];
+        double d2 = 0.0, n[3] = {0, 0, 0};
+        for (int k = 0; k < D; ++k) {
+          n[k] = xj[k] - xi[k];
+          d2 += n[k] * n[k];
+        }
+        const double rs = p.radius[i] + p.radius[j];
+        const double accept = rs * (1.0 + kAccept);
+        if (d2 >= accept * accept) return false;
+        const double d = std::sqrt(d2);
+        if (d > 0.0)
+          for (int k = 0; k < D; ++k) n[k] /= d;
+        else
+          n[0] = 0.0, n[1] = 1.0, n[2] = 0.0;  // coincident centres: the upper one up
+        // the upper particle takes the share 1/2 + |n_y|/2 of the push: all
+        // of it along the vertical, half of it (each its half) across
+        const double push = rs * (1.0 + kPush) - d, up = 0.5 + 0.5 * std::fabs(n[1]);
+        for (int k = 0; k < D; ++k) {
+          xj[k] += up * push * n[k];
+          xi[k] -= (1.0 - up) * push * n[k];
+        }
+        any = true;
+        moved[i] = moved[j] = 1;
+        return false;
+      });
+    }
+    if (!any) break;
+  }
+  if (st.sweeps > max_sweeps) {
+    throw SceneError(s.path + ": placement.separate could not push the overlapping particles apart in " +
+                     std::to_string(max_sweeps) +
+                     " sweeps: they do not fit the domain without overlaps (largest overlap at the start " +
+                     g(st.max_overlap_before) + " m)");
+  }
+  for (long i = 0; i < N; ++i) {
+    double d2 = 0.0;
+    for (int k = 0; k < D; ++k) d2 += (p.position[i * D + k] - start[i * D + k]) * (p.position[i * D + k] - start[i * D + k]);
+    st.max_displacement = std::max(st.max_displacement, std::sqrt(d2));
+    st.moved += moved[i] ? 1 : 0;
+  }
+  return st;
 }
 
 }  // namespace dpm

@@ -287,6 +287,10 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
   try {
     s = parse_scene(o.scene_file, o.overrides);
     p = place_particles(s);
+    if (p.separated.sweeps > 0 && !o.quiet)
+      out << "placement.separate: " << p.separated.moved << " particles pushed apart in " << p.separated.sweeps
+          << " sweeps (largest overlap before " << p.separated.max_overlap_before
+          << " m, largest move " << p.separated.max_displacement << " m)" << std::endl;
     sim = make_simulation(s, p, o.backend);
   } catch (const SceneError& e) {
     err << "error: " << e.what() << "\n";

@@ -286,6 +286,7 @@ PlacementSpec read_placement(TableReader& sp, int dim, double max_diameter) {
     p.kind = PlacementKind::File;
     p.file = r.string("file", std::nullopt);
     p.snapshot = r.integer("snapshot", -1, -1, std::numeric_limits<int>::max());
+    p.separate = r.boolean("separate", false);
   } else {
     p.kind = kind == "lattice" ? PlacementKind::Lattice : PlacementKind::Random;
     p.region = r.numbers("region", 2 * dim, 2 * dim);

@@ -29,6 +29,7 @@ struct PlacementSpec {
   double spacing = 0.0;        // lattice pitch, m (0: 1.05 * largest diameter)
   std::string file;            // kind = file: an HDF5 file written by dpm
   long snapshot = -1;          // kind = file: snapshot index, -1 = last written
+  bool separate = false;       // kind = file: push overlapping particles apart first (separate_overlaps)
   long line = 0;               // source line of the placement table (0: unknown), for messages
 };
 

@@ -875,3 +875,90 @@ TEST_CASE("hard sphere: the neighbour-list schedule does not change the trajecto
           "[hard-sphere][determinism]") {
   hs_schedule_independent(3);
 }
+
+// A soft-sphere state, whose contacts overlap, as the start of a hard-sphere
+// run (the thesis' bubble scene starts both models from one overlap-free
+// bed): refused as it is, run after placement.separate.
+TEST_CASE("hard sphere: a soft-sphere bed starts after placement.separate pushes its contacts apart",
+          "[hard-sphere][placement]") {
+  ScratchDir dir("hs-separate");
+  const std::string settle = dir.write("pile.toml", R"([scene]
+name = "pile"
+dimension = 2
+duration = 0.25
+[domain]
+width = 0.03
+height = 0.04
+[time]
+dt = 1.0e-4
+contact_substeps = 10
+output_interval = 0.25
+[particles]
+[[particles.species]]
+name = "glass"
+density = 2500.0
+diameter = 2.0e-3
+size_distribution = { kind = "lognormal", geometric_std = 0.1e-3 }
+count = 120
+placement = { kind = "lattice", region = [0.0, 0.03, 0.0, 0.04], spacing = 2.3e-3 }
+[collisions]
+restitution = 0.5
+friction = 0.3
+[soft_sphere]
+normal_stiffness = 100.0
+)");
+  auto s1 = run_dpm("run " + settle + " -q --threads 1 --out " + dir.file("ss"));
+  REQUIRE(s1.exit_code == 0);
+  const std::string bed = dir.file("ss") + "/pile.h5";
+  const std::string hs = dir.write("hs.toml", R"([scene]
+name = "hs"
+dimension = 2
+duration = 0.02
+[domain]
+width = 0.03
+height = 0.04
+[time]
+dt = 1.0e-4
+output_interval = 0.01
+[particles]
+model = "hard-sphere"
+[[particles.species]]
+name = "glass"
+density = 2500.0
+diameter = 2.0e-3
+size_distribution = { kind = "lognormal", geometric_std = 0.1e-3 }
+count = 120
+placement = { kind = "file", file = ")" + bed + R"(" }
+[collisions]
+restitution = 0.9
+friction = 0.3
+[effects]
+gravity = false
+)");
+  auto refused = run_dpm("run " + hs + " --threads 1 --out " + dir.file("a"));
+  INFO(refused.output);
+  CHECK(refused.exit_code == 3);
+  CHECK(refused.output.find("The initial state already overlaps") != std::string::npos);
+  auto ok = run_dpm("run " + hs + " --threads 1 --set 'particles.species.0.placement.separate=true' --out " +
+                    dir.file("b"));
+  INFO(ok.output);
+  REQUIRE(ok.exit_code == 0);
+  CHECK(ok.output.find("placement.separate: ") != std::string::npos);
+  // the hard-sphere run started from the pile loosened by its contacts'
+  // overlaps: no particle moved farther than the largest overlap times the
+  // rows and columns of the pile (120 discs, about 14 per row of 0.03 m)
+  using dpm::test::read_count;
+  using dpm::test::read_doubles;
+  const auto x0 = read_doubles(bed, "particles/position");
+  const auto x1 = read_doubles(dir.file("b") + "/hs.h5", "particles/position");
+  const long nss = read_count(bed, "snapshots/count");
+  const size_t n2 = 120 * 2;
+  double moved = 0.0;
+  for (size_t q = 0; q < n2; ++q) moved = std::max(moved, std::fabs(x1[q] - x0[(nss - 1) * n2 + q]));
+  const auto at = ok.output.find("largest overlap before ");
+  REQUIRE(at != std::string::npos);
+  const double overlap = std::stod(ok.output.substr(at + 23));
+  CHECK(overlap > 0.0);
+  CHECK(moved > 0.0);
+  CHECK(moved <= overlap * (120.0 / 14.0 + 15.0));
+}

@@ -182,3 +182,130 @@ placement = { kind = "lattice", region = [0.0, 0.1, 0.0, 0.1] }
   HostParticles p = place_particles(s);
   for (long i = 0; i < p.size(); ++i) CHECK(p.mass[i] == Approx(2700.0 * M_PI / 6.0 * 64e-9).epsilon(1e-14));
 }
+
+// ---- placement.separate (separate_overlaps) ----------------------------------
+
+namespace {
+
+// A hexagonal packing of discs (spheres on a square-hexagonal layering in
+// 3-D) at pitch `pitch` x D, every neighbour pair overlapping by (1 - pitch) D,
+// with jittered sizes, in the lower part of the 0.1 m box of scene_with.
+HostParticles compressed_packing(int dim, double D, double pitch, int nx, int ny, int nz = 1) {
+  HostParticles hp;
+  hp.dimension = dim;
+  Rng rng(7);
+  int id = 0;
+  for (int l = 0; l < nz; ++l)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const double d = D * (1.0 + 0.02 * (rng.uniform() - 0.5));
+        hp.position.push_back(0.01 + (i + 0.5 * (j % 2)) * pitch * D);
+        hp.position.push_back(0.005 + j * pitch * D * std::sqrt(3.0) / 2.0);
+        if (dim == 3) hp.position.push_back(0.004 + l * pitch * D);
+        for (int k = 0; k < dim; ++k) hp.velocity.push_back(0.1 * k + 0.01 * i);
+        for (int k = 0; k < (dim == 2 ? 1 : 3); ++k) hp.angular_velocity.push_back(3.0 + k);
+        hp.radius.push_back(0.5 * d);
+        hp.mass.push_back(2500.0 * M_PI / 6.0 * d * d * d);
+        hp.species.push_back(0);
+        hp.id.push_back(id++);
+      }
+  return hp;
+}
+
+// brute force over all pairs: the smallest gap relative to R_a + R_b, and the
+// smallest gap to a wall relative to R
+void check_separated(const HostParticles& p, const double* L) {
+  const int D = p.dimension;
+  double worst = HUGE_VAL, worst_wall = HUGE_VAL;
+  for (long i = 0; i < p.size(); ++i) {
+    for (int k = 0; k < D; ++k) {
+      const double x = p.position[i * D + k];
+      worst_wall = std::min({worst_wall, (x - p.radius[i]) / p.radius[i], (L[k] - x - p.radius[i]) / p.radius[i]});
+    }
+    for (long j = i + 1; j < p.size(); ++j) {
+      double d2 = 0.0;
+      for (int k = 0; k < D; ++k) d2 += std::pow(p.position[i * D + k] - p.position[j * D + k], 2);
+      worst = std::min(worst, std::sqrt(d2) / (p.radius[i] + p.radius[j]) - 1.0);
+    }
+  }
+  CHECK(worst >= 0.0);       // no pair overlaps
+  CHECK(worst_wall >= 0.0);  // and none reaches beyond a wall
+}
+
+}  // namespace
+
+TEST_CASE("placement.separate pushes a packing whose every contact overlaps by 2 % apart (2-D and 3-D)",
+          "[placement]") {
+  for (int dim : {2, 3}) {
+    INFO("dimension " << dim);
+    const Scene s = scene_with(R"([[particles.species]]
+name = "glass"
+density = 2500.0
+diameter = 2e-3
+count = 1
+placement = { kind = "random", region = )" +
+                                   std::string(dim == 2 ? "[0.0, 0.1, 0.0, 0.1]" : "[0.0, 0.1, 0.0, 0.1, 0.0, 0.02]") +
+                                   " }\n",
+                               dim);
+    const double D = 2e-3;
+    HostParticles p = dim == 2 ? compressed_packing(2, D, 0.98, 30, 20) : compressed_packing(3, D, 0.98, 12, 10, 6);
+    const HostParticles before = p;
+    const SeparationStats st = separate_overlaps(s, p);
+    const double L[3] = {s.width, s.height, s.depth};
+    check_separated(p, L);
+    // the packing's own overlap: 2 % of D less the jitter of the radii
+    CHECK(st.max_overlap_before > 0.01 * D);
+    CHECK(st.max_overlap_before < 0.04 * D);
+    CHECK(st.moved == p.size());  // every particle had an overlapping neighbour
+    // a loosening, not a rearrangement: the packing expands by its overlap
+    // per contact, so no particle moves farther than that overlap times
+    // the rows, columns (and layers) it has to shift through
+    const double cells = dim == 2 ? 30 + 20 : 12 + 10 + 6;
+    CHECK(st.max_displacement <= st.max_overlap_before * cells);
+    // velocities, spins, sizes and order are kept
+    CHECK(p.velocity == before.velocity);
+    CHECK(p.angular_velocity == before.angular_velocity);
+    CHECK(p.radius == before.radius);
+    CHECK(p.id == before.id);
+    // deterministic: a second run gives the same bits; separated particles stay put
+    HostParticles q = before;
+    separate_overlaps(s, q);
+    CHECK(q.position == p.position);
+    HostParticles again = p;
+    const SeparationStats st2 = separate_overlaps(s, again);
+    CHECK(again.position == p.position);
+    CHECK(st2.moved == 0);
+    CHECK(st2.sweeps == 1);
+  }
+}
+
+TEST_CASE("placement.separate: particles that do not fit the box end with an error", "[placement]") {
+  const Scene s = scene_with(R"([[particles.species]]
+name = "glass"
+density = 2500.0
+diameter = 2e-3
+count = 1
+placement = { kind = "random", region = [0.0, 0.1, 0.0, 0.1] }
+)");
+  // 60 x 60 discs of 2 mm at pitch 0.98 D in a 0.1 m box: 0.118 m of discs per row
+  HostParticles p = compressed_packing(2, 2e-3, 0.98, 60, 3);
+  REQUIRE_THROWS_WITH(separate_overlaps(s, p, 200), Catch::Contains("could not push the overlapping particles apart") &&
+                                                        Catch::Contains("do not fit the domain"));
+}
+
+TEST_CASE("placement.separate is a key of file placements only", "[placement][scene]") {
+  auto text = [](const std::string& placement) {
+    return "[scene]\nname = \"p\"\ndimension = 2\nduration = 0.01\n[domain]\nwidth = 0.1\nheight = 0.1\n[time]\n"
+           "dt = 1e-4\n[particles]\n[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 2e-3\n"
+           "count = 4\nplacement = " +
+           placement + "\n[soft_sphere]\nnormal_stiffness = 100.0\n";
+  };
+  const Scene f = parse_scene_text(text("{ kind = \"file\", file = \"x.h5\", separate = true }"), "t.toml");
+  CHECK(f.species[0].placement.separate);
+  CHECK_FALSE(parse_scene_text(text("{ kind = \"file\", file = \"x.h5\" }"), "t.toml").species[0].placement.separate);
+  REQUIRE_THROWS_WITH(parse_scene_text(text("{ kind = \"lattice\", region = [0, 0.1, 0, 0.1], separate = true }"),
+                                       "t.toml"),
+                      Catch::Contains("separate"));
+  REQUIRE_THROWS_WITH(parse_scene_text(text("{ kind = \"file\", file = \"x.h5\", separate = 1 }"), "t.toml"),
+                      Catch::Contains("separate"));
+}
