@@ -103,8 +103,15 @@ BedBubbles find_bubbles(const GasSolver& gas, double threshold) {
   return out;
 }
 
+BubbleRegion largest_bubble(const GasSolver& gas, double threshold) {
+  const BedBubbles b = find_bubbles(gas, threshold);
+  return b.bubbles.empty() ? BubbleRegion{} : b.bubbles.front();
+}
+
 double probe_value(const GasSolver& gas, const ProbeSpec& probe) {
-  if (probe.kind == ProbeKind::Bubble) return bubble_equivalent_diameter(gas, probe.x, probe.y, probe.threshold);
+  if (probe.kind == ProbeKind::Bubble)
+    return probe.at == BubbleTarget::Largest ? largest_bubble(gas, probe.threshold).equivalent_diameter
+                                             : bubble_equivalent_diameter(gas, probe.x, probe.y, probe.threshold);
   return gas.pressure_at(probe.x, probe.y);
 }
 

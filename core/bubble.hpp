@@ -1,9 +1,10 @@
 #pragma once
 // Bubble diagnostic (thesis ch. 5, Figs 5.6-5.7): the size of the gas bubble
-// that holds a given point of the bed, and the bubbles of the whole bed, from
-// the gas solver's void fraction. Host code, evaluated at the series rows of
-// a [[probes]] kind = "bubble" entry (docs/scenes.md) and at its report
-// times, and by tests of the bubble scene.
+// that holds a given point of the bed, and the bubbles of the whole bed (the
+// largest of them for a probe with at = "largest"), from the gas solver's
+// void fraction. Host code, evaluated at the series rows of a [[probes]]
+// kind = "bubble" entry (docs/scenes.md) and at its report times, and by
+// tests of the bubble scene.
 #include <vector>
 
 #include "gas_solver.hpp"
@@ -41,8 +42,14 @@ struct BedBubbles {
 };
 BedBubbles find_bubbles(const GasSolver& gas, double threshold);
 
+// The largest bubble in the bed: find_bubbles(gas, threshold).bubbles[0],
+// or a region of 0 cells (diameter 0) when the bed holds none.
+BubbleRegion largest_bubble(const GasSolver& gas, double threshold);
+
 // The series value of a probe: the gas pressure at its position (Pa,
-// kind = "pressure") or the equivalent bubble diameter (m, kind = "bubble").
+// kind = "pressure") or the equivalent bubble diameter (m, kind = "bubble"):
+// of the bubble that holds its position (at = "position") or of the largest
+// bubble in the bed (at = "largest"), 0 when there is none.
 double probe_value(const GasSolver& gas, const ProbeSpec& probe);
 
 }  // namespace dpm

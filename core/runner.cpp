@@ -212,7 +212,11 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
             << " Pa (the pressure drop of a fluidised bed)\n";
       }
       for (const ProbeSpec& pr : s.probes) {
-        if (pr.kind == ProbeKind::Bubble)
+        if (pr.kind == ProbeKind::Bubble && pr.at == BubbleTarget::Largest)
+          out << "  probe " << pr.name << ": equivalent diameter of the largest bubble in the bed (void fraction > "
+              << pr.threshold << "; the cells connected to the top row are the freeboard, not a bubble), series column "
+              << pr.column() << "\n";
+        else if (pr.kind == ProbeKind::Bubble)
           out << "  probe " << pr.name << ": equivalent diameter of the bubble (void fraction > " << pr.threshold
               << ") holding (" << pr.x << ", " << pr.y << ") m, series column " << pr.column() << "\n";
         else
@@ -321,11 +325,13 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
     if (!o.quiet && !tty)
       out << "snapshot " << file->snapshots_written() - 1 << " written at t = " << sim->time() << " s" << std::endl;
   };
-  // bubble probes' report_times: the diameter when the run first reaches
-  // each time (at the end of the step that ends at or after it)
+  // bubble probes' report_times: the diameter (with at = "largest" the
+  // whole bubble) when the run first reaches each time (at the end of the
+  // step that ends at or after it)
   struct Report {
     std::size_t probe;
     double want, at = 0.0, diameter = 0.0;
+    BubbleRegion bubble{};  // at = "largest"
     bool done = false;
   };
   std::vector<Report> reports;
@@ -335,7 +341,12 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
     for (Report& r : reports)
       if (!r.done && sim->time() >= r.want - eps) {
         const ProbeSpec& pr = s.probes[r.probe];
-        r.diameter = bubble_equivalent_diameter(*sim->gas(), pr.x, pr.y, pr.threshold);
+        if (pr.at == BubbleTarget::Largest) {
+          r.bubble = largest_bubble(*sim->gas(), pr.threshold);
+          r.diameter = r.bubble.equivalent_diameter;
+        } else {
+          r.diameter = bubble_equivalent_diameter(*sim->gas(), pr.x, pr.y, pr.threshold);
+        }
         r.at = sim->time();
         r.done = true;
       }
@@ -460,8 +471,27 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
     for (std::size_t k = 0; k < s.probes.size(); ++k) {
       const ProbeSpec& pr = s.probes[k];
       if (pr.report_times.empty()) continue;
-      out << std::defaultfloat << std::setprecision(6) << "  bubble " << pr.name << " (void fraction > "
-          << pr.threshold << " at (" << pr.x << ", " << pr.y << ") m), equivalent diameter:";
+      out << std::defaultfloat << std::setprecision(6);
+      if (pr.at == BubbleTarget::Largest) {
+        // the bubble may have risen: its centre height and vertical extent too
+        out << "  bubble " << pr.name << " (largest in the bed, void fraction > " << pr.threshold
+            << "), equivalent diameter:";
+        const char* sep = " ";
+        for (const Report& r : reports) {
+          if (r.probe != k) continue;
+          out << sep;
+          sep = "; ";
+          if (!r.done) out << "t = " << r.want << " s not reached";
+          else if (r.bubble.cells == 0) out << "0 m (no bubble in the bed) at t = " << r.at << " s";
+          else
+            out << r.bubble.equivalent_diameter << " m, centre at y = " << r.bubble.y << " m (x = " << r.bubble.x
+                << " m), from y = " << r.bubble.bottom << " to " << r.bubble.top << " m, at t = " << r.at << " s";
+        }
+        out << "\n";
+        continue;
+      }
+      out << "  bubble " << pr.name << " (void fraction > " << pr.threshold << " at (" << pr.x << ", " << pr.y
+          << ") m), equivalent diameter:";
       const char* sep = " ";
       for (const Report& r : reports) {
         if (r.probe != k) continue;

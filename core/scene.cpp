@@ -710,12 +710,27 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
           r.fail("name", "may hold letters, digits and '_' only (it names a series column)", t.get("name"));
       for (const ProbeSpec& o : s.probes)
         if (o.name == pr.name) r.fail("name", "duplicate probe name \"" + pr.name + "\"", t.get("name"));
-      const auto pos = r.numbers("position", 2, 2);
-      if (!(pos[0] >= 0.0 && pos[0] <= s.width && pos[1] >= 0.0 && pos[1] <= s.height))
-        r.fail("position", "lies outside the domain [0, " + fmt(s.width) + "] x [0, " + fmt(s.height) + "] m",
-               t.get("position"));
-      pr.x = pos[0];
-      pr.y = pos[1];
+      if (pr.kind == ProbeKind::Bubble)  // which bubble (core/bubble.hpp)
+        pr.at = r.string("at", "position", {"position", "largest"}) == "largest" ? BubbleTarget::Largest
+                                                                                : BubbleTarget::Position;
+      if (pr.at == BubbleTarget::Largest) {
+        if (const toml::node* pp = t.get("position"))
+          r.fail("position",
+                 "is not used with at = \"largest\" (the probe measures the largest bubble in the bed, wherever "
+                 "it is); remove it, or set at = \"position\" to measure the bubble that holds this point",
+                 pp);
+      } else {
+        if (pr.kind == ProbeKind::Bubble && !t.contains("position"))
+          r.fail("position",
+                 "is required: the point whose bubble is measured (or at = \"largest\": the largest bubble in the "
+                 "bed, no position)");
+        const auto pos = r.numbers("position", 2, 2);
+        if (!(pos[0] >= 0.0 && pos[0] <= s.width && pos[1] >= 0.0 && pos[1] <= s.height))
+          r.fail("position", "lies outside the domain [0, " + fmt(s.width) + "] x [0, " + fmt(s.height) + "] m",
+                 t.get("position"));
+        pr.x = pos[0];
+        pr.y = pos[1];
+      }
       if (pr.kind == ProbeKind::Bubble) {  // core/bubble.hpp
         pr.threshold = r.number("threshold", 0.8, 0.0, 1.0, true);
         if (pr.threshold >= 1.0)

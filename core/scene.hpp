@@ -54,13 +54,19 @@ struct CollisionSpec {
 };
 
 enum class ProbeKind { Pressure, Bubble };
+// kind = "bubble", key `at`: the bubble that holds the probe's position
+// ("position"), or the largest bubble in the bed, wherever it is, leaving
+// out the freeboard ("largest"; find_bubbles in core/bubble.hpp)
+enum class BubbleTarget { Position, Largest };
 
 struct ProbeSpec {
   ProbeKind kind = ProbeKind::Pressure;
   std::string name;  // series column "p_<name>" (pressure) or "d_<name>" (bubble)
-  double x = 0.0, y = 0.0;
-  // kind = "bubble" (core/bubble.hpp): cells with a void fraction above this
-  // belong to a bubble; the summary prints the diameter at these times (s)
+  double x = 0.0, y = 0.0;  // position; unused (0) with at = "largest"
+  // kind = "bubble" (core/bubble.hpp): which bubble; cells with a void
+  // fraction above `threshold` belong to a bubble; the summary prints the
+  // diameter (with at = "largest" also the centre) at these times (s)
+  BubbleTarget at = BubbleTarget::Position;
   double threshold = 0.8;
   std::vector<double> report_times;
   std::string column() const { return (kind == ProbeKind::Bubble ? "d_" : "p_") + name; }
@@ -115,7 +121,7 @@ struct Scene {
   bool drag = true;
   bool pressure_gradient = true;
   bool lift_saffman = false, lift_magnus = false, rotational_drag = false;  // ch. 7 §2.2, off by default
-  // [[probes]]: gas pressure at fixed points or the bubble holding a point, a series column each
+  // [[probes]]: gas pressure at fixed points, the bubble holding a point or the largest bubble in the bed, a series column each
   std::vector<ProbeSpec> probes;
   bool coupled() const { return gas.enabled && has_particles(); }
 

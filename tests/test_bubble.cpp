@@ -6,9 +6,11 @@
 // threshold, a seed below it); the split of a field into the freeboard (what
 // reaches the top row) and the bubbles in the bed (hand-built regions, and a
 // random field against the test's own search); the scene keys and their
-// validation; and the series column d_<name> and the summary's report_times
+// validation, with at = "largest" (the largest bubble in the bed, no
+// position); and the series column d_<name> and the summary's report_times
 // through the dpm binary, against the test's own connected-region search on
-// the void fraction stored in the output.
+// the void fraction stored in the output, and (at = "largest") against the
+// known size and centre of a void left between lattice blocks of particles.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -383,6 +385,71 @@ TEST_CASE("[[probes]] kind = \"bubble\": keys, defaults and validation", "[bubbl
   CHECK(e.find("probes[0].kind") != std::string::npos);
 }
 
+TEST_CASE("[[probes]] kind = \"bubble\", at = \"largest\": keys, defaults and validation", "[bubble][scene]") {
+  const Scene s = parse_scene_text(
+      bubble_scene("[[probes]]\nkind = \"bubble\"\nname = \"bed\"\nat = \"largest\"\nreport_times = [0.01, 0.02]\n"
+                   "[[probes]]\nkind = \"bubble\"\nname = \"jet\"\nat = \"position\"\nposition = [0.02, 0.0075]\n"
+                   "[[probes]]\nkind = \"bubble\"\nname = \"big\"\nat = \"largest\"\nthreshold = 0.9\n"
+                   "[[probes]]\nkind = \"bubble\"\nposition = [0.02, 0.07]\n"),
+      "bub.toml");
+  REQUIRE(s.probes.size() == 4);
+  CHECK(s.probes[0].kind == ProbeKind::Bubble);
+  CHECK(s.probes[0].at == BubbleTarget::Largest);
+  CHECK(s.probes[0].threshold == 0.8);
+  CHECK(s.probes[0].report_times == std::vector<double>{0.01, 0.02});
+  CHECK(s.probes[0].column() == "d_bed");
+  CHECK(s.probes[1].at == BubbleTarget::Position);
+  CHECK(s.probes[1].x == 0.02);
+  CHECK(s.probes[1].y == 0.0075);
+  CHECK(s.probes[2].at == BubbleTarget::Largest);
+  CHECK(s.probes[2].threshold == 0.9);
+  CHECK(s.probes[2].report_times.empty());
+  CHECK(s.probes[3].at == BubbleTarget::Position);  // the default
+  CHECK(s.probes[3].column() == "d_probe4");
+
+  const std::string largest = "[[probes]]\nkind = \"bubble\"\nat = \"largest\"\n";
+  // a bad value, with the line of the key (line 1 of the probe table is "[[probes]]")
+  const std::string bad = bubble_scene("[[probes]]\nkind = \"bubble\"\nat = \"bed\"\n");
+  const long at_line = 1 + static_cast<long>(std::count(bad.begin(), bad.begin() + bad.find("at = \"bed\""), '\n'));
+  std::string e = expect_error(bad);
+  CHECK(e.find("bub.toml:" + std::to_string(at_line) + ": key 'probes[0].at'") != std::string::npos);
+  CHECK(e.find("must be one of \"position\", \"largest\", got \"bed\"") != std::string::npos);
+  e = expect_error(bubble_scene("[[probes]]\nkind = \"bubble\"\nat = 1\n"));
+  CHECK(e.find("probes[0].at") != std::string::npos);
+  CHECK(e.find("must be a string, got an integer") != std::string::npos);
+  // with at = "largest" a position would be ignored: it is an error
+  e = expect_error(bubble_scene(largest + "position = [0.02, 0.0075]\n"));
+  CHECK(e.find("probes[0].position") != std::string::npos);
+  CHECK(e.find("not used with at = \"largest\"") != std::string::npos);
+  // without at, a bubble probe still needs its point; the message names the alternative
+  e = expect_error(bubble_scene("[[probes]]\nkind = \"bubble\"\nname = \"x\"\n"));
+  CHECK(e.find("probes[0].position") != std::string::npos);
+  CHECK(e.find("is required") != std::string::npos);
+  CHECK(e.find("at = \"largest\"") != std::string::npos);
+  e = expect_error(bubble_scene("[[probes]]\nkind = \"bubble\"\nat = \"position\"\n"));
+  CHECK(e.find("probes[0].position") != std::string::npos);
+  CHECK(e.find("is required") != std::string::npos);
+  // the other bubble keys are validated as with a position
+  e = expect_error(bubble_scene(largest + "threshold = 1.0\n"));
+  CHECK(e.find("probes[0].threshold") != std::string::npos);
+  CHECK(e.find("below 1") != std::string::npos);
+  e = expect_error(bubble_scene(largest + "report_times = [-0.1]\n"));
+  CHECK(e.find("probes[0].report_times") != std::string::npos);
+  // at belongs to bubble probes only
+  e = expect_error(bubble_scene("[[probes]]\nkind = \"pressure\"\nposition = [0.02, 0.04]\nat = \"largest\"\n"));
+  CHECK(e.find("probes[0].at") != std::string::npos);
+  CHECK(e.find("unknown key") != std::string::npos);
+  // names stay unique across both kinds of bubble probe
+  e = expect_error(bubble_scene(largest + "name = \"b\"\n[[probes]]\nkind = \"bubble\"\nname = \"b\"\n"
+                                "position = [0.02, 0.0075]\n"));
+  CHECK(e.find("probes[1].name") != std::string::npos);
+  CHECK(e.find("duplicate") != std::string::npos);
+  // through --set, on a probe of the file
+  const Scene o = parse_scene_text(bubble_scene(largest), "bub.toml", {"probes.0.threshold=0.85"});
+  CHECK(o.probes[0].at == BubbleTarget::Largest);
+  CHECK(o.probes[0].threshold == 0.85);
+}
+
 TEST_CASE("bubble probes through dpm run: series column d_<name> and the summary at report_times", "[bubble]") {
   using namespace dpm::test;
   ScratchDir dir("bubble");
@@ -463,4 +530,134 @@ TEST_CASE("bubble probe in a gas-only scene: the whole box is one bubble", "[bub
   std::ostringstream want;
   want << whole << " m at t = 0.005 s";
   CHECK(r.output.find(want.str()) != std::string::npos);
+}
+
+namespace {
+
+// A bed with two voids made by hand: 1 mm discs on lattices of 1.1 mm pitch
+// in seven blocks that tile [0, 0.04] x [0, 0.05] except void A = [0.01,
+// 0.025] x [0.02, 0.035] (3 x 3 gas cells of 5 mm) and void B = [0.03,
+// 0.035] x [0.005, 0.01] (one cell); every block edge lies on a cell face,
+// so no disc reaches into a void cell. Above the bed, 0.05-0.08 m, the
+// freeboard (48 cells, larger than A). Gas at rest (no influx, the top open):
+// over the 2 ms of the run the discs fall by 20 um, less than the 50 um
+// between the lattice's outer discs and the block edges.
+std::string voided_bed_scene(const std::string& probes) {
+  struct Block {
+    double x0, x1, y0, y1;
+  };
+  const Block blocks[] = {{0.0, 0.04, 0.0, 0.005},   {0.0, 0.03, 0.005, 0.01},  {0.035, 0.04, 0.005, 0.01},
+                          {0.0, 0.04, 0.01, 0.02},   {0.0, 0.01, 0.02, 0.035},  {0.025, 0.04, 0.02, 0.035},
+                          {0.0, 0.04, 0.035, 0.05}};
+  const double pitch = 1.1e-3;
+  std::ostringstream o;
+  o.precision(17);
+  o << "[scene]\nname = \"voids\"\ndimension = 2\nduration = 0.002\n"
+    << "[domain]\nwidth = 0.04\nheight = 0.08\n"
+    << "[time]\ndt = 1.0e-4\noutput_interval = 0.001\nseries_interval = 0.0005\nintegrator = \"euler\"\n"
+    << "[particles]\nmodel = \"soft-sphere\"\n";
+  int k = 0;
+  for (const Block& b : blocks) {
+    // the whole lattice of the block: as many discs as it holds
+    const long n = static_cast<long>(std::floor((b.x1 - b.x0) / pitch + 1e-9)) *
+                   static_cast<long>(std::floor((b.y1 - b.y0) / pitch + 1e-9));
+    o << "[[particles.species]]\nname = \"block" << k++ << "\"\ndensity = 2500.0\ndiameter = 1.0e-3\ncount = " << n
+      << "\nplacement = { kind = \"lattice\", region = [" << b.x0 << ", " << b.x1 << ", " << b.y0 << ", " << b.y1
+      << "], spacing = " << pitch << " }\n";
+  }
+  o << "[soft_sphere]\nnormal_stiffness = 1000.0\n"
+    << "[gas]\ncells = [8, 16]\nboundaries = [ { side = \"top\", kind = \"pressure\" } ]\n"
+    << probes;
+  return o.str();
+}
+
+}  // namespace
+
+TEST_CASE("bubble probe at = \"largest\" through dpm run: the larger of two hand-made voids, not the freeboard",
+          "[bubble]") {
+  using namespace dpm::test;
+  ScratchDir dir("bubble-largest");
+  const std::string scene =
+      dir.write("voids.toml", voided_bed_scene("[[probes]]\nkind = \"bubble\"\nname = \"bed\"\nat = \"largest\"\n"
+                                               "report_times = [0.0, 0.002, 0.5]\n"
+                                               "[[probes]]\nkind = \"bubble\"\nname = \"b\"\n"
+                                               "position = [0.0325, 0.0075]\n"));
+  auto r = run_dpm("run '" + scene + "' --threads 1 --out '" + dir.file("out") + "'");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  // the voids by their geometry: A of 15 x 15 mm centred at (17.5, 27.5) mm
+  // spanning y = 20-35 mm, B of 5 x 5 mm
+  const double d_a = std::sqrt(4.0 * 0.015 * 0.015 / kPi), d_b = std::sqrt(4.0 * 0.005 * 0.005 / kPi);
+
+  // the set-up holds in every snapshot: above 0.8 exactly the cells of the
+  // two voids and of the freeboard
+  const std::string h5 = dir.file("out/voids.h5");
+  const long ns = read_count(h5, "snapshots/count");
+  REQUIRE(ns == 3);  // t = 0, 0.001, 0.002
+  const auto eps = read_doubles(h5, "gas/void_fraction");  // [C, ny, nx]
+  const int nx = 8, ny = 16;
+  for (long k = 0; k < ns; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const bool in_a = i >= 2 && i <= 4 && j >= 4 && j <= 6, in_b = i == 6 && j == 1;
+        const bool gas = in_a || in_b || j >= 10;
+        INFO("snapshot " << k << " cell (" << i << ", " << j << ")");
+        REQUIRE((eps[(k * ny + j) * nx + i] > 0.8) == gas);
+      }
+
+  // series: every row
+  const long nt = read_count(h5, "series/count");
+  const auto d_bed = read_doubles(h5, "series/d_bed"), d_pb = read_doubles(h5, "series/d_b");
+  REQUIRE(nt == 5);  // t = 0, 0.5, ..., 2 ms
+  for (long row = 0; row < nt; ++row) {
+    INFO("row " << row);
+    CHECK(d_bed[row] == Approx(d_a).epsilon(1e-12));
+    CHECK(d_pb[row] == Approx(d_b).epsilon(1e-12));
+  }
+
+  // dpm check names the probe; the run summary prints the bubble at each report time
+  const auto c = run_dpm("check '" + scene + "'");
+  CHECK(c.exit_code == 0);
+  CHECK(c.output.find("probe bed: equivalent diameter of the largest bubble in the bed (void fraction > 0.8;") !=
+        std::string::npos);
+  const std::string num = "([0-9.eE+-]+)";
+  auto entry = [&](const std::string& time) {
+    const std::regex re("bubble bed \\(largest in the bed, void fraction > 0.8\\), equivalent diameter:.*? " + num +
+                        " m, centre at y = " + num + " m \\(x = " + num + " m\\), from y = " + num + " to " + num +
+                        " m, at t = " + time + " s");
+    std::smatch m;
+    REQUIRE(std::regex_search(r.output, m, re));
+    return std::vector<double>{std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4]), std::stod(m[5])};
+  };
+  for (const std::string time : {"0", "0.002"}) {
+    INFO("t = " << time);
+    const auto v = entry(time);
+    CHECK(v[0] == Approx(d_a).epsilon(1e-5));
+    CHECK(v[1] == Approx(0.0275).epsilon(1e-5));
+    CHECK(v[2] == Approx(0.0175).epsilon(1e-5));
+    CHECK(v[3] == Approx(0.02).epsilon(1e-5));
+    CHECK(v[4] == Approx(0.035).epsilon(1e-5));
+  }
+  CHECK(r.output.find(" m, at t = 0.002 s; t = 0.5 s not reached\n") != std::string::npos);
+}
+
+TEST_CASE("bubble probe at = \"largest\" in a gas-only scene: all freeboard, no bubble in the bed", "[bubble][gas]") {
+  using namespace dpm::test;
+  ScratchDir dir("bubble-largest-gas");
+  const std::string scene = dir.write(
+      "g.toml",
+      "[scene]\nname = \"g\"\ndimension = 2\nduration = 0.002\n[domain]\nwidth = 0.05\nheight = 0.03\n"
+      "[time]\ndt = 1.0e-4\n[gas]\ncells = [10, 6]\n"
+      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = \"pressure\" } ]\n"
+      "[[probes]]\nkind = \"bubble\"\nname = \"bed\"\nat = \"largest\"\nreport_times = [0.0, 0.002]\n");
+  auto r = run_dpm("run '" + scene + "' --threads 1 --out '" + dir.file("out") + "'");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  // void fraction 1 everywhere: one region, connected to the top row
+  const long nt = read_count(dir.file("out/g.h5"), "series/count");
+  const auto d = read_doubles(dir.file("out/g.h5"), "series/d_bed");
+  REQUIRE(nt > 2);
+  for (long row = 0; row < nt; ++row) CHECK(d[row] == 0.0);
+  CHECK(r.output.find("bubble bed (largest in the bed, void fraction > 0.8), equivalent diameter: 0 m (no bubble in "
+                      "the bed) at t = 0 s; 0 m (no bubble in the bed) at t = 0.002 s\n") != std::string::npos);
 }
