@@ -143,6 +143,23 @@ void print_gas(const Scene& s, std::ostream& out) {
 
 }  // namespace
 
+// The [[probes]] of a scene, as `dpm check` lists them (coupled and
+// gas-only scenes).
+void print_probes(const Scene& s, std::ostream& out) {
+  for (const ProbeSpec& pr : s.probes) {
+    if (pr.kind == ProbeKind::Bubble && pr.at == BubbleTarget::Largest)
+      out << "  probe " << pr.name << ": equivalent diameter of the largest bubble in the bed (void fraction > "
+          << pr.threshold << "; the cells connected to the top row are the freeboard, not a bubble), series column "
+          << pr.column() << "\n";
+    else if (pr.kind == ProbeKind::Bubble)
+      out << "  probe " << pr.name << ": equivalent diameter of the bubble (void fraction > " << pr.threshold
+          << ") holding (" << pr.x << ", " << pr.y << ") m, series column " << pr.column() << "\n";
+    else
+      out << "  probe " << pr.name << ": gas pressure at (" << pr.x << ", " << pr.y << ") m, series column "
+          << pr.column() << "\n";
+  }
+}
+
 int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::ostream& err) {
   try {
     Scene s = parse_scene(o.scene_file, o.overrides);
@@ -158,6 +175,7 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
     if (!s.has_particles()) {
       out << " m, duration " << s.duration << " s, DT = " << s.dt << " s: a single-phase gas flow (no particles)\n";
       print_gas(s, out);
+      print_probes(s, out);
       const double snaps = std::floor(s.duration / s.output_interval + 1e-9) + 2;
       out << "expected memory: " << human_bytes(static_cast<double>(estimate_bytes(s))) << "; output file about "
           << human_bytes(snaps * (s.gas.nx + 1.0) * (s.gas.ny + 1.0) * 8.0 * 6.0) << " for "
@@ -211,18 +229,7 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
         out << "  bed weight per cross-section with the virtual depth of eq 3.12: " << w / s.width
             << " Pa (the pressure drop of a fluidised bed)\n";
       }
-      for (const ProbeSpec& pr : s.probes) {
-        if (pr.kind == ProbeKind::Bubble && pr.at == BubbleTarget::Largest)
-          out << "  probe " << pr.name << ": equivalent diameter of the largest bubble in the bed (void fraction > "
-              << pr.threshold << "; the cells connected to the top row are the freeboard, not a bubble), series column "
-              << pr.column() << "\n";
-        else if (pr.kind == ProbeKind::Bubble)
-          out << "  probe " << pr.name << ": equivalent diameter of the bubble (void fraction > " << pr.threshold
-              << ") holding (" << pr.x << ", " << pr.y << ") m, series column " << pr.column() << "\n";
-        else
-          out << "  probe " << pr.name << ": gas pressure at (" << pr.x << ", " << pr.y << ") m, series column "
-              << pr.column() << "\n";
-      }
+      print_probes(s, out);
     }
     if (s.model == "soft-sphere") {
       out << "contact times (eq 2.55; B2 = 1/m_a + 1/m_b, 1/m_a against a wall), smallest particles:\n";

@@ -519,6 +519,13 @@ TEST_CASE("bubble probe in a gas-only scene: the whole box is one bubble", "[bub
       "[time]\ndt = 1.0e-4\n[gas]\ncells = [10, 6]\n"
       "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = \"pressure\" } ]\n"
       "[[probes]]\nkind = \"bubble\"\nname = \"all\"\nposition = [0.01, 0.02]\nreport_times = [0.005]\n");
+  // dpm check lists the probe of a gas-only scene too
+  auto c = run_dpm("check '" + scene + "'");
+  INFO(c.output);
+  REQUIRE(c.exit_code == 0);
+  CHECK(c.output.find("a single-phase gas flow") != std::string::npos);
+  CHECK(c.output.find("probe all: equivalent diameter of the bubble (void fraction > 0.8) holding (0.01, 0.02) m, "
+                      "series column d_all") != std::string::npos);
   auto r = run_dpm("run '" + scene + "' --threads 1 --out '" + dir.file("out") + "'");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
