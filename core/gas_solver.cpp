@@ -130,6 +130,7 @@ struct GasSolver::Impl {
   // viscous stresses: normal at cells, shear at nodes (I, J), I = 0..nx, J = 0..ny
   std::vector<double> txx, tyy, txy;
   std::vector<double> p_prev;  // gauge pressure of the previous level, for the predictor
+  std::vector<double> history_;  // the step's residual after each pressure correction
   bool have_prev = false;
   std::vector<double> row_max, row_courant;
   std::vector<int> row_arg;
@@ -809,11 +810,13 @@ struct GasSolver::Impl {
     int arg = 0;
     double before = 0.0;
     bool fresh = true;
+    history_.clear();  // the residual after each correction, for the failure message
     for (int k = 0;; ++k) {
       ghost_pressure();
       face_velocities();
       const double worst = residuals(arg);
       st.residual = worst;
+      history_.push_back(worst);
       if (k == 0) st.initial_residual = worst;
       // a correction with an old factorisation that gained less than 10x: refresh it
       if (k > 0 && !fresh && worst > 0.1 * before) need_factor = true;
@@ -830,8 +833,22 @@ struct GasSolver::Impl {
         o << "gas: the pressure correction did not converge in " << spec.max_iterations
           << " iterations (gas.max_iterations) in the step from t = " << time << " s: the largest relative mass "
           << "residual is " << worst << " in cell (" << i << ", " << j << ") at x = " << (i - 0.5) * dx
-          << " m, y = " << (j - 0.5) * dy << " m (gas.tolerance = " << spec.tolerance
-          << "); raise gas.max_iterations or lower time.dt";
+          << " m, y = " << (j - 0.5) * dy << " m (gas.tolerance = " << spec.tolerance << ")";
+        // stalled: the last kStall corrections did not halve the best
+        // residual of those before them (a slowly converging step still does)
+        constexpr int kStall = 10;
+        const int h = static_cast<int>(history_.size());
+        double recent = HUGE_VAL, earlier = HUGE_VAL;
+        for (int q = 0; q < h; ++q) {
+          double& best = q >= h - kStall ? recent : earlier;
+          best = std::min(best, history_[q]);
+        }
+        if (h > kStall && !(recent < 0.5 * earlier))
+          o << "; the residual has stopped falling (at best " << recent << " in the last " << kStall
+            << " corrections, " << earlier << " before them): more iterations will not help. Lower time.dt, or "
+            << "raise gas.tolerance if " << recent << " is near round-off";
+        else
+          o << "; raise gas.max_iterations or lower time.dt";
         throw NumericalError(o.str());
       }
       assemble(need_factor || spec.linear_solver == GasLinearSolver::Iterative);

@@ -557,6 +557,29 @@ TEST_CASE("gas failure modes: no convergence, Courant number, viscous limit", "[
       const std::string m = e.what();
       CHECK(m.find("did not converge in 1 iterations (gas.max_iterations)") != std::string::npos);
       CHECK(m.find("gas.tolerance") != std::string::npos);
+      // still falling after its one correction: more iterations are the advice
+      CHECK(m.find("raise gas.max_iterations") != std::string::npos);
+      CHECK(m.find("stopped falling") == std::string::npos);
+    }
+  }
+  SECTION("pressure correction stalled at round-off") {
+    // a tolerance below round-off (the scene key does not allow it; set
+    // here directly): the residual falls to round-off within a few
+    // corrections and then only fluctuates, which more iterations cannot cure
+    GasSpec s = jet_spec();
+    s.max_iterations = 40;
+    s.tolerance = 1e-300;
+    GasSolver gas(s, 0.1, 0.15, 1e-4, 9.81);
+    try {
+      gas.step();
+      FAIL("no NumericalError");
+    } catch (const NumericalError& e) {
+      const std::string m = e.what();
+      INFO(m);
+      CHECK(m.find("did not converge in 40 iterations (gas.max_iterations)") != std::string::npos);
+      CHECK(m.find("the residual has stopped falling") != std::string::npos);
+      CHECK(m.find("more iterations will not help") != std::string::npos);
+      CHECK(m.find("raise gas.max_iterations") == std::string::npos);
     }
   }
   SECTION("linear solver without convergence") {
