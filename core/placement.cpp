@@ -91,6 +91,13 @@ struct PlacementGrid {
   }
 };
 
+// |a - b|^2 over the first `dim` coordinates.
+double distance2(const double* a, const double* b, int dim) {
+  double d2 = 0.0;
+  for (int k = 0; k < dim; ++k) d2 += (a[k] - b[k]) * (a[k] - b[k]);
+  return d2;
+}
+
 // "file:line" of a species' placement table, for messages.
 std::string where(const Scene& s, size_t sp_index) {
   const long line = s.species[sp_index].placement.line;
@@ -139,11 +146,7 @@ void check_initial_state(const Scene& s, const HostParticles& p) {
     long bad = -1;
     double ov = 0.0;
     grid.any_near(xi, 1, [&](int j) {
-      double d2 = 0.0;
-      for (int k = 0; k < D; ++k) {
-        const double dx = xi[k] - p.position[j * D + k];
-        d2 += dx * dx;
-      }
+      const double d2 = distance2(xi, &p.position[j * D], D);
       const double rs = p.radius[i] + p.radius[j];
       const double allow = std::min(tolerance(i), tolerance(j)) * 2.0 * std::min(p.radius[i], p.radius[j]);
       const double lim = rs - allow;
@@ -245,13 +248,8 @@ HostParticles place_particles(const Scene& s) {
           double x[3] = {0, 0, 0};
           for (int k = 0; k < D; ++k) x[k] = lo[k] + span[k] * rng.uniform();
           bool hit = grid.any_near(x, 1, [&](int j) {
-            double d2 = 0.0;
-            for (int k = 0; k < D; ++k) {
-              const double dx = x[k] - p.position[j * D + k];
-              d2 += dx * dx;
-            }
             const double rs = r + p.radius[j];
-            return d2 < rs * rs;
+            return distance2(x, &p.position[j * D], D) < rs * rs;
           });
           if (!hit) {
             push(x, v0, w0, r, sp.density, static_cast<int>(si));
@@ -325,29 +323,34 @@ SeparationStats separate_overlaps(const Scene& s, HostParticles& p, long max_swe
   for (long i = 0; i < N; ++i) dmax = std::max(dmax, 2.0 * p.radius[i]);
   const std::vector<double> start = p.position;
   std::vector<char> moved(static_cast<size_t>(N), 0);
+  for (long i = 0; i < N; ++i)
+    for (int k = 0; k < D; ++k)
+      if (2.0 * p.radius[i] * (1.0 + kPush) >= L[k])
+        throw SceneError(where(s, static_cast<size_t>(p.species[i])) + ": key 'particles.species[" +
+                         std::to_string(p.species[i]) + "].placement.separate': particle " + std::to_string(p.id[i]) +
+                         " is as wide as the domain");
+  auto binned = [&] {  // every particle in the cell grid of the largest diameter
+    PlacementGrid grid(s, std::max(dmax, 1e-300));
+    for (long i = 0; i < N; ++i) grid.cells[grid.index_of(&p.position[i * D])].push_back(static_cast<int>(i));
+    return grid;
+  };
   auto put_inside = [&](long i) {  // a particle beyond a wall goes to the clearance inside it
     bool out = false;
     const double R = p.radius[i];
     for (int k = 0; k < D; ++k) {
       double& x = p.position[i * D + k];
-      if (2.0 * R * (1.0 + kPush) >= L[k])
-        throw SceneError(where(s, static_cast<size_t>(p.species[i])) + ": key 'particles.species[" +
-                         std::to_string(p.species[i]) + "].placement.separate': particle " + std::to_string(p.id[i]) +
-                         " is as wide as the domain");
       if (x < R * (1.0 + kAccept)) x = R * (1.0 + kPush), out = true;
       else if (L[k] - x < R * (1.0 + kAccept)) x = L[k] - R * (1.0 + kPush), out = true;
     }
     return out;
   };
   {  // the largest overlap before any move
-    PlacementGrid grid(s, std::max(dmax, 1e-300));
-    for (long i = 0; i < N; ++i) grid.cells[grid.index_of(&p.position[i * D])].push_back(static_cast<int>(i));
+    const PlacementGrid grid = binned();
     for (long i = 0; i < N; ++i)
       grid.any_near(&p.position[i * D], 1, [&](int j) {
         if (j == i) return false;
-        double d2 = 0.0;
-        for (int k = 0; k < D; ++k) d2 += (p.position[j * D + k] - p.position[i * D + k]) * (p.position[j * D + k] - p.position[i * D + k]);
-        st.max_overlap_before = std::max(st.max_overlap_before, p.radius[i] + p.radius[j] - std::sqrt(d2));
+        const double d = std::sqrt(distance2(&p.position[i * D], &p.position[j * D], D));
+        st.max_overlap_before = std::max(st.max_overlap_before, p.radius[i] + p.radius[j] - d);
         return false;
       });
   }
@@ -364,8 +367,7 @@ SeparationStats separate_overlaps(const Scene& s, HostParticles& p, long max_swe
       return ya < yb || (ya == yb && a < b);
     });
     for (long q = 0; q < N; ++q) rank[order[q]] = q;
-    PlacementGrid grid(s, std::max(dmax, 1e-300));
-    for (long i = 0; i < N; ++i) grid.cells[grid.index_of(&p.position[i * D])].push_back(static_cast<int>(i));
+    const PlacementGrid grid = binned();
     bool any = false;
     for (long q = 0; q < N; ++q) {
       const long i = order[q];
@@ -411,9 +413,8 @@ SeparationStats separate_overlaps(const Scene& s, HostParticles& p, long max_swe
                      g(st.max_overlap_before) + " m)");
   }
   for (long i = 0; i < N; ++i) {
-    double d2 = 0.0;
-    for (int k = 0; k < D; ++k) d2 += (p.position[i * D + k] - start[i * D + k]) * (p.position[i * D + k] - start[i * D + k]);
-    st.max_displacement = std::max(st.max_displacement, std::sqrt(d2));
+    st.max_displacement =
+        std::max(st.max_displacement, std::sqrt(distance2(&p.position[i * D], &start[i * D], D)));
     st.moved += moved[i] ? 1 : 0;
   }
   return st;
