@@ -60,7 +60,6 @@ class GasCoupling {
     }
     if (lift_.torque) text_ = Kokkos::View<double* [SpinDim<D>::value], mem>("dpm::coupling::torque", n);
     K_ = Kokkos::View<double*, mem>("dpm::coupling::K", n);
-    Kv_ = Kokkos::View<double*, mem>("dpm::coupling::K_per_volume", n);
     fw_.allocate(n);
     fext_ = Kokkos::View<double* [D], mem>("dpm::coupling::force", n);
     work_ = Kokkos::View<double*, mem>("dpm::coupling::gas_work", n);
@@ -83,12 +82,12 @@ class GasCoupling {
   // Steps 1-4 of the file header; afterwards force() holds the gas force on
   // every particle for this DT. `timed(stage, f)` is the stepper's timer.
   template <class Timed>
-  void step(const ParticleViews<Space, D>& p, Timed&& timed) {
+  void step(const ParticleViews<Space, D>& p, Timed&& timed, const FusedKick<Space>& kick = {}) {
     timed("coupling", [&] {
       deposit(p);  // the gas velocities on the device are those of the last gas step (or the start)
-      if (laws_.drag) drag_coefficients<Space, D>(p, g_, laws_, f_, K_, Kv_, fw_);
+      if (laws_.drag) drag_coefficients<Space, D>(p, cl_, g_, laws_, f_, K_, fw_);
       if (laws_.drag && two_way_) {
-        spread_reaction<Space, D>(p, cl_, g_, Kv_, fw_, f_);
+        spread_reaction<Space>(cl_, g_, fw_, f_);
         Kokkos::deep_copy(h_bu_, f_.bu);
         Kokkos::deep_copy(h_su_, f_.su);
         Kokkos::deep_copy(h_bv_, f_.bv);
@@ -109,7 +108,7 @@ class GasCoupling {
     timed("coupling", [&] {
       upload_velocities();
       if (laws_.pressure) upload_gradients();
-      gas_forces<Space, D>(p, g_, laws_, f_, K_, fext_);
+      gas_forces<Space, D>(p, cl_, g_, laws_, f_, K_, fw_, fext_, kick);
     });
     if (lift_.any())
       timed("lift", [&] {
@@ -126,8 +125,17 @@ class GasCoupling {
   // same kick (gas_kick), 0 when the stepper applies gravity itself.
   template <class Timed>
   void begin_step(const ParticleViews<Space, D>& p, double h, double g, Timed&& timed) {
-    step(p, timed);
-    kick(p, h, g, timed);
+    if (lift_.any()) {  // the lift forces join the gas force before the kick
+      step(p, timed);
+      kick(p, h, g, timed);
+      return;
+    }
+    FusedKick<Space> k;  // the kick in gas_forces' pass
+    k.apply = true;
+    k.h = h;
+    k.g = g;
+    k.work = work_;
+    step(p, timed, k);
   }
   template <class Timed>
   void kick(const ParticleViews<Space, D>& p, double h, double g, Timed&& timed) {
@@ -141,7 +149,7 @@ class GasCoupling {
   const CouplingGrid& grid() const { return g_; }
   const GasFields<Space>& fields() const { return f_; }
   std::size_t bytes() const {
-    return gas_.bytes() + f_.bytes() + fw_.bytes() + cl_.bytes() + (K_.span() + Kv_.span() + fext_.span() + work_.span() + text_.span()) * sizeof(double);
+    return gas_.bytes() + f_.bytes() + fw_.bytes() + cl_.bytes() + (K_.span() + fext_.span() + work_.span() + text_.span()) * sizeof(double);
   }
 
   // E_drag of eq 4.11: the work of the gas forces on the particles so far, J
@@ -167,11 +175,8 @@ class GasCoupling {
 
  private:
   void deposit(const ParticleViews<Space, D>& p) {
-    bin_particles<Space, D>(p.x, p.size(), GasCellGrid<D>{g_}, cl_);
-    deposit_void_fraction<Space, D>(p, g_, floor_, f_);
+    clipped_last_ = bin_and_deposit<Space, D>(p, g_, floor_, f_, cl_);
     Kokkos::deep_copy(h_eps_, f_.eps);
-    auto hc = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f_.clipped);
-    clipped_last_ = hc(0);
     double emin = 1.0;
     for (int j = 1; j <= g_.ny; ++j)
       for (int i = 1; i <= g_.nx; ++i) {
@@ -228,7 +233,7 @@ class GasCoupling {
   typename Kokkos::View<double*, mem>::HostMirror h_curl_;
   GasFields<Space> f_;
   FaceWeights<Space> fw_;
-  Kokkos::View<double*, mem> K_, Kv_, work_;
+  Kokkos::View<double*, mem> K_, work_;
   Kokkos::View<double* [D], mem> fext_;
   typename Kokkos::View<double*, mem>::HostMirror h_eps_, h_rho_, h_u_, h_v_, h_dpdx_, h_dpdy_, h_bu_, h_su_, h_bv_,
       h_sv_;

@@ -46,25 +46,79 @@ struct CellList {
   }
 };
 
-// Grid: CellGrid<D>, or any grid with coord(x, axis), index(i, j, l) and
-// cells() (the gas cells of kernels/coupling.hpp).
-template <class Space, int D, class XView, class Grid>
-void bin_particles(const XView& x, long n, const Grid& grid, CellList<Space>& cl) {
+// The pieces of bin_particles, for kernels that bin while they do other work
+// per particle or per cell (kernels/coupling.hpp). Between two binnings the
+// counters cl.fill are all 0 (zero when allocated, reset by the offsets and
+// the per-cell order): a binning needs no separate fill of its counters.
+//   1. per particle i: cell_of(i) = c, atomic_increment(fill(c))
+//   2. bin_offsets: cell_start, counters back to 0
+//   3. bin_slots: each particle into its cell's slice (atomic slots)
+//   4. per cell c: order_cell(sorted, start(c), start(c + 1)); fill(c) = 0
+template <class Space>
+void size_cell_list(CellList<Space>& cl, long n, int nc) {
   using mem = typename Space::memory_space;
-  const int nc = grid.cells();
   if (static_cast<long>(cl.cell_of.extent(0)) != n) {
     cl.cell_of = Kokkos::View<int*, mem>("dpm::binning::cell_of", n);
     cl.sorted = Kokkos::View<int*, mem>("dpm::binning::sorted", n);
   }
   if (static_cast<int>(cl.cell_start.extent(0)) != nc + 1) {
     cl.cell_start = Kokkos::View<int*, mem>("dpm::binning::cell_start", nc + 1);
-    cl.fill = Kokkos::View<int*, mem>("dpm::binning::fill", nc);
+    cl.fill = Kokkos::View<int*, mem>("dpm::binning::fill", nc);  // zero: the invariant above
   }
+}
+template <class Space>
+void bin_offsets(const CellList<Space>& cl, int nc) {
+  auto fill = cl.fill;
+  auto cell_start = cl.cell_start;
+  Kokkos::parallel_scan(
+      "dpm::binning::offsets", Kokkos::RangePolicy<Space>(0, nc + 1),
+      KOKKOS_LAMBDA(const int c, int& acc, const bool final) {
+        const int cnt = c < nc ? fill(c) : 0;
+        if (final) {
+          cell_start(c) = acc;
+          if (c < nc) fill(c) = 0;  // the counters of bin_slots
+        }
+        acc += cnt;
+      });
+}
+template <class Space>
+void bin_slots(const CellList<Space>& cl, long n) {
+  auto fill = cl.fill;
+  auto cell_start = cl.cell_start;
+  auto cell_of = cl.cell_of;
+  auto sorted = cl.sorted;
+  Kokkos::parallel_for(
+      "dpm::binning::fill", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
+        const int c = cell_of(i);
+        const int slot = Kokkos::atomic_fetch_add(&fill(c), 1);
+        sorted(cell_start(c) + slot) = static_cast<int>(i);
+      });
+}
+// The slice [lo, hi) of one cell in ascending particle order (insertion
+// sort: cells hold a few particles).
+template <class Sorted>
+KOKKOS_INLINE_FUNCTION void order_cell(const Sorted& sorted, int lo, int hi) {
+  for (int a = lo + 1; a < hi; ++a) {
+    const int key = sorted(a);
+    int b = a - 1;
+    while (b >= lo && sorted(b) > key) {
+      sorted(b + 1) = sorted(b);
+      --b;
+    }
+    sorted(b + 1) = key;
+  }
+}
+
+// Grid: CellGrid<D>, or any grid with coord(x, axis), index(i, j, l) and
+// cells() (the gas cells of kernels/coupling.hpp).
+template <class Space, int D, class XView, class Grid>
+void bin_particles(const XView& x, long n, const Grid& grid, CellList<Space>& cl) {
+  const int nc = grid.cells();
+  size_cell_list(cl, n, nc);
   auto cell_of = cl.cell_of;
   auto cell_start = cl.cell_start;
   auto sorted = cl.sorted;
   auto fill = cl.fill;
-  Kokkos::deep_copy(fill, 0);
   Kokkos::parallel_for(
       "dpm::binning::count", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
         const int cx = grid.coord(x(i, 0), 0);
@@ -74,32 +128,12 @@ void bin_particles(const XView& x, long n, const Grid& grid, CellList<Space>& cl
         cell_of(i) = c;
         Kokkos::atomic_increment(&fill(c));
       });
-  Kokkos::parallel_scan(
-      "dpm::binning::offsets", Kokkos::RangePolicy<Space>(0, nc + 1),
-      KOKKOS_LAMBDA(const int c, int& acc, const bool final) {
-        const int cnt = c < nc ? fill(c) : 0;
-        if (final) cell_start(c) = acc;
-        acc += cnt;
-      });
-  Kokkos::deep_copy(fill, 0);
-  Kokkos::parallel_for(
-      "dpm::binning::fill", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long i) {
-        const int c = cell_of(i);
-        const int slot = Kokkos::atomic_fetch_add(&fill(c), 1);
-        sorted(cell_start(c) + slot) = static_cast<int>(i);
-      });
+  bin_offsets(cl, nc);
+  bin_slots(cl, n);
   Kokkos::parallel_for(
       "dpm::binning::order", Kokkos::RangePolicy<Space>(0, nc), KOKKOS_LAMBDA(const int c) {
-        const int lo = cell_start(c), hi = cell_start(c + 1);
-        for (int a = lo + 1; a < hi; ++a) {  // insertion sort: cells hold a few particles
-          const int key = sorted(a);
-          int b = a - 1;
-          while (b >= lo && sorted(b) > key) {
-            sorted(b + 1) = sorted(b);
-            --b;
-          }
-          sorted(b + 1) = key;
-        }
+        order_cell(sorted, cell_start(c), cell_start(c + 1));
+        fill(c) = 0;
       });
 }
 

@@ -20,7 +20,7 @@
 // into the gas cells (stable order inside a cell), and each face sums the
 // contributions of the particles in the cells around it in that order. The
 // void fraction is summed in fixed point with integer atomics, which do not
-// depend on the order either (deposit_void_fraction). No atomics on doubles;
+// depend on the order either (bin_and_deposit). No atomics on doubles;
 // the same bits on any thread count and on a GPU.
 #include <Kokkos_Core.hpp>
 
@@ -68,15 +68,6 @@ struct CouplingGrid {
   int vfaces() const { return nx * (ny + 1); }
 };
 
-// The gas cells as a binning grid (kernels/binning.hpp): cell (i, j) of the
-// gas grid is bin (i - 1, j - 1); positions outside clamp to the edge cells.
-template <int D>
-struct GasCellGrid {
-  CouplingGrid g;
-  KOKKOS_INLINE_FUNCTION int coord(double x, int k) const { return k == 0 ? g.cell_i(x) - 1 : k == 1 ? g.cell_j(x) - 1 : 0; }
-  KOKKOS_INLINE_FUNCTION int index(int i, int j, int) const { return j * g.nx + i; }
-  int cells() const { return g.cells(); }
-};
 template <class Field>
 KOKKOS_INLINE_FUNCTION double interpolate(const GridWeights& g, const Field& q) {
   return g.w[0][0] * q(g.i, g.j) + g.w[1][0] * q(g.i + 1, g.j) + g.w[1][1] * q(g.i + 1, g.j + 1) +
@@ -95,8 +86,7 @@ struct GasFields {
   Kokkos::View<double*, mem> bv, sv;      // v faces
   Kokkos::View<double*, mem> curl;        // grid nodes (i, j), i = 0..nx, j = 0..ny: gas vorticity dv/dx - du/dy (lift effects only)
   Kokkos::View<double*, mem> solid;       // cells: particle area (2-D) or volume (3-D) in the cell
-  Kokkos::View<int*, mem> clipped;        // [1]: cells raised to the void-fraction floor in the last deposit
-  Kokkos::View<long long*, mem> solid_fixed;  // cells: the solid in units of 2^-50 of the cell (deposit_void_fraction)
+  Kokkos::View<long long*, mem> solid_fixed;  // cells: the solid in units of 2^-50 of the cell (bin_and_deposit; 0 between deposits)
   void allocate_curl(const CouplingGrid& g) { curl = decltype(curl)("dpm::coupling::curl", g.nodes()); }
   void allocate(const CouplingGrid& g) {
     eps = decltype(eps)("dpm::coupling::eps", g.cells());
@@ -110,7 +100,6 @@ struct GasFields {
     dpdy = decltype(dpdy)("dpm::coupling::dpdy", g.vfaces());
     bv = decltype(bv)("dpm::coupling::bv", g.vfaces());
     sv = decltype(sv)("dpm::coupling::sv", g.vfaces());
-    clipped = decltype(clipped)("dpm::coupling::clipped", 1);
     solid_fixed = decltype(solid_fixed)("dpm::coupling::solid_fixed", g.cells());
   }
   std::size_t bytes() const {
@@ -121,84 +110,115 @@ struct GasFields {
   }
 };
 
-// Step 2a: void fraction per gas cell: 2-D the exact disc-cell areas (eqs
-// 3.5-3.7) converted by eq 3.8, 3-D the sphere-cell volumes of eqs
-// 3.9-3.10 over the cell volume dx dy depth. Cells below `floor` are raised
-// to it and counted in f.clipped(0). f.solid holds the particle area or
-// volume of each cell.
+// Steps 1 and 2a: the particles binned into the gas cells (cl, stable
+// order inside a cell: kernels/binning.hpp) and the void fraction per gas
+// cell: 2-D the exact disc-cell areas (eqs 3.5-3.7) converted by eq 3.8,
+// 3-D the sphere-cell volumes of eqs 3.9-3.10 over the cell volume
+// dx dy depth. Cells below `floor` are raised to it; the return value
+// counts them. f.solid holds the particle area or volume of each cell.
 //
-// Each particle adds its share to the cells it overlaps (one pass over the
-// particles, no candidate search). The shares are summed as integers: a
-// share is rounded to a multiple of 2^-50 of the cell's area (volume) and
-// added with an integer atomic, and integer sums do not depend on their
-// order, so the result is the same bits on any thread count and on a GPU
-// (DESIGN §4: no floating-point atomics). The rounding is at most 4.4e-16
-// of the cell per share, below the round-off of a floating-point sum of
-// the same shares; a cell can hold 8,192 times its own volume before the
-// 64-bit sum would overflow.
+// Each particle adds its share to the cells it overlaps, in the pass that
+// bins it (one pass over the particles, no candidate search). The shares
+// are summed as integers: a share is rounded to a multiple of 2^-50 of the
+// cell's area (volume) and added with an integer atomic, and integer sums
+// do not depend on their order, so the result is the same bits on any
+// thread count and on a GPU (DESIGN §4: no floating-point atomics). The
+// rounding is at most 4.4e-16 of the cell per share, below the round-off
+// of a floating-point sum of the same shares; a cell can hold 8,192 times
+// its own volume before the 64-bit sum would overflow. The per-cell pass
+// that orders each cell's particles turns the sums into void fractions and
+// leaves the sums 0 for the next deposit. Four kernels in all.
 constexpr double kSolidScale = 1125899906842624.0;  // 2^50
 template <class Space, int D>
-void deposit_void_fraction(const ParticleViews<Space, D>& p, const CouplingGrid& g, double floor,
-                           GasFields<Space>& f) {
+long bin_and_deposit(const ParticleViews<Space, D>& p, const CouplingGrid& g, double floor, GasFields<Space>& f,
+                     CellList<Space>& cl) {
+  const long n = p.size();
+  const int nc = g.cells();
+  size_cell_list(cl, n, nc);
   auto x = p.x;
   auto rad = p.radius;
   auto eps = f.eps;
   auto solid = f.solid;
   auto fixed = f.solid_fixed;
-  auto clipped = f.clipped;
-  Kokkos::deep_copy(clipped, 0);
-  Kokkos::deep_copy(fixed, 0);
+  auto cell_of = cl.cell_of;
+  auto count = cl.fill;
+  auto start = cl.cell_start;
+  auto sorted = cl.sorted;
   const CouplingGrid G = g;
   const double measure = D == 2 ? g.dx * g.dy : g.dx * g.dy * g.depth;  // of a cell
   const double to_fixed = kSolidScale / measure;
   Kokkos::parallel_for(
-      "dpm::coupling::void_fraction_shares", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
+      "dpm::coupling::bin_and_shares", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int a = static_cast<int>(ii);
         const double r = rad(a), px = x(a, 0), py = x(a, 1);
+        const int c = G.cell(G.cell_i(px), G.cell_j(py));  // the bin: the cell of the centre
+        cell_of(a) = c;
+        Kokkos::atomic_increment(&count(c));
         // the cells the particle's bounding square touches (clamped: a
         // particle pressed beyond a wall counts in the edge cells)
         const int i0 = G.cell_i(px - r), i1 = G.cell_i(px + r), j0 = G.cell_j(py - r), j1 = G.cell_j(py + r);
-        const double whole = D == 2 ? kPi * r * r : 4.0 / 3.0 * kPi * r * r * r;
+        if (i1 - i0 <= 1 && j1 - j0 <= 1) {
+          // at most one line x = i0 dx and one y = j0 dy crossed (a particle
+          // smaller than the cells): the two or four shares at once
+          const bool sx = i1 > i0, sy = j1 > j0;
+          double sh[2][2];
+          if (D == 2)
+            disc_cross_areas(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
+          else
+            sphere_cross_volumes(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
+          for (int q = 0; q <= (sy ? 1 : 0); ++q)
+            for (int pp = 0; pp <= (sx ? 1 : 0); ++pp)
+              if (sh[pp][q] > 0.0)  // share >= 0: rounding to nearest is + 1/2 and truncation
+                Kokkos::atomic_add(&fixed(G.cell(i0 + pp, j0 + q)), static_cast<long long>(sh[pp][q] * to_fixed + 0.5));
+          return;
+        }
         for (int j = j0; j <= j1; ++j)
           for (int i = i0; i <= i1; ++i) {
-            double share;
-            if (i0 == i1 && j0 == j1) {
-              share = whole;  // wholly inside one cell
-            } else {
-              const double x0 = (i - 1) * G.dx, x1 = i * G.dx, y0 = (j - 1) * G.dy, y1 = j * G.dy;
-              share = D == 2 ? disc_rectangle_area(r, px, py, x0, x1, y0, y1) : sphere_cell_volume(r, px, py, x0, x1, y0, y1);
-            }
-            if (share > 0.0) {
-              const long long q = static_cast<long long>(::llround(share * to_fixed));
-              Kokkos::atomic_add(&fixed(G.cell(i, j)), q);
-            }
+            // a particle larger than the cells: each cell's share by itself
+            const double x0 = (i - 1) * G.dx, x1 = i * G.dx, y0 = (j - 1) * G.dy, y1 = j * G.dy;
+            const double share =
+                D == 2 ? disc_rectangle_area(r, px, py, x0, x1, y0, y1) : sphere_cell_volume(r, px, py, x0, x1, y0, y1);
+            if (share > 0.0) Kokkos::atomic_add(&fixed(G.cell(i, j)), static_cast<long long>(share * to_fixed + 0.5));
           }
       });
-  Kokkos::parallel_for(
-      "dpm::coupling::void_fraction", Kokkos::RangePolicy<Space>(0, g.cells()), KOKKOS_LAMBDA(const int c) {
+  bin_offsets(cl, nc);
+  bin_slots(cl, n);
+  long clipped = 0;
+  Kokkos::parallel_reduce(
+      "dpm::coupling::order_and_void_fraction", Kokkos::RangePolicy<Space>(0, nc),
+      KOKKOS_LAMBDA(const int c, long& clip) {
+        order_cell(sorted, start(c), start(c + 1));
+        count(c) = 0;
         const double fraction = static_cast<double>(fixed(c)) / kSolidScale;
+        fixed(c) = 0;
         solid(c) = fraction * measure;
         double e = D == 2 ? void_fraction_3d_from_2d(1.0 - fraction) : 1.0 - fraction;
         if (e < floor) {
           e = floor;
-          Kokkos::atomic_increment(&clipped(0));  // an integer count: order-free
+          ++clip;
         }
         eps(c) = e;
-      });
+      },
+      clipped);
+  return clipped;
 }
 
-// Each particle's lower u and v points and upper fractions (axis_weight),
-// kept by drag_coefficients for spread_reaction: k(a) = (u i, u j, v i, v j),
-// f(a) the matching fractions.
+// Each particle's lower u and v points and upper fractions (axis_weight)
+// and its reaction terms, kept by drag_coefficients in the binned order
+// (entry e is particle cl.sorted(e)), so that spread_reaction reads the
+// particles of a cell as one contiguous block: k(e) = (u i, u j, v i, v j),
+// f(e) the matching fractions, r(e) = (K_a / V_a, v_a x, v_a y).
 template <class Space>
 struct FaceWeights {
   Kokkos::View<int* [4], typename Space::memory_space> k;
   Kokkos::View<double* [4], typename Space::memory_space> f;
+  Kokkos::View<double* [3], typename Space::memory_space> r;
   void allocate(long n) {
     k = decltype(k)("dpm::coupling::face_points", n);
     f = decltype(f)("dpm::coupling::face_fractions", n);
+    r = decltype(r)("dpm::coupling::reaction_terms", n);
   }
-  std::size_t bytes() const { return k.span() * sizeof(int) + f.span() * sizeof(double); }
+  std::size_t bytes() const { return k.span() * sizeof(int) + (f.span() + r.span()) * sizeof(double); }
 };
 
 // The weight of point (i, j) for a particle whose lower point is (ki, kj)
@@ -227,13 +247,16 @@ KOKKOS_INLINE_FUNCTION double reaction_volume(const CouplingGrid& g, double r) {
 // Step 2b: the drag coefficient of every particle, K_a = V_p beta/(1 - eps)
 // (kg/s, eq 2.66), from eps, rho_g and u interpolated to its centre (the
 // void fraction just deposited, the gas velocity of the last gas step), and
-// K_a over its reaction volume (Kv, for spread_reaction).
+// the weights and reaction terms of FaceWeights in the order of cl (the
+// binning of bin_and_deposit for the same positions).
 template <class Space, int D>
-void drag_coefficients(const ParticleViews<Space, D>& p, const CouplingGrid& g, const GasLaws& laws,
-                       const GasFields<Space>& f, const Kokkos::View<double*, typename Space::memory_space>& K,
-                       const Kokkos::View<double*, typename Space::memory_space>& Kv, const FaceWeights<Space>& fw) {
+void drag_coefficients(const ParticleViews<Space, D>& p, const CellList<Space>& cl, const CouplingGrid& g,
+                       const GasLaws& laws, const GasFields<Space>& f,
+                       const Kokkos::View<double*, typename Space::memory_space>& K, const FaceWeights<Space>& fw) {
   auto wk = fw.k;
   auto wf = fw.f;
+  auto wr = fw.r;
+  auto sorted = cl.sorted;
   auto x = p.x;
   auto vel = p.v;
   auto rad = p.radius;
@@ -245,8 +268,8 @@ void drag_coefficients(const ParticleViews<Space, D>& p, const CouplingGrid& g, 
   const double mu = laws.viscosity;
   const bool riser = laws.riser;
   Kokkos::parallel_for(
-      "dpm::coupling::drag_coefficients", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
-        const int a = static_cast<int>(ii);
+      "dpm::coupling::drag_coefficients", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long e) {
+        const int a = sorted(e);
         const double px = x(a, 0), py = x(a, 1);
         // the four axes give the three grids' weights (cells: centres in
         // both directions, u: faces in x, v: faces in y)
@@ -256,24 +279,27 @@ void drag_coefficients(const ParticleViews<Space, D>& p, const CouplingGrid& g, 
         const double ra = interpolate(wc, [&](int i, int j) { return rho(G.cell(i, j)); });
         const double ua = interpolate(grid_weights(fx, cy), [&](int i, int j) { return u(G.uface(i, j)); });
         const double va = interpolate(grid_weights(cx, fy), [&](int i, int j) { return v(G.vface(i, j)); });
-        // the face points and fractions for spread_reaction (face_weight
-        // forms GridWeights' products from them, the same bits)
-        wk(a, 0) = fx.k;
-        wk(a, 1) = cy.k;
-        wk(a, 2) = cx.k;
-        wk(a, 3) = fy.k;
-        wf(a, 0) = fx.f;
-        wf(a, 1) = cy.f;
-        wf(a, 2) = cx.f;
-        wf(a, 3) = fy.f;
-        double s2 = (ua - vel(a, 0)) * (ua - vel(a, 0)) + (va - vel(a, 1)) * (va - vel(a, 1));
+        // the face points and fractions for spread_reaction and gas_forces
+        // (face_weight and grid_weights form the same products from them)
+        wk(e, 0) = fx.k;
+        wk(e, 1) = cy.k;
+        wk(e, 2) = cx.k;
+        wk(e, 3) = fy.k;
+        wf(e, 0) = fx.f;
+        wf(e, 1) = cy.f;
+        wf(e, 2) = cx.f;
+        wf(e, 3) = fy.f;
+        const double vx = vel(a, 0), vy = vel(a, 1);
+        double s2 = (ua - vx) * (ua - vx) + (va - vy) * (va - vy);
         if (D == 3) s2 += vel(a, D - 1) * vel(a, D - 1);  // the 2-D gas has no z velocity
         const double r = rad(a);
         const double slip = sqrt_(s2);
         const double k = particle_volume(r) * (riser ? riser_drag_factor(ea, slip, 2.0 * r, ra, mu)
                                                      : ergun_wen_yu_drag_factor(ea, slip, 2.0 * r, ra, mu));
         K(a) = k;
-        Kv(a) = k / reaction_volume(G, r);
+        wr(e, 0) = k / reaction_volume(G, r);
+        wr(e, 1) = vx;
+        wr(e, 2) = vy;
       });
 }
 
@@ -282,90 +308,118 @@ void drag_coefficients(const ParticleViews<Space, D>& p, const CouplingGrid& g, 
 // in the binned order, b += w K_a/V_a and s += w K_a/V_a v_a[comp], w the
 // face's weight from the particle's points and fractions in slots slot and
 // slot + 1 of FaceWeights.
-template <class Start, class Sorted, class WK, class WF, class KV, class Vel>
-KOKKOS_INLINE_FUNCTION void gather_face(const CouplingGrid& G, const Start& start, const Sorted& sorted, const WK& wk,
-                                        const WF& wf, const KV& Kv, const Vel& vel, int slot, int comp, int i, int j,
-                                        int ci0, int ci1, int cj0, int cj1, double& b, double& s) {
+template <class Start, class WK, class WF, class WR>
+KOKKOS_INLINE_FUNCTION void gather_face(const CouplingGrid& G, const Start& start, const WK& wk, const WF& wf,
+                                        const WR& wr, int slot, int comp, int i, int j, int ci0, int ci1, int cj0,
+                                        int cj1, double& b, double& s) {
   if (ci0 < 1) ci0 = 1;
   if (ci1 > G.nx) ci1 = G.nx;
   if (cj0 < 1) cj0 = 1;
   if (cj1 > G.ny) cj1 = G.ny;
-  for (int cj = cj0; cj <= cj1; ++cj)
-    for (int ci = ci0; ci <= ci1; ++ci) {
-      const int c = G.cell(ci, cj);
-      for (int e = start(c); e < start(c + 1); ++e) {
-        const int a = sorted(e);
-        const double w = face_weight(wk(a, slot), wk(a, slot + 1), wf(a, slot), wf(a, slot + 1), i, j);
-        if (w == 0.0) continue;
-        const double k = w * Kv(a);
-        b += k;
-        s += k * vel(a, comp);
-      }
+  for (int cj = cj0; cj <= cj1; ++cj) {
+    // the cells ci0..ci1 of a row are one block of entries
+    const int e0 = start(G.cell(ci0, cj)), e1 = start(G.cell(ci1, cj) + 1);
+    for (int e = e0; e < e1; ++e) {
+      const double w = face_weight(wk(e, slot), wk(e, slot + 1), wf(e, slot), wf(e, slot + 1), i, j);
+      if (w == 0.0) continue;
+      const double k = w * wr(e, 0);
+      b += k;
+      s += k * wr(e, 1 + comp);
     }
+  }
 }
 
 // Step 2c: the reaction of the particles' drag on the gas faces (eq 3.11),
 // split as in Kuipers et al. (ch. 3 §6.2): the gas feels
 // -B_f (u_f - ubar_f) with the implicit coefficient B_f = sum_a w_af K_a / V_a
 // and the explicit source S_f = sum_a w_af K_a v_a / V_a, w_af the area
-// weight of face f for particle a and V_a its reaction volume; Kv holds
-// K_a / V_a (drag_coefficients). Gathered per face over the particles of the
-// gas cells around it.
-template <class Space, int D>
-void spread_reaction(const ParticleViews<Space, D>& p, const CellList<Space>& cl, const CouplingGrid& g,
-                     const Kokkos::View<double*, typename Space::memory_space>& Kv, const FaceWeights<Space>& fw,
+// weight of face f for particle a and V_a its reaction volume (the terms
+// drag_coefficients kept in fw). Gathered per face over the particles of
+// the gas cells around it.
+template <class Space>
+void spread_reaction(const CellList<Space>& cl, const CouplingGrid& g, const FaceWeights<Space>& fw,
                      GasFields<Space>& f) {
   auto wk = fw.k;
   auto wf = fw.f;
-  auto vel = p.v;
+  auto wr = fw.r;
   auto start = cl.cell_start;
-  auto sorted = cl.sorted;
   auto bu = f.bu;
   auto su = f.su;
   auto bv = f.bv;
   auto sv = f.sv;
   const CouplingGrid G = g;
   // u face (i, j): the particles whose u-grid points include it lie in the
-  // cells i..i+1 (x) and j-1..j+1 (y); v face (i, j): cells i-1..i+1, j..j+1
+  // cells i..i+1 (x) and j-1..j+1 (y); v face (i, j): cells i-1..i+1, j..j+1.
+  // One kernel over the u faces, then the v faces.
+  const int nu = g.ufaces();
   Kokkos::parallel_for(
-      "dpm::coupling::spread_u", Kokkos::RangePolicy<Space>(0, g.ufaces()), KOKKOS_LAMBDA(const int fi) {
-        const int i = fi % (G.nx + 1), j = fi / (G.nx + 1) + 1;
+      "dpm::coupling::spread", Kokkos::RangePolicy<Space>(0, nu + g.vfaces()), KOKKOS_LAMBDA(const int k) {
         double b = 0.0, s = 0.0;
-        if (i >= 1 && i <= G.nx - 1) gather_face(G, start, sorted, wk, wf, Kv, vel, 0, 0, i, j, i, i + 1, j - 1, j + 1, b, s);
-        bu(fi) = b;
-        su(fi) = s;
-      });
-  Kokkos::parallel_for(
-      "dpm::coupling::spread_v", Kokkos::RangePolicy<Space>(0, g.vfaces()), KOKKOS_LAMBDA(const int fi) {
-        const int i = fi % G.nx + 1, j = fi / G.nx;
-        double b = 0.0, s = 0.0;
-        if (j >= 1 && j <= G.ny - 1) gather_face(G, start, sorted, wk, wf, Kv, vel, 2, 1, i, j, i - 1, i + 1, j, j + 1, b, s);
-        bv(fi) = b;
-        sv(fi) = s;
+        if (k < nu) {
+          const int i = k % (G.nx + 1), j = k / (G.nx + 1) + 1;
+          if (i >= 1 && i <= G.nx - 1) gather_face(G, start, wk, wf, wr, 0, 0, i, j, i, i + 1, j - 1, j + 1, b, s);
+          bu(k) = b;
+          su(k) = s;
+        } else {
+          const int fi = k - nu;
+          const int i = fi % G.nx + 1, j = fi / G.nx;
+          if (j >= 1 && j <= G.ny - 1) gather_face(G, start, wk, wf, wr, 2, 1, i, j, i - 1, i + 1, j, j + 1, b, s);
+          bv(fi) = b;
+          sv(fi) = s;
+        }
       });
 }
 
+// The first kick of a step, fused into gas_forces when no other force is
+// added to the gas force before it (no lift effect): gas_kick's update with
+// the same h, g and booked work, applied as soon as the force is known.
+template <class Space>
+struct FusedKick {
+  bool apply = false;
+  double h = 0.0, g = 0.0;
+  Kokkos::View<double*, typename Space::memory_space> work;  // gas_kick's gas_work
+};
+
 // Step 4: the gas force on every particle (eq 2.66 without gravity),
 // F_a = K_a (u(x_a) - v_a) - V_p grad p(x_a), with the gas state after the
-// gas step, into fext. Terms the scene switches off are not evaluated.
+// gas step, into fext. Terms the scene switches off are not evaluated. With
+// the drag on, the u and v weights are those drag_coefficients kept in fw
+// for the same positions (the same bits as computing them again); with
+// kick.apply the kick of gas_kick follows in the same pass.
 template <class Space, int D>
-void gas_forces(const ParticleViews<Space, D>& p, const CouplingGrid& g, const GasLaws& laws,
-                const GasFields<Space>& f, const Kokkos::View<double*, typename Space::memory_space>& K,
-                const Kokkos::View<double* [D], typename Space::memory_space>& fext) {
+void gas_forces(const ParticleViews<Space, D>& p, const CellList<Space>& cl, const CouplingGrid& g,
+                const GasLaws& laws, const GasFields<Space>& f,
+                const Kokkos::View<double*, typename Space::memory_space>& K, const FaceWeights<Space>& fw,
+                const Kokkos::View<double* [D], typename Space::memory_space>& fext, const FusedKick<Space>& kick = {}) {
+  auto sorted = cl.sorted;
   auto x = p.x;
   auto vel = p.v;
   auto rad = p.radius;
+  auto mass = p.mass;
   auto u = f.u;
   auto v = f.v;
   auto dpdx = f.dpdx;
   auto dpdy = f.dpdy;
+  auto wk = fw.k;
+  auto wf = fw.f;
+  auto work = kick.work;
   const CouplingGrid G = g;
-  const bool drag = laws.drag, pressure = laws.pressure;
+  const bool drag = laws.drag, pressure = laws.pressure, apply = kick.apply;
+  const double h = kick.h, gy = kick.g;
   Kokkos::parallel_for(
-      "dpm::coupling::gas_forces", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
-        const int a = static_cast<int>(ii);
-        const double px = x(a, 0), py = x(a, 1);
-        const GridWeights wu = G.u_weights(px, py), wv = G.v_weights(px, py);
+      "dpm::coupling::gas_forces", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long e) {
+        // with the drag on, entry e of fw is particle sorted(e); else the
+        // particles in their own order
+        const int a = drag ? sorted(e) : static_cast<int>(e);
+        GridWeights wu, wv;
+        if (drag) {  // fw holds (u i, u j, v i, v j) and their fractions
+          wu = grid_weights(AxisWeight{wk(e, 0), wf(e, 0)}, AxisWeight{wk(e, 1), wf(e, 1)});
+          wv = grid_weights(AxisWeight{wk(e, 2), wf(e, 2)}, AxisWeight{wk(e, 3), wf(e, 3)});
+        } else {
+          const double px = x(a, 0), py = x(a, 1);
+          wu = G.u_weights(px, py);
+          wv = G.v_weights(px, py);
+        }
         double F[D];
         for (int k = 0; k < D; ++k) F[k] = 0.0;
         if (drag) {
@@ -380,6 +434,17 @@ void gas_forces(const ParticleViews<Space, D>& p, const CouplingGrid& g, const G
           F[1] -= vp * interpolate(wv, [&](int i, int j) { return dpdy(G.vface(i, j)); });
         }
         for (int k = 0; k < D; ++k) fext(a, k) = F[k];
+        if (apply) {  // gas_kick without a torque
+          const double inv_m = 1.0 / mass(a);
+          double pw = 0.0;
+          for (int k = 0; k < D; ++k) {
+            const double v0 = vel(a, k);
+            const double v1 = v0 + (F[k] * inv_m - (k == 1 ? gy : 0.0)) * h;
+            vel(a, k) = v1;
+            pw += F[k] * 0.5 * (v0 + v1);
+          }
+          work(a) += pw * h;
+        }
       });
 }
 

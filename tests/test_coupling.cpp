@@ -68,19 +68,19 @@ CouplingGrid grid_of(int nx, int ny, double w, double h, double depth, double) {
   return g;
 }
 
-// deposit_void_fraction on the default space; returns the solid per cell
+// bin_and_deposit on the default space; returns the solid per cell
 template <int D>
 std::vector<double> deposit(const std::vector<Disc>& ds, const CouplingGrid& g, std::vector<double>* eps = nullptr,
                             double floor = 0.0, int* clipped = nullptr) {
   auto p = views_of<D>(ds);
   GasFields<Space> f;
   f.allocate(g);
-  deposit_void_fraction<Space, D>(p, g, floor, f);
+  CellList<Space> cl;
+  const long clip = bin_and_deposit<Space, D>(p, g, floor, f, cl);
   auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f.solid);
   auto he = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f.eps);
-  auto hc = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f.clipped);
   if (eps) eps->assign(he.data(), he.data() + g.cells());
-  if (clipped) *clipped = hc(0);
+  if (clipped) *clipped = static_cast<int>(clip);
   return std::vector<double>(hs.data(), hs.data() + g.cells());
 }
 
@@ -441,7 +441,7 @@ TEST_CASE("coupling: a stage that is off is never run", "[coupling]") {
     for (int k = 0; k < 5; ++k) sim->advance();
     REQUIRE(sim->stages().count("gas"));
     CHECK(sim->stages().at("gas").calls == 5);
-    CHECK(sim->stages().at("coupling").calls == 15);  // deposit + drag, forces, kick ("euler")
+    CHECK(sim->stages().at("coupling").calls == 10);  // deposit + drag, forces with the kick in their pass ("euler")
     REQUIRE(sim->gas() != nullptr);
     CHECK(sim->stages().count("lift") == 0);  // no lift effect in the scene: never launched
     const Scene lifted = parse_scene_text(
@@ -450,6 +450,7 @@ TEST_CASE("coupling: a stage that is off is never run", "[coupling]") {
     for (int k = 0; k < 5; ++k) lsim->advance();
     REQUIRE(lsim->stages().count("lift") == 1);
     CHECK(lsim->stages().at("lift").calls == 5);
+    CHECK(lsim->stages().at("coupling").calls == 15);  // the kick after the lift: a pass of its own
     // a dry scene builds no gas solver and runs no coupling stage
     const Scene dry =
         parse_scene_text(coupled_scene("dry", model, 0.04, 0.06, "[8, 12]", "enabled = false\n" + gas, species, 0.002), "d");

@@ -291,6 +291,59 @@ TEST_CASE("disc corner area for every sign combination; eq 3.5 as printed", "[co
     }
 }
 
+TEST_CASE("disc and sphere across at most one line per axis: the shares at once equal the cell-by-cell ones", "[coupling][laws]") {
+  // the fast path of bin_and_deposit: cells of size 1 x 1.5, the
+  // lines x = 1, y = 1.5; centres anywhere within r of them (both signs of
+  // a and b, tangents and lines through the centre included)
+  std::mt19937_64 rng(1858);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double worst_disc = 0.0, worst_sphere = 0.0;
+  const double X = 1.0, Y = 1.5;
+  auto check = [&](double r, double cx, double cy) {
+    const bool sx = std::abs(X - cx) < r, sy = std::abs(Y - cy) < r;
+    // the cells of side 0 hold the centre's side when a line is not crossed
+    const double x0 = sx ? 0.0 : (cx < X ? 0.0 : X), y0 = sy ? 0.0 : (cy < Y ? 0.0 : Y);
+    const double xs[3] = {x0, sx ? X : x0 + X, sx ? 2 * X : x0 + X};
+    const double ys[3] = {y0, sy ? Y : y0 + Y, sy ? 2 * Y : y0 + Y};
+    double d[2][2], sp[2][2];
+    disc_cross_areas(r, xs[1] - cx, ys[1] - cy, sx, sy, d);
+    sphere_cross_volumes(r, xs[1] - cx, ys[1] - cy, sx, sy, sp);
+    double sum_d = 0.0, sum_s = 0.0;
+    for (int p = 0; p < 2; ++p)
+      for (int q = 0; q < 2; ++q) {
+        const bool used = (p == 0 || sx) && (q == 0 || sy);
+        if (!used) {
+          CHECK(d[p][q] == 0.0);
+          CHECK(sp[p][q] == 0.0);
+          continue;
+        }
+        CHECK(d[p][q] >= 0.0);
+        const double ed = disc_rectangle_area(r, cx, cy, xs[p], xs[p + 1], ys[q], ys[q + 1]);
+        const double es = sphere_cell_volume(r, cx, cy, xs[p], xs[p + 1], ys[q], ys[q + 1]);
+        CHECK(d[p][q] == Approx(ed).margin(4e-16 * pi * r * r));
+        CHECK(sp[p][q] == Approx(es).margin(4e-16 * r * r * r));
+        worst_disc = std::max(worst_disc, std::abs(d[p][q] - ed) / (pi * r * r));
+        worst_sphere = std::max(worst_sphere, std::abs(sp[p][q] - es) / (4.0 / 3.0 * pi * r * r * r));
+        sum_d += d[p][q];
+        sum_s += sp[p][q];
+      }
+    CHECK(sum_d == Approx(pi * r * r).epsilon(2e-15));
+    CHECK(sum_s == Approx(4.0 / 3.0 * pi * r * r * r).epsilon(2e-15));
+  };
+  for (int n = 0; n < 4000; ++n) {
+    const double r = 0.05 + 0.45 * u(rng);
+    check(r, X + r * (2.0 * u(rng) - 1.0), Y + r * (2.0 * u(rng) - 1.0));  // across both lines or the corner's near side
+    check(r, X + r * (2.0 * u(rng) - 1.0), 0.6);                          // across x = 1 only
+    check(r, 0.5, Y + r * (2.0 * u(rng) - 1.0));                          // across y = 1.5 only
+  }
+  const double r = 0.3;
+  for (double a : {0.0, 1e-12, r * (1 - 1e-12), r})  // through the centre, slivers, tangents
+    for (double b : {0.0, -1e-12, -r * (1 - 1e-12), -r}) check(r, X - a, Y - b);
+  check(r, 0.5, 0.75);  // inside one cell
+  report("disc across one line per axis vs disc_rectangle_area, max |diff| / (pi r^2)", worst_disc);
+  report("sphere across one line per axis vs sphere_cell_volume, max |diff| / V", worst_sphere);
+}
+
 // ---- eq 3.8, eq 3.12 ---------------------------------------------------------
 
 TEST_CASE("2-D to 3-D void fraction maps the hexagonal lattice onto FCC (eq 3.8)", "[coupling][laws]") {

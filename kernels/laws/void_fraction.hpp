@@ -69,6 +69,71 @@ KOKKOS_INLINE_FUNCTION double disc_rectangle_area(double r, double cx, double cy
   return s > 0.0 ? s : 0.0;
 }
 
+// The areas of a disc of radius r that crosses at most one vertical line
+// x = cx + a and one horizontal line y = cy + b (the common case of a
+// particle smaller than the cells): s[p][q], p = 0 left of the line (1
+// right), q = 0 below (1 above). split_x / split_y: whether the disc
+// crosses that line (|a| < r, |b| < r); a line it does not cross leaves
+// its side with the whole disc (p or q = 0) and the other with nothing.
+// The same quantities as disc_rectangle_area's sixteen corner terms, from
+// two segments and the corner between them (eqs 3.5-3.6):
+//   far quadrant (beyond |a| and beyond |b|)   Q = corner(|a|, |b|)
+//   beyond |a| only                            S(|a|) - Q
+//   beyond |b| only                            S(|b|) - Q
+//   the rest                                   pi r^2 - S(|a|) - S(|b|) + Q
+// with one acos and one sqrt per line: asin(c) = pi/2 - acos(c) and the
+// square roots of eq 3.5 are those of the segments. The four sum to pi r^2
+// to round-off; round-off below 0 is cut to 0.
+KOKKOS_INLINE_FUNCTION void disc_cross_areas(double r, double a, double b, bool split_x, bool split_y,
+                                             double s[2][2]) {
+  const double whole = kPi * r * r;
+  s[0][0] = whole;
+  s[0][1] = s[1][0] = s[1][1] = 0.0;
+  if (!split_x && !split_y) return;
+  const double aa = a < 0.0 ? -a : a, bb = b < 0.0 ? -b : b;
+  double sa = 0.0, sb = 0.0, ra = 0.0, rb = 0.0, acos_a = 0.0, acos_b = 0.0;
+  if (split_x) {
+    const double c = aa < r ? aa / r : 1.0;  // a line at r by round-off is a tangent
+    ra = ::sqrt(1.0 - c * c);
+    acos_a = ::acos(c);
+    sa = r * r * acos_a - aa * r * ra;  // S(|a|), eq 3.6
+  }
+  if (split_y) {
+    const double c = bb < r ? bb / r : 1.0;
+    rb = ::sqrt(1.0 - c * c);
+    acos_b = ::acos(c);
+    sb = r * r * acos_b - bb * r * rb;
+  }
+  double q = 0.0;  // eq 3.5 with asin(c) = pi/2 - acos(c)
+  if (split_x && split_y && aa * aa + bb * bb < r * r) {
+    q = aa * bb - 0.5 * r * (aa * ra + bb * rb - r * (acos_a - (0.5 * kPi - acos_b)));
+    if (q < 0.0) q = 0.0;
+  }
+  // far / near sides: the far side of x is right for a >= 0 (the centre
+  // lies left of the line), of y above for b >= 0
+  const int fx = a >= 0.0 ? 1 : 0, fy = b >= 0.0 ? 1 : 0;
+  double far_far = q, far_near = sa - q, near_far = sb - q, near_near = whole - sa - sb + q;
+  if (far_near < 0.0) far_near = 0.0;
+  if (near_far < 0.0) near_far = 0.0;
+  if (near_near < 0.0) near_near = 0.0;
+  if (!split_x) {  // the whole disc lies on the near side of x
+    s[0][1 - fy] = near_near;
+    s[0][fy] = near_far;
+    s[1][0] = s[1][1] = 0.0;
+    return;
+  }
+  if (!split_y) {
+    s[1 - fx][0] = near_near;
+    s[fx][0] = far_near;
+    s[0][1] = s[1][1] = 0.0;
+    return;
+  }
+  s[fx][fy] = far_far;
+  s[fx][1 - fy] = far_near;
+  s[1 - fx][fy] = near_far;
+  s[1 - fx][1 - fy] = near_near;
+}
+
 // eq 3.8: eps_3D = 1 - 2 / sqrt(pi sqrt 3) (1 - eps_2D)^(3/2). It maps the
 // closest packing of discs (hexagonal, 1 - eps_2D = pi / (2 sqrt 3)) onto the
 // closest packing of spheres (FCC, 1 - eps_3D = pi / (3 sqrt 2)).
@@ -110,6 +175,30 @@ KOKKOS_INLINE_FUNCTION double sphere_cell_volume(double r, double cx, double cy,
   if (fx == 0.0) return 0.0;
   const double fy = sphere_slab_fraction(r, y0 - cy, y1 - cy);
   return 4.0 / 3.0 * kPi * r * r * r * fx * fy;
+}
+
+// sphere_cell_volume for a sphere that crosses at most one vertical line
+// x = cx + a and one horizontal line y = cy + b, in the layout of
+// disc_cross_areas (s[p][q], p = 0 left, q = 0 below; an uncrossed line
+// leaves everything on side 0): the slab fractions of each axis from one
+// cap (eq 3.9), the far side's cap and the near side's rest, and their
+// products (eq 3.10).
+KOKKOS_INLINE_FUNCTION void sphere_cross_volumes(double r, double a, double b, bool split_x, bool split_y,
+                                                 double s[2][2]) {
+  const double v = 4.0 / 3.0 * kPi * r * r * r;
+  double fx[2] = {1.0, 0.0}, fy[2] = {1.0, 0.0};
+  if (split_x) {
+    const int far = a >= 0.0 ? 1 : 0;
+    fx[far] = sphere_cap_volume(r, a < 0.0 ? -a : a) / v;
+    fx[1 - far] = 1.0 - fx[far];
+  }
+  if (split_y) {
+    const int far = b >= 0.0 ? 1 : 0;
+    fy[far] = sphere_cap_volume(r, b < 0.0 ? -b : b) / v;
+    fy[1 - far] = 1.0 - fy[far];
+  }
+  for (int p = 0; p < 2; ++p)
+    for (int q = 0; q < 2; ++q) s[p][q] = v * fx[p] * fy[q];
 }
 
 // ---- area weighting (eqs 2.71-2.72) ---------------------------------------
