@@ -86,7 +86,9 @@ struct GasFields {
   Kokkos::View<double*, mem> bv, sv;      // v faces
   Kokkos::View<double*, mem> curl;        // grid nodes (i, j), i = 0..nx, j = 0..ny: gas vorticity dv/dx - du/dy (lift effects only)
   Kokkos::View<double*, mem> solid;       // cells: particle area (2-D) or volume (3-D) in the cell
-  Kokkos::View<long long*, mem> solid_fixed;  // cells: the solid in units of 2^-50 of the cell (bin_and_deposit; 0 between deposits)
+  // (row, cell): the solid in units of 2^-50 of the cell, one row per chunk
+  // of the binning (kernels/binning.hpp; bin_and_deposit); 0 between deposits
+  Kokkos::View<unsigned long long**, Kokkos::LayoutRight, mem> solid_fixed;
   void allocate_curl(const CouplingGrid& g) { curl = decltype(curl)("dpm::coupling::curl", g.nodes()); }
   void allocate(const CouplingGrid& g) {
     eps = decltype(eps)("dpm::coupling::eps", g.cells());
@@ -100,13 +102,13 @@ struct GasFields {
     dpdy = decltype(dpdy)("dpm::coupling::dpdy", g.vfaces());
     bv = decltype(bv)("dpm::coupling::bv", g.vfaces());
     sv = decltype(sv)("dpm::coupling::sv", g.vfaces());
-    solid_fixed = decltype(solid_fixed)("dpm::coupling::solid_fixed", g.cells());
+    solid_fixed = decltype(solid_fixed)("dpm::coupling::solid_fixed", bin_rows<Space>(), g.cells());
   }
   std::size_t bytes() const {
     return (eps.span() + rho.span() + solid.span() + u.span() + dpdx.span() + bu.span() + su.span() + v.span() +
             dpdy.span() + bv.span() + sv.span() + curl.span()) *
                sizeof(double) +
-           solid_fixed.span() * sizeof(long long);
+           solid_fixed.span() * sizeof(unsigned long long);
   }
 };
 
@@ -120,12 +122,15 @@ struct GasFields {
 // Each particle adds its share to the cells it overlaps, in the pass that
 // bins it (one pass over the particles, no candidate search). The shares
 // are summed as integers: a share is rounded to a multiple of 2^-50 of the
-// cell's area (volume) and added with an integer atomic, and integer sums
-// do not depend on their order, so the result is the same bits on any
+// cell's area (volume) and added to its chunk's row of sums (a plain add on
+// the host, an integer atomic on a GPU: kernels/binning.hpp), and integer
+// sums do not depend on their order, so the result is the same bits on any
 // thread count and on a GPU (DESIGN §4: no floating-point atomics). The
 // rounding is at most 4.4e-16 of the cell per share, below the round-off
-// of a floating-point sum of the same shares; a cell can hold 8,192 times
-// its own volume before the 64-bit sum would overflow. The per-cell pass
+// of a floating-point sum of the same shares; a cell can hold 16,384 times
+// its own volume before the unsigned 64-bit sum would overflow (unsigned:
+// Kokkos' atomics add it with one instruction, a signed long long with a
+// compare-and-swap loop). The per-cell pass
 // that orders each cell's particles turns the sums into void fractions and
 // leaves the sums 0 for the next deposit. Four kernels in all.
 constexpr double kSolidScale = 1125899906842624.0;  // 2^50
@@ -141,56 +146,71 @@ long bin_and_deposit(const ParticleViews<Space, D>& p, const CouplingGrid& g, do
   auto solid = f.solid;
   auto fixed = f.solid_fixed;
   auto cell_of = cl.cell_of;
-  auto count = cl.fill;
+  auto counts = cl.counts;
   auto start = cl.cell_start;
   auto sorted = cl.sorted;
+  const BinChunks ch = bin_chunks<Space>(n);
   const CouplingGrid G = g;
   const double measure = D == 2 ? g.dx * g.dy : g.dx * g.dy * g.depth;  // of a cell
   const double to_fixed = kSolidScale / measure;
   Kokkos::parallel_for(
-      "dpm::coupling::bin_and_shares", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
-        const int a = static_cast<int>(ii);
-        const double r = rad(a), px = x(a, 0), py = x(a, 1);
-        const int c = G.cell(G.cell_i(px), G.cell_j(py));  // the bin: the cell of the centre
-        cell_of(a) = c;
-        Kokkos::atomic_increment(&count(c));
-        // the cells the particle's bounding square touches (clamped: a
-        // particle pressed beyond a wall counts in the edge cells)
-        const int i0 = G.cell_i(px - r), i1 = G.cell_i(px + r), j0 = G.cell_j(py - r), j1 = G.cell_j(py + r);
-        if (i1 - i0 <= 1 && j1 - j0 <= 1) {
-          // at most one line x = i0 dx and one y = j0 dy crossed (a particle
-          // smaller than the cells): the two or four shares at once
-          const bool sx = i1 > i0, sy = j1 > j0;
-          double sh[2][2];
-          if (D == 2)
-            disc_cross_areas(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
+      "dpm::coupling::bin_and_shares", Kokkos::RangePolicy<Space>(0, ch.chunks), KOKKOS_LAMBDA(const long t) {
+        // the row of sums of this chunk: a plain add on the host, an atomic on a GPU
+        auto add = [&](int c, double share) {
+          const unsigned long long q = static_cast<unsigned long long>(share * to_fixed + 0.5);  // share > 0: to nearest
+          if (bins_in_chunks<Space>())
+            fixed(t, c) += q;
           else
-            sphere_cross_volumes(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
-          for (int q = 0; q <= (sy ? 1 : 0); ++q)
-            for (int pp = 0; pp <= (sx ? 1 : 0); ++pp)
-              if (sh[pp][q] > 0.0)  // share >= 0: rounding to nearest is + 1/2 and truncation
-                Kokkos::atomic_add(&fixed(G.cell(i0 + pp, j0 + q)), static_cast<long long>(sh[pp][q] * to_fixed + 0.5));
-          return;
-        }
-        for (int j = j0; j <= j1; ++j)
-          for (int i = i0; i <= i1; ++i) {
-            // a particle larger than the cells: each cell's share by itself
-            const double x0 = (i - 1) * G.dx, x1 = i * G.dx, y0 = (j - 1) * G.dy, y1 = j * G.dy;
-            const double share =
-                D == 2 ? disc_rectangle_area(r, px, py, x0, x1, y0, y1) : sphere_cell_volume(r, px, py, x0, x1, y0, y1);
-            if (share > 0.0) Kokkos::atomic_add(&fixed(G.cell(i, j)), static_cast<long long>(share * to_fixed + 0.5));
+            Kokkos::atomic_add(&fixed(0, c), q);
+        };
+        for (long ii = ch.lo(t); ii < ch.hi(t); ++ii) {
+          const int a = static_cast<int>(ii);
+          const double r = rad(a), px = x(a, 0), py = x(a, 1);
+          const int c = G.cell(G.cell_i(px), G.cell_j(py));  // the bin: the cell of the centre
+          cell_of(a) = c;
+          bin_count<Space>(counts, t, c);
+          // the cells the particle's bounding square touches (clamped: a
+          // particle pressed beyond a wall counts in the edge cells)
+          const int i0 = G.cell_i(px - r), i1 = G.cell_i(px + r), j0 = G.cell_j(py - r), j1 = G.cell_j(py + r);
+          if (i1 - i0 <= 1 && j1 - j0 <= 1) {
+            // at most one line x = i0 dx and one y = j0 dy crossed (a
+            // particle smaller than the cells): the two or four shares at once
+            const bool sx = i1 > i0, sy = j1 > j0;
+            double sh[2][2];
+            if (D == 2)
+              disc_cross_areas(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
+            else
+              sphere_cross_volumes(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
+            for (int q = 0; q <= (sy ? 1 : 0); ++q)
+              for (int pp = 0; pp <= (sx ? 1 : 0); ++pp)
+                if (sh[pp][q] > 0.0) add(G.cell(i0 + pp, j0 + q), sh[pp][q]);
+            continue;
           }
+          for (int j = j0; j <= j1; ++j)
+            for (int i = i0; i <= i1; ++i) {
+              // a particle larger than the cells: each cell's share by itself
+              const double x0 = (i - 1) * G.dx, x1 = i * G.dx, y0 = (j - 1) * G.dy, y1 = j * G.dy;
+              const double share = D == 2 ? disc_rectangle_area(r, px, py, x0, x1, y0, y1)
+                                          : sphere_cell_volume(r, px, py, x0, x1, y0, y1);
+              if (share > 0.0) add(G.cell(i, j), share);
+            }
+        }
       });
   bin_offsets(cl, nc);
-  bin_slots(cl, n);
+  bin_slots(cl, ch);
   long clipped = 0;
+  const int rows = static_cast<int>(fixed.extent(0));
   Kokkos::parallel_reduce(
       "dpm::coupling::order_and_void_fraction", Kokkos::RangePolicy<Space>(0, nc),
       KOKKOS_LAMBDA(const int c, long& clip) {
         order_cell(sorted, start(c), start(c + 1));
-        count(c) = 0;
-        const double fraction = static_cast<double>(fixed(c)) / kSolidScale;
-        fixed(c) = 0;
+        clear_counts(counts, c);
+        unsigned long long sum = 0;
+        for (int t = 0; t < rows; ++t) {
+          sum += fixed(t, c);
+          fixed(t, c) = 0;
+        }
+        const double fraction = static_cast<double>(sum) / kSolidScale;
         solid(c) = fraction * measure;
         double e = D == 2 ? void_fraction_3d_from_2d(1.0 - fraction) : 1.0 - fraction;
         if (e < floor) {

@@ -167,6 +167,40 @@ TEST_CASE("void fraction: a floor clips and counts the cells below it", "[coupli
   }
 }
 
+TEST_CASE("void fraction: repeated deposits with one cell list and one set of fields equal fresh ones", "[coupling]") {
+  // bin_and_deposit leaves its counters and sums at 0 for the next step;
+  // the cell list is the brute-force binning (cell of the centre, ascending)
+  const double W = 0.06, H = 0.048;
+  for (int D : {2, 3}) {
+    const double depth = D == 3 ? 0.02 : 0.0;
+    const CouplingGrid g = grid_of(12, 12, W, H, depth, 2.6e-3);
+    GasFields<Space> f;
+    f.allocate(g);
+    CellList<Space> cl;
+    for (unsigned round = 0; round < 3; ++round) {
+      const auto ds = random_discs(400, W, H, 4e-4, 2.6e-3, 100 + round, depth);
+      auto p = views_of<2>(ds);
+      auto p3 = views_of<3>(ds);
+      if (D == 2)
+        bin_and_deposit<Space, 2>(p, g, 0.0, f, cl);
+      else
+        bin_and_deposit<Space, 3>(p3, g, 0.0, f, cl);
+      auto got = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f.solid);
+      const auto fresh = D == 2 ? deposit<2>(ds, g) : deposit<3>(ds, g);
+      for (int c = 0; c < g.cells(); ++c) CHECK(got(c) == fresh[c]);
+      auto start = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cl.cell_start);
+      auto sorted = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cl.sorted);
+      std::vector<std::vector<int>> want(g.cells());
+      for (size_t i = 0; i < ds.size(); ++i) want[g.cell(g.cell_i(ds[i].x), g.cell_j(ds[i].y))].push_back(static_cast<int>(i));
+      for (int c = 0; c < g.cells(); ++c) {
+        const std::vector<int> have(&sorted(start(c)), &sorted(start(c)) + (start(c + 1) - start(c)));
+        INFO("D = " << D << ", round " << round << ", cell " << c);
+        CHECK(have == want[c]);
+      }
+    }
+  }
+}
+
 // ---- scenes --------------------------------------------------------------
 
 namespace {
