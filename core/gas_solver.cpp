@@ -123,6 +123,13 @@ struct GasSolver::Impl {
   // u faces (i, j), i = -1..nx+1, j = 0..ny+1; v faces (i, j), i = 0..nx+1, j = -1..ny+1
   std::vector<double> u, u_old, Fu, Fu_old, Ru, ku, uin;
   std::vector<double> v, v_old, Fv, Fv_old, Rv, kv, vin;
+  // The upwind side of each face's mass flux in this step (1: the lower
+  // cell, the flow is along +x / +y; 0: the upper) and how often it changed
+  // between the corrections of the step (upwind_side, kernels/laws/gas.hpp:
+  // held after two reversals, which ended the hard-sphere bubble run at
+  // t = 0.26-0.28 s with a stalled residual by the wall at the bed surface).
+  std::vector<unsigned char> uside, vside, uflip, vflip;
+  int flips_last = 0;  // faces whose flow reversed in the last correction
   // particle side, per face: implicit exchange coefficient and explicit source
   std::vector<double> fbu, fsu, fbv, fsv;
   std::vector<FaceKind> ukind, vkind;
@@ -133,6 +140,8 @@ struct GasSolver::Impl {
   std::vector<double> history_;  // the step's residual after each pressure correction
   bool have_prev = false;
   std::vector<double> row_max, row_courant;
+  std::vector<int> row_flips, row_held;
+  int held_step = 0;  // faces held upwind in this step
   std::vector<int> row_arg;
 
   // linear system
@@ -197,7 +206,11 @@ struct GasSolver::Impl {
     resid.assign(NC, 0.0);
     unknown.assign(NC, -1);
     for (auto* a : {&u, &u_old, &Fu, &Fu_old, &Ru, &ku, &uin, &fbu, &fsu}) a->assign(NU, 0.0);
+    uside.assign(NU, 1);
+    uflip.assign(NU, 0);
     for (auto* a : {&v, &v_old, &Fv, &Fv_old, &Rv, &kv, &vin, &fbv, &fsv}) a->assign(NV, 0.0);
+    vside.assign(NV, 1);
+    vflip.assign(NV, 0);
     ukind.assign(NU, FaceKind::None);
     vkind.assign(NV, FaceKind::None);
     usrc.assign(NU, -1);
@@ -207,6 +220,8 @@ struct GasSolver::Impl {
     txy.assign((nx + 1) * (ny + 1), 0.0);
     row_max.assign(ny + 2, 0.0);
     row_courant.assign(ny + 2, 0.0);
+    row_flips.assign(ny + 2, 0);
+    row_held.assign(ny + 2, 0);
     row_arg.assign(ny + 2, 0);
 
     // flags: interior, corners, then the segments (uncovered: no-slip wall)
@@ -576,8 +591,10 @@ struct GasSolver::Impl {
   // ---- one pressure-correction iterate ------------------------------------
   // Face velocities from the momentum equations at the current pressures:
   // (eps rho)_f (u - u_old) / dt = R - beta_f u - eps_f dp/dx (+ (eps rho)_f g),
-  // then the mass fluxes of the normal faces of interior cells.
-  void face_velocities() {
+  // then the mass fluxes of the normal faces of interior cells, upwind by
+  // each face's side (uside, vside: set from the velocities when `first`,
+  // the first iterate of the step).
+  void face_velocities(bool first) {
     for_rows("dpm::gas::momentum", 0, ny + 1, [&](int j) {
       if (j >= 1)
         for (int i = 0; i <= nx; ++i) {
@@ -619,16 +636,32 @@ struct GasSolver::Impl {
       for (int f : {V(i, 0), V(i, ny)})
         if (vkind[f] == FaceKind::Outflow) v[f] = v[vsrc[f]];
     for_rows("dpm::gas::mass_flux", 0, ny + 1, [&](int j) {
+      int flips = 0, held = 0;
+      auto side = [&](std::vector<unsigned char>& sd, std::vector<unsigned char>& fl, int f, double w) {
+        const unsigned char before = fl[f];
+        flips += upwind_side(first, w, sd[f], fl[f]) ? 1 : 0;  // kernels/laws/gas.hpp
+        held += (before < 2 && fl[f] == 2) ? 1 : 0;               // held from now on
+        return sd[f];
+      };
       if (j >= 1)
         for (int i = 0; i <= nx; ++i) {
-          const double w = u[U(i, j)];
-          Fu[U(i, j)] = (w >= 0.0 ? er[C(i, j)] : er[C(i + 1, j)]) * w;
+          const int f = U(i, j);
+          const double w = u[f];
+          Fu[f] = (side(uside, uflip, f, w) ? er[C(i, j)] : er[C(i + 1, j)]) * w;
         }
       for (int i = 1; i <= nx; ++i) {
-        const double w = v[V(i, j)];
-        Fv[V(i, j)] = (w >= 0.0 ? er[C(i, j)] : er[C(i, j + 1)]) * w;
+        const int f = V(i, j);
+        const double w = v[f];
+        Fv[f] = (side(vside, vflip, f, w) ? er[C(i, j)] : er[C(i, j + 1)]) * w;
       }
+      row_flips[j] = flips;
+      row_held[j] = held;
     });
+    flips_last = 0;
+    for (int j = 0; j <= ny; ++j) {
+      flips_last += row_flips[j];
+      held_step += row_held[j];
+    }
   }
 
   // Mass residual of each interior cell (eq 3.1 integrated over the cell and
@@ -695,9 +728,9 @@ struct GasSolver::Impl {
                                {vkind[V(i, j - 1)], V(i, j - 1), false, -1.0}};
         for (const Face& fc : faces) {
           if (fc.kind == FaceKind::Active) {
-            const double w = fc.is_u ? u[fc.f] : v[fc.f];
-            const int up = fc.is_u ? (w >= 0.0 ? (fc.sigma > 0 ? c : C(i - 1, j)) : (fc.sigma > 0 ? C(i + 1, j) : c))
-                                   : (w >= 0.0 ? (fc.sigma > 0 ? c : C(i, j - 1)) : (fc.sigma > 0 ? C(i, j + 1) : c));
+            const bool low = fc.is_u ? uside[fc.f] : vside[fc.f];  // the flux's upwind side (face_velocities)
+            const int up = fc.is_u ? (low ? (fc.sigma > 0 ? c : C(i - 1, j)) : (fc.sigma > 0 ? C(i + 1, j) : c))
+                                   : (low ? (fc.sigma > 0 ? c : C(i, j - 1)) : (fc.sigma > 0 ? C(i, j + 1) : c));
             const double K = er[up] * (fc.is_u ? dy * ku[fc.f] : dx * kv[fc.f]);
             diag += K;
             if (fc.is_u) (fc.sigma > 0 ? off_e : off_w) -= K;
@@ -708,10 +741,11 @@ struct GasSolver::Impl {
             const int src = fc.is_u ? usrc[fc.f] : vsrc[fc.f];
             const FaceKind sk = fc.is_u ? ukind[src] : vkind[src];
             if (sk != FaceKind::Active) continue;
-            const double w = fc.is_u ? u[fc.f] : v[fc.f];
-            // upwind of the boundary face: c when leaving, the ghost when entering
+            // upwind of the boundary face (its side, as in face_velocities): c
+            // when leaving, the ghost when entering
             const int ghost = fc.is_u ? (fc.sigma > 0 ? C(i + 1, j) : C(i - 1, j)) : (fc.sigma > 0 ? C(i, j + 1) : C(i, j - 1));
-            const bool leaving = fc.sigma * w >= 0.0;
+            const bool low = fc.is_u ? uside[fc.f] : vside[fc.f];
+            const bool leaving = fc.sigma > 0 ? low : !low;
             const double erb = leaving ? er[c] : er[ghost];
             const double k = fc.is_u ? ku[src] : kv[src];
             const double coef = fc.sigma * erb * (fc.is_u ? dy : dx) * k;
@@ -811,9 +845,10 @@ struct GasSolver::Impl {
     double before = 0.0;
     bool fresh = true;
     history_.clear();  // the residual after each correction, for the failure message
+    held_step = 0;
     for (int k = 0;; ++k) {
       ghost_pressure();
-      face_velocities();
+      face_velocities(k == 0);
       const double worst = residuals(arg);
       st.residual = worst;
       history_.push_back(worst);
@@ -843,6 +878,9 @@ struct GasSolver::Impl {
           double& best = q >= h - kStall ? recent : earlier;
           best = std::min(best, history_[q]);
         }
+        if (flips_last > 0 || held_step > 0)
+          o << "; the flow reversed on " << flips_last << " faces in the last correction (" << held_step
+            << " faces held upwind after two reversals in this step)";
         if (h > kStall && !(recent < 0.5 * earlier))
           o << "; the residual has stopped falling (at best " << recent << " in the last " << kStall
             << " corrections, " << earlier << " before them): more iterations will not help. Lower time.dt, or "
@@ -888,6 +926,8 @@ struct GasSolver::Impl {
     totals.steps = steps;
     totals.iterations += st.iterations;
     totals.linear_iterations += st.linear_iterations;
+    totals.held_faces += held_step;
+    totals.held_steps += held_step > 0 ? 1 : 0;
     totals.inflow_mass += st.inflow * dt;
     totals.outflow_mass += st.outflow * dt;
     totals.linear_seconds += linear_s;

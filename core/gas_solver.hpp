@@ -65,6 +65,10 @@ struct GasTotals {
   double inflow_mass = 0.0, outflow_mass = 0.0;  // kg/m since the start
   double seconds = 0.0;         // wall time in step()
   double linear_seconds = 0.0;  // of which in the linear solver (set-up and solves)
+  // faces whose mass flux kept its upwind side after two flow reversals
+  // within a step's corrections (kernels/laws/gas.hpp, upwind_side), and the
+  // steps with at least one
+  long held_faces = 0, held_steps = 0;
 };
 
 class GasSolver {

@@ -36,6 +36,34 @@ TEST_CASE("van Leer limiter and face value", "[gas][laws]") {
   CHECK(van_leer_face_value(-1.0, 2.0, 3.0) == Approx(2.0 + 0.75));
 }
 
+TEST_CASE("upwind side of a face: follows the flow, held after two reversals in a step", "[gas][laws]") {
+  unsigned char side = 7, rev = 9;
+  // the first iterate takes the velocity's side, whatever came before
+  CHECK_FALSE(upwind_side(true, -0.2, side, rev));
+  CHECK(side == 0);
+  CHECK(rev == 0);
+  CHECK_FALSE(upwind_side(false, -0.1, side, rev));  // no reversal
+  CHECK(side == 0);
+  CHECK(upwind_side(false, 1e-9, side, rev));  // first reversal: followed
+  CHECK(side == 1);
+  CHECK(upwind_side(false, -1e-9, side, rev));  // second: followed
+  CHECK(side == 0);
+  CHECK(rev == 2);
+  // a third and later reversals are reported but the side is held
+  CHECK(upwind_side(false, 1e-9, side, rev));
+  CHECK(side == 0);
+  CHECK(upwind_side(false, 0.3, side, rev));
+  CHECK(side == 0);
+  CHECK_FALSE(upwind_side(false, -0.3, side, rev));  // along the held side: no reversal
+  // w = 0 counts as flow along +x / +y (the lower cell upwind), as before the rule existed
+  CHECK_FALSE(upwind_side(true, 0.0, side, rev));
+  CHECK(side == 1);
+  // the next step starts free again
+  CHECK_FALSE(upwind_side(true, -1.0, side, rev));
+  CHECK(side == 0);
+  CHECK(rev == 0);
+}
+
 TEST_CASE("Ergun momentum-exchange coefficient (eq 2.67)", "[gas][laws]") {
   const double eps = 0.4, d = 1e-3, rho = 1.2, mu = 1.8e-5, slip = 0.5;
   // 150 * 0.36 / 0.4 * 1.8e-5 / 1e-6 = 2430; 1.75 * 0.6 * 1.2 / 1e-3 * 0.5 = 630

@@ -1,7 +1,8 @@
 #pragma once
-// Pure laws of the gas phase (thesis ch. 3): the ideal-gas density (eq 3.3)
-// and the face values of the convection scheme (first-order upwind, and the
-// van Leer TVD limiter as the second-order option). No state, no loops;
+// Pure laws of the gas phase (thesis ch. 3): the ideal-gas density (eq 3.3),
+// the face values of the convection scheme (first-order upwind, and the
+// van Leer TVD limiter as the second-order option) and the upwind side of
+// the mass fluxes in the pressure correction. No state, no loops;
 // tested on the host against analytic values (tests/test_gas_laws.cpp).
 // Plain constexpr functions without Kokkos, so that host-only code
 // (core/scene.cpp) can use them; Kokkos' CUDA builds allow constexpr
@@ -37,6 +38,33 @@ constexpr double van_leer_face_value(double phi_uu, double phi_u, double phi_d) 
   const double down = phi_d - phi_u;
   if (down == 0.0) return phi_u;
   return phi_u + 0.5 * van_leer_limiter((phi_u - phi_uu) / down) * down;
+}
+
+// The upwind side of a face's mass flux (er_up w) in the pressure
+// correction: 1 when the lower cell is upwind (w >= 0, flow along +x / +y),
+// 0 for the upper. The first iterate of a step takes the side of its
+// velocity; later iterates follow the velocity's sign until the flow has
+// reversed twice in the step, after which the side is held for the rest of
+// the step. Where er differs across the face (a bed surface, a bubble's
+// roof) the flux has a kink at w = 0, and the Newton iterates of the
+// pressure can jump across it back and forth without converging; a face
+// that has reversed twice carries a velocity near 0, so holding its side
+// moves little mass. `reversals` counts the reversals that changed the side
+// (at most 2); the return value tells whether this iterate's flow reversed
+// against the side in use, held or not.
+constexpr bool upwind_side(bool first, double w, unsigned char& side, unsigned char& reversals) {
+  const unsigned char now = w >= 0.0 ? 1 : 0;
+  if (first) {
+    side = now;
+    reversals = 0;
+    return false;
+  }
+  if (now == side) return false;
+  if (reversals < 2) {
+    side = now;
+    ++reversals;
+  }
+  return true;
 }
 
 }  // namespace dpm
