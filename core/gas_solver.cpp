@@ -128,7 +128,7 @@ struct GasSolver::Impl {
   // between the corrections of the step (upwind_side, kernels/laws/gas.hpp:
   // held after two reversals, which ended the hard-sphere bubble run at
   // t = 0.26-0.28 s with a stalled residual by the wall at the bed surface).
-  std::vector<unsigned char> uside, vside, uflip, vflip;
+  std::vector<int> uside, vside, uflip, vflip;  // int: stores through a char type may alias anything and cost the loops their optimisation
   int flips_last = 0;  // faces whose flow reversed in the last correction
   // particle side, per face: implicit exchange coefficient and explicit source
   std::vector<double> fbu, fsu, fbv, fsv;
@@ -142,6 +142,7 @@ struct GasSolver::Impl {
   std::vector<double> row_max, row_courant;
   std::vector<int> row_flips, row_held;
   int held_step = 0;  // faces held upwind in this step
+  long reversals_step = 0;  // flow reversals between the corrections of this step
   std::vector<int> row_arg;
 
   // linear system
@@ -637,22 +638,63 @@ struct GasSolver::Impl {
         if (vkind[f] == FaceKind::Outflow) v[f] = v[vsrc[f]];
     for_rows("dpm::gas::mass_flux", 0, ny + 1, [&](int j) {
       int flips = 0, held = 0;
-      auto side = [&](std::vector<unsigned char>& sd, std::vector<unsigned char>& fl, int f, double w) {
-        const unsigned char before = fl[f];
-        flips += upwind_side(first, w, sd[f], fl[f]) ? 1 : 0;  // kernels/laws/gas.hpp
-        held += (before < 2 && fl[f] == 2) ? 1 : 0;               // held from now on
-        return sd[f];
-      };
-      if (j >= 1)
-        for (int i = 0; i <= nx; ++i) {
-          const int f = U(i, j);
-          const double w = u[f];
-          Fu[f] = (side(uside, uflip, f, w) ? er[C(i, j)] : er[C(i + 1, j)]) * w;
+      int* us = uside.data();
+      int* uf = uflip.data();
+      int* vs = vside.data();
+      int* vf = vflip.data();
+      if (first) {  // the velocities' sides (upwind_side with first = true), no reversal yet
+        if (j >= 1)
+          for (int i = 0; i <= nx; ++i) {
+            const int f = U(i, j);
+            const double w = u[f];
+            us[f] = w >= 0.0;
+            uf[f] = 0;
+            Fu[f] = (w >= 0.0 ? er[C(i, j)] : er[C(i + 1, j)]) * w;
+          }
+        for (int i = 1; i <= nx; ++i) {
+          const int f = V(i, j);
+          const double w = v[f];
+          vs[f] = w >= 0.0;
+          vf[f] = 0;
+          Fv[f] = (w >= 0.0 ? er[C(i, j)] : er[C(i, j + 1)]) * w;
         }
-      for (int i = 1; i <= nx; ++i) {
-        const int f = V(i, j);
-        const double w = v[f];
-        Fv[f] = (side(vside, vflip, f, w) ? er[C(i, j)] : er[C(i, j + 1)]) * w;
+      } else {
+        // fluxes by the sides in use, and whether any face of the row
+        // reversed (rare): only then the row's sides are updated
+        // (upwind_side) and its fluxes computed again
+        int reversed = 0;
+        if (j >= 1)
+          for (int i = 0; i <= nx; ++i) {
+            const int f = U(i, j);
+            const double w = u[f];
+            reversed |= (w >= 0.0) != (us[f] != 0);
+            Fu[f] = (us[f] ? er[C(i, j)] : er[C(i + 1, j)]) * w;
+          }
+        for (int i = 1; i <= nx; ++i) {
+          const int f = V(i, j);
+          const double w = v[f];
+          reversed |= (w >= 0.0) != (vs[f] != 0);
+          Fv[f] = (vs[f] ? er[C(i, j)] : er[C(i, j + 1)]) * w;
+        }
+        if (reversed) {
+          auto side = [&](int& sd, int& fl, double w) {
+            const int before = fl;
+            flips += upwind_side(false, w, sd, fl) ? 1 : 0;  // kernels/laws/gas.hpp
+            held += (before < 2 && fl == 2) ? 1 : 0;          // held from now on
+            return sd;
+          };
+          if (j >= 1)
+            for (int i = 0; i <= nx; ++i) {
+              const int f = U(i, j);
+              const double w = u[f];
+              Fu[f] = (side(us[f], uf[f], w) ? er[C(i, j)] : er[C(i + 1, j)]) * w;
+            }
+          for (int i = 1; i <= nx; ++i) {
+            const int f = V(i, j);
+            const double w = v[f];
+            Fv[f] = (side(vs[f], vf[f], w) ? er[C(i, j)] : er[C(i, j + 1)]) * w;
+          }
+        }
       }
       row_flips[j] = flips;
       row_held[j] = held;
@@ -662,6 +704,7 @@ struct GasSolver::Impl {
       flips_last += row_flips[j];
       held_step += row_held[j];
     }
+    reversals_step += flips_last;
   }
 
   // Mass residual of each interior cell (eq 3.1 integrated over the cell and
@@ -846,6 +889,7 @@ struct GasSolver::Impl {
     bool fresh = true;
     history_.clear();  // the residual after each correction, for the failure message
     held_step = 0;
+    reversals_step = 0;
     for (int k = 0;; ++k) {
       ghost_pressure();
       face_velocities(k == 0);
@@ -927,6 +971,7 @@ struct GasSolver::Impl {
     totals.iterations += st.iterations;
     totals.linear_iterations += st.linear_iterations;
     totals.held_faces += held_step;
+    totals.reversals += reversals_step;
     totals.held_steps += held_step > 0 ? 1 : 0;
     totals.inflow_mass += st.inflow * dt;
     totals.outflow_mass += st.outflow * dt;

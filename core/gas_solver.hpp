@@ -69,6 +69,7 @@ struct GasTotals {
   // within a step's corrections (kernels/laws/gas.hpp, upwind_side), and the
   // steps with at least one
   long held_faces = 0, held_steps = 0;
+  long reversals = 0;  // face flow reversals between the corrections of a step, summed over the steps
 };
 
 class GasSolver {

@@ -464,7 +464,9 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
       if (s.gas.linear_solver == GasLinearSolver::Iterative)
         out << ", " << static_cast<double>(gt.linear_iterations) / st << " linear iterations per step";
       out << ", " << gt.factorizations << " factorisations";
-      if (gt.held_faces > 0) out << ", upwind side held on " << gt.held_faces << " faces in " << gt.held_steps << " steps";
+      if (gt.reversals > 0)
+        out << ", " << static_cast<double>(gt.reversals) / st << " face flow reversals per step (upwind side held on "
+            << gt.held_faces << " faces in " << gt.held_steps << " steps)";
       out << "; " << std::scientific
           << (gt.seconds > 0 ? static_cast<double>(gas->nx()) * gas->ny() * gt.steps / gt.seconds : 0.0)
           << " cell-updates/s, linear solver " << std::defaultfloat << std::setprecision(3)

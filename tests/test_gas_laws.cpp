@@ -37,7 +37,7 @@ TEST_CASE("van Leer limiter and face value", "[gas][laws]") {
 }
 
 TEST_CASE("upwind side of a face: follows the flow, held after two reversals in a step", "[gas][laws]") {
-  unsigned char side = 7, rev = 9;
+  int side = 7, rev = 9;
   // the first iterate takes the velocity's side, whatever came before
   CHECK_FALSE(upwind_side(true, -0.2, side, rev));
   CHECK(side == 0);

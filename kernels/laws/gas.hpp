@@ -52,8 +52,8 @@ constexpr double van_leer_face_value(double phi_uu, double phi_u, double phi_d) 
 // moves little mass. `reversals` counts the reversals that changed the side
 // (at most 2); the return value tells whether this iterate's flow reversed
 // against the side in use, held or not.
-constexpr bool upwind_side(bool first, double w, unsigned char& side, unsigned char& reversals) {
-  const unsigned char now = w >= 0.0 ? 1 : 0;
+constexpr bool upwind_side(bool first, double w, int& side, int& reversals) {
+  const int now = w >= 0.0 ? 1 : 0;
   if (first) {
     side = now;
     reversals = 0;
