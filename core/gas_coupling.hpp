@@ -10,8 +10,9 @@
 //      coefficient and an explicit source (two-way coupling)   [coupling]
 //   3. the gas step with these inputs (core/gas_solver.hpp)     [gas]
 //   4. the gas force on each particle, eq 2.66 without gravity, from the
-//      new gas state; applied by the stepper as one impulse per DT, its
-//      work booked per particle (eq 4.11)                      [coupling]
+//      new gas state; applied as one impulse per DT (in the same pass
+//      unless a lift effect adds to it first), its work booked per
+//      particle (eq 4.11)                                      [coupling]
 // Fields cross between the host solver and the particles' memory space by
 // deep copies of mirrors, once per use.
 #include <Kokkos_Core.hpp>

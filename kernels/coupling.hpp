@@ -19,9 +19,10 @@
 // Determinism (DESIGN §4): the reaction is a gather. Particles are binned
 // into the gas cells (stable order inside a cell), and each face sums the
 // contributions of the particles in the cells around it in that order. The
-// void fraction is summed in fixed point with integer atomics, which do not
-// depend on the order either (bin_and_deposit). No atomics on doubles;
-// the same bits on any thread count and on a GPU.
+// void fraction is summed in fixed point, as integers (per-thread rows on
+// the host, atomics on a GPU), which do not depend on the order either
+// (bin_and_deposit). No atomics on doubles; the same bits on any thread
+// count and on a GPU.
 #include <Kokkos_Core.hpp>
 
 #include "binning.hpp"
