@@ -105,11 +105,10 @@ class HardSphereStepper final : public Simulation {
     if (gas_) gas_->begin_step(p_, h, g_, timer);  // gravity in the same kick
     else if (g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, h); });
     timed("predict", [&] {
-      pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_);
+      pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_);  // diss_ = 0 for the step
       predict_all<Space, D>(device_inputs());
     });
     CollisionLimitHit limit;
-    Kokkos::deep_copy(diss_, 0.0);
     step_segments_ = step_border_events_ = step_undone_ = 0;
     if (parallel_) {
       timed("events", [&] {
@@ -128,8 +127,7 @@ class HardSphereStepper final : public Simulation {
           ++rollbacks_;
           tally_ = before;
           Kokkos::deep_copy(p_.w, w0_);
-          Kokkos::deep_copy(diss_, 0.0);
-          pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_);
+          pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_);
           predict_all<Space, D>(device_inputs());
           process_events(limit, false);
         }
@@ -138,7 +136,7 @@ class HardSphereStepper final : public Simulation {
       timed("events", [&] { process_events(limit, false); });
     }
     {
-      const std::vector<double> ds = block_column_sums<Space>(diss_);
+      const std::vector<double> ds = block_column_sums<Space>(diss_, sum_scratch_);
       tally_.dissipated_normal += ds[0];
       tally_.dissipated_tangential += ds[1];
     }
@@ -497,6 +495,7 @@ class HardSphereStepper final : public Simulation {
   bool split_ = true;  // external forces as two half impulses per DT (time.integrator other than "euler")
   std::unique_ptr<GasCoupling<Space, D>> gas_;  // a coupled scene's gas and coupling stage, else null
   Kokkos::View<double**, mem> diss_;  // dissipated energy of the step per particle (normal, tangential)
+  Kokkos::View<double**, mem> sum_scratch_;  // block sums of diss_ (block_column_sums), kept from step to step
   bool parallel_ = false;
   std::shared_ptr<void> region_buffers_;  // the parallel processor's buffers, kept across steps
   Kokkos::View<double* [R], mem> w0_;  // the spins at the start of the step (collision-limit restart)

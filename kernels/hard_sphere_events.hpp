@@ -437,16 +437,21 @@ template <class Space, int D>
 using DevicePredictInputs = PredictInputs<D, Kokkos::View<int*, typename Space::memory_space>>;
 
 // The records at the start of a step: the state after the external forces,
-// reference time 0, no event yet.
+// reference time 0, no event yet; and, when given, the step's per-particle
+// dissipated energies (n x 2) set to 0 in the same pass.
 template <class Space, int D>
 void pack_records(const Kokkos::View<double* [D], typename Space::memory_space>& x,
                   const Kokkos::View<double* [D], typename Space::memory_space>& v,
                   const Kokkos::View<double*, typename Space::memory_space>& radius,
-                  const HardSphereRecords<Space, D>& records) {
+                  const HardSphereRecords<Space, D>& records,
+                  const Kokkos::View<double**, typename Space::memory_space>& dissipated = {}) {
   auto rec = records.rec;
+  auto diss = dissipated;
+  const bool clear = dissipated.extent(0) > 0;
   Kokkos::parallel_for(
       "dpm::hard_sphere::pack", Kokkos::RangePolicy<Space>(0, static_cast<long>(rec.extent(0))),
       KOKKOS_LAMBDA(const long i) {
+        if (clear) diss(i, 0) = diss(i, 1) = 0.0;
         HardSphereRecord<D>& r = rec(i);
         for (int k = 0; k < D; ++k) {
           r.x[k] = x(i, k);

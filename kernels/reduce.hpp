@@ -9,13 +9,17 @@ namespace dpm {
 
 constexpr int kReduceBlock = 512;
 
-// Sums each column of vals (N x K) deterministically.
+// Sums each column of vals (N x K) deterministically. `blocks` holds the
+// block sums; a caller that sums every step passes its own, kept from call
+// to call (it is (re)allocated here when its shape does not fit).
 template <class Space>
-std::vector<double> block_column_sums(const Kokkos::View<double**, typename Space::memory_space>& vals) {
+std::vector<double> block_column_sums(const Kokkos::View<double**, typename Space::memory_space>& vals,
+                                      Kokkos::View<double**, typename Space::memory_space>& blocks) {
   const long n = static_cast<long>(vals.extent(0));
   const int K = static_cast<int>(vals.extent(1));
   const long nb = (n + kReduceBlock - 1) / kReduceBlock;
-  Kokkos::View<double**, typename Space::memory_space> blocks("dpm::reduce::blocks", nb > 0 ? nb : 1, K);
+  if (static_cast<long>(blocks.extent(0)) != (nb > 0 ? nb : 1) || static_cast<int>(blocks.extent(1)) != K)
+    blocks = Kokkos::View<double**, typename Space::memory_space>("dpm::reduce::blocks", nb > 0 ? nb : 1, K);
   Kokkos::parallel_for(
       "dpm::reduce::blocks", Kokkos::RangePolicy<Space>(0, nb), KOKKOS_LAMBDA(const long b) {
         const long lo = b * kReduceBlock;
@@ -31,6 +35,11 @@ std::vector<double> block_column_sums(const Kokkos::View<double**, typename Spac
   for (long b = 0; b < nb; ++b)
     for (int k = 0; k < K; ++k) out[k] += h(b, k);
   return out;
+}
+template <class Space>
+std::vector<double> block_column_sums(const Kokkos::View<double**, typename Space::memory_space>& vals) {
+  Kokkos::View<double**, typename Space::memory_space> blocks;
+  return block_column_sums<Space>(vals, blocks);
 }
 
 }  // namespace dpm
