@@ -48,7 +48,7 @@ inline CellGrid<D> make_cell_grid(const double* length, double min_cell) {
 // Whether a backend bins in per-thread chunks (host memory) or per particle
 // with atomics (a GPU).
 template <class Space>
-constexpr bool bins_in_chunks() {
+KOKKOS_INLINE_FUNCTION constexpr bool bins_in_chunks() {
   return std::is_same<typename Space::memory_space, Kokkos::HostSpace>::value;
 }
 
