@@ -637,64 +637,38 @@ struct GasSolver::Impl {
       for (int f : {V(i, 0), V(i, ny)})
         if (vkind[f] == FaceKind::Outflow) v[f] = v[vsrc[f]];
     for_rows("dpm::gas::mass_flux", 0, ny + 1, [&](int j) {
+      // op(w, F, side, reversals, er of the lower cell, er of the upper) on
+      // every normal face of row j: the u faces of the row, the v faces above it
+      auto each_face = [&](auto&& op) {
+        if (j >= 1)
+          for (int i = 0; i <= nx; ++i) {
+            const int f = U(i, j);
+            op(u[f], Fu[f], uside[f], uflip[f], er[C(i, j)], er[C(i + 1, j)]);
+          }
+        for (int i = 1; i <= nx; ++i) {
+          const int f = V(i, j);
+          op(v[f], Fv[f], vside[f], vflip[f], er[C(i, j)], er[C(i, j + 1)]);
+        }
+      };
+      if (first)
+        each_face([](double w, double&, int& side, int& rev, double, double) { upwind_side(true, w, side, rev); });
+      // the fluxes by the sides in use, and whether a face's flow now runs
+      // against its side (rare): only then are the row's sides updated
+      // (upwind_side) and its fluxes computed again
+      int against = 0;
+      auto fluxes = [&](double w, double& F, int& side, int&, double lower, double upper) {
+        against |= (w >= 0.0) != (side != 0);
+        F = (side ? lower : upper) * w;
+      };
+      each_face(fluxes);
       int flips = 0, held = 0;
-      int* us = uside.data();
-      int* uf = uflip.data();
-      int* vs = vside.data();
-      int* vf = vflip.data();
-      if (first) {  // the velocities' sides (upwind_side with first = true), no reversal yet
-        if (j >= 1)
-          for (int i = 0; i <= nx; ++i) {
-            const int f = U(i, j);
-            const double w = u[f];
-            us[f] = w >= 0.0;
-            uf[f] = 0;
-            Fu[f] = (w >= 0.0 ? er[C(i, j)] : er[C(i + 1, j)]) * w;
-          }
-        for (int i = 1; i <= nx; ++i) {
-          const int f = V(i, j);
-          const double w = v[f];
-          vs[f] = w >= 0.0;
-          vf[f] = 0;
-          Fv[f] = (w >= 0.0 ? er[C(i, j)] : er[C(i, j + 1)]) * w;
-        }
-      } else {
-        // fluxes by the sides in use, and whether any face of the row
-        // reversed (rare): only then the row's sides are updated
-        // (upwind_side) and its fluxes computed again
-        int reversed = 0;
-        if (j >= 1)
-          for (int i = 0; i <= nx; ++i) {
-            const int f = U(i, j);
-            const double w = u[f];
-            reversed |= (w >= 0.0) != (us[f] != 0);
-            Fu[f] = (us[f] ? er[C(i, j)] : er[C(i + 1, j)]) * w;
-          }
-        for (int i = 1; i <= nx; ++i) {
-          const int f = V(i, j);
-          const double w = v[f];
-          reversed |= (w >= 0.0) != (vs[f] != 0);
-          Fv[f] = (vs[f] ? er[C(i, j)] : er[C(i, j + 1)]) * w;
-        }
-        if (reversed) {
-          auto side = [&](int& sd, int& fl, double w) {
-            const int before = fl;
-            flips += upwind_side(false, w, sd, fl) ? 1 : 0;  // kernels/laws/gas.hpp
-            held += (before < 2 && fl == 2) ? 1 : 0;          // held from now on
-            return sd;
-          };
-          if (j >= 1)
-            for (int i = 0; i <= nx; ++i) {
-              const int f = U(i, j);
-              const double w = u[f];
-              Fu[f] = (side(us[f], uf[f], w) ? er[C(i, j)] : er[C(i + 1, j)]) * w;
-            }
-          for (int i = 1; i <= nx; ++i) {
-            const int f = V(i, j);
-            const double w = v[f];
-            Fv[f] = (side(vs[f], vf[f], w) ? er[C(i, j)] : er[C(i, j + 1)]) * w;
-          }
-        }
+      if (against) {
+        each_face([&](double w, double&, int& side, int& rev, double, double) {
+          const int before = rev;
+          flips += upwind_side(false, w, side, rev) ? 1 : 0;  // kernels/laws/gas.hpp
+          held += (before < 2 && rev == 2) ? 1 : 0;             // held from now on
+        });
+        each_face(fluxes);
       }
       row_flips[j] = flips;
       row_held[j] = held;

@@ -487,33 +487,24 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
       const ProbeSpec& pr = s.probes[k];
       if (pr.report_times.empty()) continue;
       out << std::defaultfloat << std::setprecision(6);
-      if (pr.at == BubbleTarget::Largest) {
-        // the bubble may have risen: its centre height and vertical extent too
+      const bool largest = pr.at == BubbleTarget::Largest;
+      if (largest)  // the bubble may have risen: its centre height and vertical extent too
         out << "  bubble " << pr.name << " (largest in the bed, void fraction > " << pr.threshold
             << "), equivalent diameter:";
-        const char* sep = " ";
-        for (const Report& r : reports) {
-          if (r.probe != k) continue;
-          out << sep;
-          sep = "; ";
-          if (!r.done) out << "t = " << r.want << " s not reached";
-          else if (r.bubble.cells == 0) out << "0 m (no bubble in the bed) at t = " << r.at << " s";
-          else
-            out << r.bubble.equivalent_diameter << " m, centre at y = " << r.bubble.y << " m (x = " << r.bubble.x
-                << " m), from y = " << r.bubble.bottom << " to " << r.bubble.top << " m, at t = " << r.at << " s";
-        }
-        out << "\n";
-        continue;
-      }
-      out << "  bubble " << pr.name << " (void fraction > " << pr.threshold << " at (" << pr.x << ", " << pr.y
-          << ") m), equivalent diameter:";
+      else
+        out << "  bubble " << pr.name << " (void fraction > " << pr.threshold << " at (" << pr.x << ", " << pr.y
+            << ") m), equivalent diameter:";
       const char* sep = " ";
       for (const Report& r : reports) {
         if (r.probe != k) continue;
         out << sep;
-        sep = ", ";
-        if (r.done) out << r.diameter << " m at t = " << r.at << " s";
-        else out << "t = " << r.want << " s not reached";
+        sep = largest ? "; " : ", ";
+        if (!r.done) out << "t = " << r.want << " s not reached";
+        else if (!largest) out << r.diameter << " m at t = " << r.at << " s";
+        else if (r.bubble.cells == 0) out << "0 m (no bubble in the bed) at t = " << r.at << " s";
+        else
+          out << r.bubble.equivalent_diameter << " m, centre at y = " << r.bubble.y << " m (x = " << r.bubble.x
+              << " m), from y = " << r.bubble.bottom << " to " << r.bubble.top << " m, at t = " << r.at << " s";
       }
       out << "\n";
     }

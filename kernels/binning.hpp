@@ -61,17 +61,17 @@ struct BinChunks {
   KOKKOS_INLINE_FUNCTION long lo(long t) const { return t * n / chunks; }
   KOKKOS_INLINE_FUNCTION long hi(long t) const { return (t + 1) * n / chunks; }
 };
-template <class Space>
-BinChunks bin_chunks(long n) {
-  BinChunks b;
-  b.n = n;
-  b.chunks = bins_in_chunks<Space>() ? std::max<long>(1, std::min<long>(Space().concurrency(), n)) : std::max<long>(1, n);
-  return b;
-}
 // the rows of per-chunk counters of a backend
 template <class Space>
 int bin_rows() {
   return bins_in_chunks<Space>() ? std::max(1, static_cast<int>(Space().concurrency())) : 1;
+}
+template <class Space>
+BinChunks bin_chunks(long n) {
+  BinChunks b;
+  b.n = n;
+  b.chunks = std::max<long>(1, bins_in_chunks<Space>() ? std::min<long>(bin_rows<Space>(), n) : n);
+  return b;
 }
 
 template <class Space>
