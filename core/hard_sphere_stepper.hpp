@@ -330,13 +330,19 @@ class HardSphereStepper final : public Simulation {
       stats = proc.run(scene_.hs_max_collisions_per_particle, scene_.hs_regions, tally_);
     } else {
       SerialEventProcessor<D, WV, SV, IV, DV> proc(in, w, mass, sp, pair_, wall_, S_,
-                                                   scene_.hs_event_search == "heap", diss, &workspace_);
+                                                   event_search(), diss, &workspace_);
       proc.run(scene_.hs_max_collisions_per_particle, tally_, limit);
     }
     Kokkos::deep_copy(recs_.rec, rec);
     Kokkos::deep_copy(p_.w, w);
     Kokkos::deep_copy(diss_, diss);
     return stats;
+  }
+
+  EventSearch event_search() const {
+    return scene_.hs_event_search == "heap"       ? EventSearch::Heap
+           : scene_.hs_event_search == "calendar" ? EventSearch::Calendar
+                                                  : EventSearch::Tree;
   }
 
   void rebuild() {

@@ -665,7 +665,7 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
       s.hs_elastic_below = r.number("elastic_below", 1.0e-4, 0.0, 1e3, false, "m/s");
       s.hs_max_collisions_per_particle = r.integer("max_collisions_per_particle", 1000, 1, 1000000000);
       s.hs_overlap_tolerance = r.number("overlap_tolerance", 1.0e-6, 0.0, 0.1, true);
-      s.hs_event_search = r.string("event_search", "tree", {"tree", "heap"});
+      s.hs_event_search = r.string("event_search", "calendar", {"calendar", "tree", "heap"});
       s.hs_processor = r.string("processor", "serial", {"serial", "parallel"});
       s.hs_regions = static_cast<int>(r.integer("regions", 2, 1, 4096));
       r.finish();

@@ -109,7 +109,7 @@ struct Scene {
   double hs_elastic_below = 1.0e-4;       // MINCO, m/s
   long hs_max_collisions_per_particle = 1000;  // per step DT: beyond it the run stops (exit 3)
   double hs_overlap_tolerance = 1.0e-6;   // fraction of the smaller diameter: beyond it the run stops (exit 3)
-  std::string hs_event_search = "tree";   // "tree" (tournament tree over per-particle minima) or "heap"
+  std::string hs_event_search = "calendar";  // "calendar" (time buckets), "tree" (tournament tree) or "heap"
   std::string hs_processor = "serial";    // "serial" (reference) or "parallel" (kernels/hard_sphere_regions.hpp)
   int hs_regions = 2;                     // parallel processor: slabs along x
 

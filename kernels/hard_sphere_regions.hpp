@@ -19,8 +19,9 @@
 //    event of two interior particles (or of one with a wall) reads and
 //    writes only that slab's particles: an *interior event*;
 //  - any event that involves a border particle is a *border event*.
-// Each slab keeps a tournament tree over its interior particles' stored
-// events; one more tree holds the border particles. The key order is the
+// Each slab keeps a search structure (KeyCalendar, kernels/hard_sphere_events.hpp;
+// "tree" below) over its interior particles' stored events; one more holds
+// the border particles. The key order is the
 // serial one, (time, low index, high index), and each particle stores the
 // exact minimum of its candidates, as in the serial processor.
 //
@@ -253,7 +254,7 @@ class RegionEventProcessor {
   struct Slab {
     RegionEventProcessor* owner = nullptr;
     std::vector<int> members;  // ascending particle indices (the tree's leaves)
-    KeyTree tree;
+    KeyCalendar tree;  // the slab's search structure (a calendar, as the serial reference's default)
     std::vector<Snap> snaps;
     std::vector<Entry> log;
     std::vector<int> dirty;  // border particles whose stored event the slab changed
@@ -278,7 +279,8 @@ class RegionEventProcessor {
   // ---- trees ----
   void build(Slab& s) {
     for (size_t k = 0; k < s.members.size(); ++k) leaf_[s.members[k]] = static_cast<int>(k);
-    s.tree.build(static_cast<long>(s.members.size()), [&](long k) { return core_.key_of(s.members[k]); });
+    s.tree.build(static_cast<long>(s.members.size()), in_.horizon,
+                 [&](long k) { return core_.key_of(s.members[k]); });
   }
   void set_leaf(Slab& s, int i, const EventKey& key) { s.tree.set(leaf_[i], key); }
   bool is_border_event(const EventKey& k) const {

@@ -1,6 +1,6 @@
 // Hard-sphere throughput benchmark (issue 3, DESIGN §7): collisions per
-// second of the serial event processor, for both event searches
-// (hard_sphere.event_search = "tree" and "heap"), and of the cell-parallel
+// second of the serial event processor, for its event searches
+// (hard_sphere.event_search = "calendar", "tree", "heap"), and of the cell-parallel
 // processor (hard_sphere.processor = "parallel"), on two systems:
 //
 //  gas_2d  a dense elastic hard-disc gas of N discs of 850 um (default
@@ -26,15 +26,15 @@
 //          e = 0.9, mu = 0.3 and no gas to feed it the bed cools: the rate
 //          falls from 0.15 to 0.04 per particle and step within 100 steps.)
 //
-// The same bits come out of both searches (tests/test_hard_sphere.cpp);
+// The same bits come out of every search (tests/test_hard_sphere.cpp);
 // this reports their speed, the stage timers of the timed part, and
 // appends JSON lines to perf/results/hard_sphere.jsonl.
 //
 // usage: bench_hard_sphere [N] [steps] [backend] [systems] [configs] [regions]
 //        (defaults 40000 200 serial all both 2; N is the 2-D disc count, the
 //        3-D bed always has 14,000 spheres; systems: all, 2d or 3d;
-//        configs: both (tree and heap), tree, heap, parallel (the
-//        cell-parallel processor with `regions` slabs) or all)
+//        configs: both (tree and heap), tree, heap, calendar, parallel
+//        (the cell-parallel processor with `regions` slabs) or all)
 #include <Kokkos_Core.hpp>
 #include <sys/resource.h>
 
@@ -69,7 +69,7 @@ struct System {
 };
 
 int g_regions = 2;  // hard_sphere.regions of the "parallel" configuration
-// "tree", "heap": the serial reference with that search; "parallel": the
+// "tree", "heap", "calendar": the serial reference with that search; "parallel": the
 // cell-parallel processor (kernels/hard_sphere_regions.hpp).
 std::string search_toml(const char* search) {
   if (std::string(search) == "parallel")
@@ -225,15 +225,15 @@ int main(int argc, char** argv) {
   if (argc > 6) g_regions = std::atoi(argv[6]);
   if ((systems != "all" && systems != "2d" && systems != "3d") ||
       (searches != "both" && searches != "all" && searches != "tree" && searches != "heap" &&
-       searches != "parallel") || g_regions < 1) {
+       searches != "calendar" && searches != "parallel") || g_regions < 1) {
     std::fprintf(stderr,
-                 "usage: bench_hard_sphere [N] [steps] [backend] [all|2d|3d] [both|all|tree|heap|parallel] "
+                 "usage: bench_hard_sphere [N] [steps] [backend] [all|2d|3d] [both|all|tree|heap|calendar|parallel] "
                  "[regions]\n");
     return 2;
   }
   Kokkos::initialize(argc, argv);
   {
-    for (const char* search : {"tree", "heap", "parallel"}) {
+    for (const char* search : {"tree", "heap", "calendar", "parallel"}) {
       const std::string sr = search;
       const bool on = searches == "all" || searches == sr || (searches == "both" && sr != "parallel");
       if (!on) continue;

@@ -437,8 +437,10 @@ TEST_CASE("hard sphere: the event processor agrees with an O(N^2) all-pairs refe
 TEST_CASE("hard sphere: the event processor agrees with an O(N^2) all-pairs reference (3-D)", "[hard-sphere][reference]") {
   compare_with_reference(3, "tree");
 }
-TEST_CASE("hard sphere: heap and tournament-tree event search give the same bits", "[hard-sphere][reference]") {
+TEST_CASE("hard sphere: heap, calendar and tournament-tree event search give the same bits", "[hard-sphere][reference]") {
   compare_with_reference(2, "heap");
+  compare_with_reference(2, "calendar");
+  compare_with_reference(3, "calendar");
   HsScene d;
   d.width = d.height = 0.05;
   d.diameter = 2e-3;
@@ -446,16 +448,18 @@ TEST_CASE("hard sphere: heap and tournament-tree event search give the same bits
   d.placement = "{ kind = \"random\", region = [0.0, 0.05, 0.0, 0.05] }";
   d.e = 0.9, d.mu = 0.3, d.gravity = true, d.duration = 0.02;
   std::vector<HostParticles> out;
-  for (const char* search : {"tree", "heap"}) {
+  for (const char* search : {"tree", "heap", "calendar"}) {
     d.extra = std::string("[hard_sphere]\nevent_search = \"") + search + "\"\n";
     const Scene s = d.scene();
     auto sim = make_simulation(s, random_gas(s, 0.5, 20.0, 5), "serial");
     for (int k = 0; k < 200; ++k) sim->advance();
     out.push_back(sim->snapshot());
   }
-  CHECK(out[0].position == out[1].position);
-  CHECK(out[0].velocity == out[1].velocity);
-  CHECK(out[0].angular_velocity == out[1].angular_velocity);
+  for (int k = 1; k < 3; ++k) {
+    CHECK(out[0].position == out[k].position);
+    CHECK(out[0].velocity == out[k].velocity);
+    CHECK(out[0].angular_velocity == out[k].angular_velocity);
+  }
 }
 
 TEST_CASE("hard sphere: energy ledger closes to round-off without gravity", "[hard-sphere][ledger]") {

@@ -396,6 +396,80 @@ TEMPLATE_TEST_CASE("hard-sphere neighbour list and missed-collision check match 
   check_hard_sphere_list<TestType, 3>();
 }
 
+TEST_CASE("event calendar: root is the least key after every change, as the tree's and a brute-force minimum", "[kernels]") {
+  // keys as the processors make them: times in [0, horizon] or none, ties
+  // (the same time) broken by the index pair; changes that raise and lower
+  // keys, move them between buckets, below the lowest bucket scanned so far
+  // (the parallel processor's undo), and pile many keys onto one time so
+  // that the calendar becomes crowded and hands over to its tree
+  const double horizon = 1e-4;
+  for (int scenario = 0; scenario < 3; ++scenario) {
+    std::mt19937_64 g(17 + scenario);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const long m = scenario == 0 ? 7 : 500;
+    auto random_key = [&](double t_min, long leaf) {
+      const double r = u(g);
+      if (r < 0.15) return no_event_key();
+      double t;
+      if (scenario == 2 && r < 0.6) t = 0.5 * horizon;  // crowd one time
+      else if (r < 0.25) t = t_min;                     // ties with the current time
+      else t = t_min + (horizon - t_min) * u(g);
+      if (u(g) < 0.05) t = horizon;                     // the last bucket
+      const long partner = static_cast<long>(u(g) * m);
+      return event_key(t, std::min(leaf, partner), std::max(leaf, partner) + 1);
+    };
+    std::vector<EventKey> keys(static_cast<size_t>(m));
+    for (long k = 0; k < m; ++k) keys[k] = random_key(0.0, k);
+    KeyCalendar cal;
+    KeyTree tree;
+    cal.build(m, horizon, [&](long k) { return keys[k]; });
+    tree.build(m, [&](long k) { return keys[k]; });
+    auto brute = [&] {
+      EventKey best = no_event_key();
+      for (const EventKey& k : keys)
+        if (key_before(k, best)) best = k;
+      return best;
+    };
+    long checked = 0, rewinds = 0, in_calendar = 0, in_tree = 0;
+    for (int op = 0; op < 20000; ++op) {
+      const EventKey r = cal.root();
+      ++(cal.crowded() ? in_tree : in_calendar);
+      const EventKey b = brute();
+      REQUIRE(r.t == b.t);
+      REQUIRE(r.tie == b.tie);
+      REQUIRE(tree.root().tie == b.tie);
+      ++checked;
+      // the processors change the root's leaf and a few others to keys not
+      // below the current time; now and then one goes back (undo)
+      double now = b.t == no_event() ? 0.0 : b.t;
+      if (u(g) < 0.02) {
+        now = 0.0;
+        ++rewinds;
+      }
+      const int changes = 1 + static_cast<int>(u(g) * 4);
+      for (int c = 0; c < changes; ++c) {
+        long leaf = static_cast<long>(u(g) * m);
+        if (c == 0 && b.t != no_event()) {
+          for (long k = 0; k < m; ++k)
+            if (keys[k].t == b.t && keys[k].tie == b.tie) leaf = k;
+        }
+        keys[leaf] = random_key(now, leaf);
+        cal.set(leaf, keys[leaf]);
+        tree.set(leaf, keys[leaf]);
+      }
+      if (op % 5000 == 4999) {  // a new step
+        for (long k = 0; k < m; ++k) keys[k] = random_key(0.0, k);
+        cal.build(m, horizon, [&](long k) { return keys[k]; });
+        tree.build(m, [&](long k) { return keys[k]; });
+      }
+    }
+    CHECK(checked == 20000);
+    CHECK(rewinds > 100);
+    CHECK(in_calendar > (scenario == 2 ? 100 : 1000));  // both paths are exercised:
+    if (scenario == 2) CHECK(in_tree > 1000);  // the crowded one hands over
+  }
+}
+
 TEST_CASE("contact sweep matches an O(N^2) reference and is backend independent (2-D)", "[kernels]") {
   check_forces<2>();
 }

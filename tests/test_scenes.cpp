@@ -70,7 +70,7 @@ const std::vector<Malformed> kMalformed = {
     {"hard_sphere_unknown_key.toml", "hard_sphere.max_collisions_per_particel", 29, "unknown key"},
     {"hard_sphere_max_collisions.toml", "hard_sphere.max_collisions_per_particle", 29, "must lie in [1, 1000000000], got 0"},
     {"hard_sphere_elastic_below.toml", "hard_sphere.elastic_below", 29, "must lie in [0, 1000] m/s, got -0.0001"},
-    {"hard_sphere_event_search.toml", "hard_sphere.event_search", 29, "must be one of \"tree\", \"heap\", got \"list\""},
+    {"hard_sphere_event_search.toml", "hard_sphere.event_search", 29, "must be one of \"calendar\", \"tree\", \"heap\", got \"list\""},
     {"hard_sphere_processor.toml", "hard_sphere.processor", 29, "must be one of \"serial\", \"parallel\", got \"cells\""},
     {"hard_sphere_regions.toml", "hard_sphere.regions", 29, "must lie in [1, 4096], got -1"},
     {"region_entries.toml", "particles.species[0].placement.region", 23, "must have 4 entries, got 6"},
@@ -398,7 +398,7 @@ TEST_CASE("the hard-sphere model: [hard_sphere] defaults, and [soft_sphere] is o
   CHECK(h.hs_elastic_below == 1.0e-4);         // MINCO
   CHECK(h.hs_max_collisions_per_particle == 1000);
   CHECK(h.hs_overlap_tolerance == 1.0e-6);
-  CHECK(h.hs_event_search == "tree");
+  CHECK(h.hs_event_search == "calendar");  // the fastest of the three (docs/performance.md)
   CHECK(h.hs_processor == "serial");  // the faster one on this machine (docs/performance.md)
   CHECK(h.hs_regions == 2);
   // a stiffness far too high for the contact sub-step is an error for the
