@@ -31,6 +31,7 @@
 // execution space these alias the records, with a device space the records
 // are copied to host mirrors and back around it.
 #include <algorithm>
+#include <functional>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -59,6 +60,7 @@ class HardSphereStepper final : public Simulation {
     if (D == 3) check_depth(s, hp);
     upload_particles<Space, D>(hp, p_);
     recs_.allocate(n);
+    per_particle_.assign(static_cast<size_t>(n), 0);
     diss_ = Kokkos::View<double**, mem>("dpm::hard_sphere::dissipated", n, 2);
     parallel_ = s.hs_processor == "parallel";
     if (parallel_) w0_ = Kokkos::View<double* [R], mem>("dpm::hard_sphere::w0", n);
@@ -180,6 +182,29 @@ class HardSphereStepper final : public Simulation {
   long particle_count() const override { return p_.size(); }
   long substeps_done() const override { return step_; }
   long events_done() const override { return tally_.pair + tally_.wall; }
+  CollisionSpread collision_spread() const override {
+    CollisionSpread c;
+    const long n = p_.size();
+    c.particles = n;
+    if (n == 0) return c;
+    long best = 0;
+    for (long i = 0; i < n; ++i) {
+      c.total += per_particle_[i];
+      c.collided += per_particle_[i] > 0 ? 1 : 0;
+      if (per_particle_[i] > per_particle_[best]) best = i;
+    }
+    c.top = std::max<long>(1, n / 100);
+    std::vector<long> v(per_particle_);
+    std::nth_element(v.begin(), v.begin() + (c.top - 1), v.end(), std::greater<long>());
+    long top_sum = 0;
+    for (long k = 0; k < c.top; ++k) top_sum += v[k];
+    c.top_share = c.total > 0 ? static_cast<double>(top_sum) / c.total : 0.0;
+    const HostParticles hp = snapshot();
+    c.busiest_id = hp.id[best];
+    c.busiest = per_particle_[best];
+    c.busiest_position.assign(hp.position.begin() + best * D, hp.position.begin() + (best + 1) * D);
+    return c;
+  }
   std::string backend() const override { return backend_; }
   const std::map<std::string, StageStat>& stages() const override { return stages_; }
   std::size_t bytes() const override {
@@ -326,12 +351,16 @@ class HardSphereStepper final : public Simulation {
       using Proc = RegionEventProcessor<HostExec, D, WV, SV, IV, DV>;
       using Buffers = typename Proc::Buffers;
       if (!region_buffers_) region_buffers_ = std::make_shared<Buffers>();
-      Proc proc(in, w, mass, sp, pair_, wall_, S_, diss, *static_cast<Buffers*>(region_buffers_.get()));
+      Buffers& buffers = *static_cast<Buffers*>(region_buffers_.get());
+      Proc proc(in, w, mass, sp, pair_, wall_, S_, diss, buffers);
       stats = proc.run(scene_.hs_max_collisions_per_particle, scene_.hs_regions, tally_);
+      if (!stats.limit)  // (else the step is redone by the serial reference, which counts it)
+        for (size_t i = 0; i < buffers.count.size(); ++i) per_particle_[i] += buffers.count[i];
     } else {
       SerialEventProcessor<D, WV, SV, IV, DV> proc(in, w, mass, sp, pair_, wall_, S_,
                                                    event_search(), diss, &workspace_);
       proc.run(scene_.hs_max_collisions_per_particle, tally_, limit);
+      workspace_.for_each_count([&](int i, long c) { per_particle_[i] += c; });
     }
     Kokkos::deep_copy(recs_.rec, rec);
     Kokkos::deep_copy(p_.w, w);
@@ -498,6 +527,7 @@ class HardSphereStepper final : public Simulation {
   long step_ = 0, rebuilds_ = 0, since_build_ = 0, missed_checks_ = 0;
   CollisionTally tally_;
   SerialEventWorkspace workspace_;  // the serial processor's buffers, kept across steps
+  std::vector<long> per_particle_;  // collisions of each particle since t = 0 (collision_spread)
   bool split_ = true;  // external forces as two half impulses per DT (time.integrator other than "euler")
   std::unique_ptr<GasCoupling<Space, D>> gas_;  // a coupled scene's gas and coupling stage, else null
   Kokkos::View<double**, mem> diss_;  // dissipated energy of the step per particle (normal, tangential)

@@ -442,6 +442,22 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
           << static_cast<double>(sim->substeps_done()) * sim->particle_count() / wall
           << " particle-substeps/s, " << wall / std::max(sim->time(), 1e-300) << " wall s per simulated s\n"
           << std::defaultfloat;
+    if (s.hard_sphere()) {
+      const CollisionSpread c = sim->collision_spread();
+      if (c.total > 0) {
+        const double per_step = static_cast<double>(c.busiest) / std::max<long>(1, sim->step());
+        out << "  collisions by particle: " << c.collided << " of " << c.particles << " particles collided; the busiest "
+            << c.top << " (1 %) had " << std::setprecision(3) << 100.0 * c.top_share
+            << " % of the particle collisions; the busiest, id " << c.busiest_id << ", " << c.busiest << " ("
+            << per_step << " per step), now at (";
+        for (size_t k = 0; k < c.busiest_position.size(); ++k) out << (k ? ", " : "") << c.busiest_position[k];
+        out << ") m" << std::setprecision(6);
+        if (per_step > 10.0)
+          out << "; particles that collide this often rest on each other (a static zone, thesis ch. 4 §1): the "
+                 "hard-sphere model's events there cost the most time, the soft-sphere model's contacts do not";
+        out << "\n";
+      }
+    }
     if (s.hard_sphere() && s.hs_processor == "parallel") {
       // the parallel processor's work; the undone events depend on thread
       // timing and are not in the series

@@ -43,6 +43,21 @@ struct Ledger {
   std::vector<double> probe_values;  // [[probes]] in scene order (also in gas-only scenes): pressure, Pa, or bubble diameter, m
 };
 
+// Hard sphere: how the run's collisions spread over the particles (the run
+// summary's "collisions by particle"). Where particles rest on each other
+// (a static zone, thesis ch. 4 §1) a few of them collide at very high rates
+// and take most of the event time.
+struct CollisionSpread {
+  long particles = 0;       // particles in the scene
+  long collided = 0;        // particles with at least one collision
+  long total = 0;           // collisions summed over the particles (a pair counts for both, a wall for one)
+  long top = 0;             // the busiest 1 % of the particles (at least 1) ...
+  double top_share = 0;     // ... and their share of `total`
+  long busiest_id = -1;     // the busiest particle (its id), its collisions, its position now
+  long busiest = 0;
+  std::vector<double> busiest_position;
+};
+
 struct StageStat {
   long calls = 0;
   double seconds = 0.0;
@@ -63,6 +78,8 @@ class Simulation {
   virtual long substeps_done() const = 0;
   // hard sphere: collisions processed so far (pairs + walls), 0 for soft spheres
   virtual long events_done() const { return 0; }
+  // hard sphere: the collisions per particle since t = 0 (empty for soft spheres)
+  virtual CollisionSpread collision_spread() const { return {}; }
   virtual std::size_t bytes() const = 0;  // device memory held by the state and lists
   virtual std::string backend() const = 0;
   // The gas phase, or nullptr in a dry scene (which never builds one).

@@ -891,6 +891,16 @@ class EventCore {
 class SerialEventWorkspace {
   template <int, class, class, class, class>
   friend class SerialEventProcessor;
+
+ public:
+  // The last step's collisions of each particle that collided (the
+  // stepper's per-particle totals): count[i] for i in touched.
+  template <class F>
+  void for_each_count(F&& f) const {
+    for (int i : touched) f(i, count[i]);
+  }
+
+ private:
   struct HeapEntry {  // a copy of the key; stale when the particle's stamp has moved on
     EventKey key;
     int particle;

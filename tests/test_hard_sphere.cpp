@@ -462,6 +462,47 @@ TEST_CASE("hard sphere: heap, calendar and tournament-tree event search give the
   }
 }
 
+TEST_CASE("hard sphere: collisions per particle (the summary's spread) against counted trajectories", "[hard-sphere]") {
+  // 101 discs of 2 mm in a 50 mm box, no gravity, elastic: one moves at
+  // 1 m/s along y = 5 mm between the side walls (first wall at
+  // t = (L - r - x0)/v = 0.039 s, then every (L - 2r)/v = 0.048 s: 4 wall
+  // collisions in 0.2 s); two meet head on at 0.1 m/s along y = 25 mm (one
+  // pair collision at t = 0.04 s; afterwards each needs 0.23 s to a wall);
+  // 98 rest in rows from y = 30 mm on and never collide.
+  for (const char* processor : {"serial", "parallel"}) {
+    HsScene d;
+    d.width = d.height = 0.05;
+    d.diameter = 2e-3;
+    d.duration = 0.2;
+    d.extra = std::string("[hard_sphere]\nprocessor = \"") + processor + "\"\n";
+    const Scene s = d.scene();
+    std::vector<Body> list;
+    list.push_back({{0.010, 0.005, 0}, {1.0, 0, 0}, {0, 0, 0}});
+    list.push_back({{0.020, 0.025, 0}, {0.1, 0, 0}, {0, 0, 0}});
+    list.push_back({{0.030, 0.025, 0}, {-0.1, 0, 0}, {0, 0, 0}});
+    for (int k = 0; list.size() < 101; ++k)
+      list.push_back({{0.0015 + 0.0025 * (k % 20), 0.030 + 0.004 * (k / 20), 0}, {0, 0, 0}, {0, 0, 0}});
+    auto sim = make_simulation(s, bodies(s, list), "default");
+    for (int k = 0; k < 2000; ++k) sim->advance();
+    const CollisionSpread c = sim->collision_spread();
+    INFO(processor);
+    CHECK(c.particles == 101);
+    CHECK(c.collided == 3);
+    CHECK(c.total == 6);  // 4 wall collisions + one pair collision counted for both
+    CHECK(c.top == 1);
+    CHECK(c.top_share == Approx(4.0 / 6.0));
+    CHECK(c.busiest_id == 0);
+    CHECK(c.busiest == 4);
+    REQUIRE(c.busiest_position.size() == 2);
+    // at the left wall at t = 0.183 s, then 0.017 s at 1 m/s
+    CHECK(c.busiest_position[0] == Approx(0.001 + 0.017).margin(1e-9));
+    CHECK(c.busiest_position[1] == Approx(0.005).margin(1e-12));
+    const Ledger l = sim->ledger();
+    CHECK(l.collisions == 1);
+    CHECK(l.wall_collisions == 4);
+  }
+}
+
 TEST_CASE("hard sphere: energy ledger closes to round-off without gravity", "[hard-sphere][ledger]") {
   HsScene d;
   d.width = d.height = 0.08;
