@@ -37,6 +37,7 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <type_traits>
 #include <vector>
 
 #include "../kernels/hard_sphere_events.hpp"
@@ -347,7 +348,12 @@ class HardSphereStepper final : public Simulation {
     in.n = p_.size();
     RegionStats stats;
     if (parallel) {
-      using HostExec = typename decltype(w)::execution_space;
+      // the slabs' threads: the stepper's own space when it runs on the host
+      // (Kokkos::Serial: one thread, the slabs in index order), else the
+      // default host space (the views' execution space is that one even for
+      // a Serial stepper, whose views live in HostSpace)
+      using HostExec = std::conditional_t<Kokkos::SpaceAccessibility<Space, Kokkos::HostSpace>::accessible, Space,
+                                          Kokkos::DefaultHostExecutionSpace>;
       using Proc = RegionEventProcessor<HostExec, D, WV, SV, IV, DV>;
       using Buffers = typename Proc::Buffers;
       if (!region_buffers_) region_buffers_ = std::make_shared<Buffers>();

@@ -41,7 +41,7 @@
 //  4. [the same thread] while the globally earliest stored event is a
 //     border event, it is processed (the serial code path, all trees
 //     updated). Then the next segment starts; the step ends when no event
-//     within DT is left. A segment costs two team barriers.
+//     within DT is left. A segment costs two team barriers (SpinBarrier).
 //
 // Why the result is the serial one, bit for bit
 // ---------------------------------------------
@@ -85,13 +85,64 @@
 #include <Kokkos_Core.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <mutex>
+#include <thread>
 #include <vector>
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
 
 #include "hard_sphere_events.hpp"
 
 namespace dpm {
+
+// The barrier of the processor's team: threads that arrive early spin
+// (with the CPU's pause hint) for up to kSpin, then yield. A segment holds
+// tens of microseconds of work, so a wait is nearly always shorter than
+// that. Kokkos' team barrier (its host spin-wait) yields after 2^12 rounds
+// and sleeps from 2^13 on; beside other work a yield or a sleep hands the
+// core to that work for a time slice while the other slab waits at the
+// next barrier. Measured (2-D benchmark, 2 threads, docs/performance.md):
+// parallel events 0.29-0.33 s with this barrier and 1.7-1.9 s with Kokkos'
+// beside a niced CPU-bound process, 0.9-1.0 s and 27-33 s beside one at
+// full priority; 5 % faster on an idle machine. Acquire/release:
+// everything a thread wrote before wait() is visible to every thread after.
+class SpinBarrier {
+ public:
+  explicit SpinBarrier(int threads) : threads_(threads) {}
+  void wait() {
+    const unsigned gen = generation_.load(std::memory_order_acquire);
+    if (arrived_.fetch_add(1, std::memory_order_acq_rel) == threads_ - 1) {
+      arrived_.store(0, std::memory_order_relaxed);
+      generation_.fetch_add(1, std::memory_order_release);
+      return;
+    }
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point t0 = Clock::now();
+    bool spin = true;
+    for (unsigned k = 1; generation_.load(std::memory_order_acquire) == gen; ++k) {
+      if (spin) {
+        pause();
+        if ((k & 255u) == 0 && Clock::now() - t0 > kSpin) spin = false;
+      } else {
+        std::this_thread::yield();
+      }
+    }
+  }
+
+ private:
+  static constexpr std::chrono::microseconds kSpin{200};
+  static void pause() {
+#if defined(__x86_64__) || defined(__i386__)
+    _mm_pause();
+#endif
+  }
+  const int threads_;
+  alignas(64) std::atomic<int> arrived_{0};
+  alignas(64) std::atomic<unsigned> generation_{0};
+};
 
 struct RegionStats {
   bool limit = false;  // a particle exceeded the collision limit: redo the step serially
@@ -161,6 +212,7 @@ class RegionEventProcessor {
     done_ = false;
     const double width = in_.length[0];
 
+    SpinBarrier barrier(T);
     Kokkos::parallel_for(
         "dpm::hard_sphere::regions::run", Policy(1, T), [&](const Member& m) {
           const int rank = m.team_rank(), size = m.team_size();
@@ -169,14 +221,14 @@ class RegionEventProcessor {
             const int r = static_cast<int>(std::floor(in_.rec[i].x[0] / width * K));
             region_[i] = r < 0 ? 0 : r >= K ? K - 1 : r;
           }
-          m.team_barrier();
+          barrier.wait();
           for (long i = i0; i < i1; ++i) {
             char b = 0;
             for (int e = in_.offset(i); e < in_.offset(i + 1) && !b; ++e)
               if (region_[in_.partner(e)] != region_[i]) b = 1;
             border_[i] = b;
           }
-          m.team_barrier();
+          barrier.wait();
           for (int r = rank; r < K; r += size) {
             Slab& s = slabs_[r];
             for (long i = 0; i < n; ++i)
@@ -189,18 +241,18 @@ class RegionEventProcessor {
             build(border_slab_);
             start_segment();
           }
-          m.team_barrier();
+          barrier.wait();
           // two barriers per segment: the slabs run concurrently, then one
           // thread undoes, processes the border events and sets up the next
           for (;;) {
             for (int r = rank; r < K; r += size) run_slab(slabs_[r]);
-            m.team_barrier();
+            barrier.wait();
             if (rank == 0) {
               for (Slab& s : slabs_) undo_beyond(s, stop_key_);
               serial_phase();
               if (!done_) start_segment();
             }
-            m.team_barrier();
+            barrier.wait();
             if (done_) break;
           }
         });

@@ -198,15 +198,20 @@ TEST_CASE("parallel hard sphere: dense elastic disc gas (area fraction 0.6) equa
   ParScene d;
   d.dt = 5e-5;
   const HostParticles p = hex_gas(d, 400, 850e-6, 0.6, 0.5, 11);
+  long undone_serial = 0;
   for (int k : {2, 3, 7}) {
     const Outcome o = compare(d, p, 40, k);
     report("dense gas", k, o);
     CHECK(o.collisions > 2000);
     check_both_phases(o);
-    // with 7 slabs of 3 diameters the slabs publish border events often:
-    // on Kokkos::Serial (slabs in index order) the later ones undo events
-    if (k == 7) CHECK(o.undone_serial > 0);
+    undone_serial += o.undone_serial;
   }
+  // the undo path runs, and deterministically: on Kokkos::Serial one thread
+  // takes the slabs in index order, and a later slab that publishes an
+  // earlier border event makes the earlier slabs undo (seen: 7, 5 and 0
+  // events with 2, 3 and 7 slabs; before the Serial stepper ran its slabs
+  // on Kokkos::Serial they ran on the OpenMP threads there too)
+  CHECK(undone_serial > 0);
 }
 
 TEST_CASE("parallel hard sphere: inelastic rough gas under gravity equals the serial reference",
