@@ -31,9 +31,9 @@
 // execution space these alias the records, with a device space the records
 // are copied to host mirrors and back around it.
 #include <algorithm>
-#include <functional>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <sstream>

@@ -34,9 +34,9 @@
 // (kernels/laws/hard_sphere.hpp), which depend only on the two stored
 // states and are symmetric in the pair. The key is a strict total order, so
 // "the next event" is defined independently of how the minima are searched
-// (tournament tree or heap here; per-region minima in a parallel processor),
-// and ties of equal times (a lattice, the three-body case of Fig 2.15) are
-// broken canonically by the particle indices.
+// (calendar, tournament tree or heap here; per-region minima in a parallel
+// processor), and ties of equal times (a lattice, the three-body case of
+// Fig 2.15) are broken canonically by the particle indices.
 //
 // After a collision of a and b (or a and a wall) the processor updates the
 // minima that may have changed: a and b are predicted afresh; every list
