@@ -41,6 +41,11 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
   }
+  // The serial backend runs its kernels on one thread; Kokkos still uses
+  // its default host space (OpenMP) for host allocations and copies, whose
+  // idle threads would then spin on the other cores: one thread for those
+  // too, unless --threads says otherwise.
+  if (o.backend == "serial" && threads == 0) threads = 1;
   // The OpenMP runtime has read OMP_NUM_THREADS when the program was loaded:
   // set the count through the API before Kokkos starts its threads.
   if (threads > 0) {
