@@ -650,10 +650,9 @@ class KeyCalendar {
     next_[l] = head_[b];
     if (head_[b] >= 0) prev_[head_[b]] = l;
     head_[b] = l;
-    if (b < low_) {
+    if (b < low_) {  // no key lies below low_: the bucket held none before
       low_ = b;
-      least_ = l;  // the only key known in that bucket... unless it held others
-      if (next_[l] >= 0) least_ = -1;
+      least_ = l;
     } else if (b == low_ && least_ >= 0 && key_before(key_[l], key_[least_])) {
       least_ = l;
     }
@@ -1046,11 +1045,7 @@ class SerialEventProcessor {
       }
       return false;
     }
-    if (calendar_mode_) {
-      k = ws_.calendar.root();
-      return k.t != no_event();
-    }
-    k = ws_.tree.root();
+    k = calendar_mode_ ? ws_.calendar.root() : ws_.tree.root();
     return k.t != no_event();
   }
 

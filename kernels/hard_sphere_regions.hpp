@@ -19,11 +19,11 @@
 //    event of two interior particles (or of one with a wall) reads and
 //    writes only that slab's particles: an *interior event*;
 //  - any event that involves a border particle is a *border event*.
-// Each slab keeps a search structure (KeyCalendar, kernels/hard_sphere_events.hpp;
-// "tree" below) over its interior particles' stored events; one more holds
-// the border particles. The key order is the
-// serial one, (time, low index, high index), and each particle stores the
-// exact minimum of its candidates, as in the serial processor.
+// Each slab keeps a search structure (Slab::search, a KeyCalendar,
+// kernels/hard_sphere_events.hpp; "tree" below) over its interior
+// particles' stored events; one more holds the border particles. The key
+// order is the serial one, (time, low index, high index), and each particle
+// stores the exact minimum of its candidates, as in the serial processor.
 //
 // A step is a sequence of segments; one segment is:
 //  1. B = the earliest event stored by any border particle.
@@ -306,7 +306,7 @@ class RegionEventProcessor {
   struct Slab {
     RegionEventProcessor* owner = nullptr;
     std::vector<int> members;  // ascending particle indices (the tree's leaves)
-    KeyCalendar tree;  // the slab's search structure (a calendar, as the serial reference's default)
+    KeyCalendar search;  // the slab's search structure (the serial reference's default; "tree" in the comments)
     std::vector<Snap> snaps;
     std::vector<Entry> log;
     std::vector<int> dirty;  // border particles whose stored event the slab changed
@@ -331,10 +331,10 @@ class RegionEventProcessor {
   // ---- trees ----
   void build(Slab& s) {
     for (size_t k = 0; k < s.members.size(); ++k) leaf_[s.members[k]] = static_cast<int>(k);
-    s.tree.build(static_cast<long>(s.members.size()), in_.horizon,
+    s.search.build(static_cast<long>(s.members.size()), in_.horizon,
                  [&](long k) { return core_.key_of(s.members[k]); });
   }
-  void set_leaf(Slab& s, int i, const EventKey& key) { s.tree.set(leaf_[i], key); }
+  void set_leaf(Slab& s, int i, const EventKey& key) { s.search.set(leaf_[i], key); }
   bool is_border_event(const EventKey& k) const {
     const int a = static_cast<int>(k.tie >> 32);
     const long hi = static_cast<long>(k.tie & 0xffffffffu);
@@ -342,7 +342,7 @@ class RegionEventProcessor {
   }
 
   void start_segment() {
-    limit_key_ = border_slab_.tree.root();
+    limit_key_ = border_slab_.search.root();
     stop_key_ = no_event_key();
     stop_t_.store(HUGE_VAL);
     ++stats_.segments;
@@ -352,7 +352,7 @@ class RegionEventProcessor {
   void run_slab(Slab& s) {
     for (;;) {
       if (abort_.load(std::memory_order_relaxed)) return;
-      const EventKey k = s.tree.root();
+      const EventKey k = s.search.root();
       if (k.t == no_event()) return;
       if (!key_before(k, limit_key_)) return;
       const double st = stop_t_.load(std::memory_order_relaxed);
@@ -417,9 +417,9 @@ class RegionEventProcessor {
       return;
     }
     for (;;) {
-      EventKey k = border_slab_.tree.root();
+      EventKey k = border_slab_.search.root();
       for (const Slab& s : slabs_) {
-        const EventKey r = s.tree.root();
+        const EventKey r = s.search.root();
         if (key_before(r, k)) k = r;
       }
       if (k.t == no_event()) {
