@@ -53,6 +53,12 @@ template <class Space, int D>
 class HardSphereStepper final : public Simulation {
   static constexpr int R = SpinDim<D>::value;
   using mem = typename Space::memory_space;
+  // the parallel processor's threads: the stepper's own space when it runs
+  // on the host (Kokkos::Serial: one thread, the slabs in index order), else
+  // the default host space (the views' execution space is that one even for
+  // a Serial stepper, whose views live in HostSpace)
+  using HostExec = std::conditional_t<Kokkos::SpaceAccessibility<Space, Kokkos::HostSpace>::accessible, Space,
+                                      Kokkos::DefaultHostExecutionSpace>;
 
  public:
   HardSphereStepper(const Scene& s, const HostParticles& hp, std::string backend)
@@ -62,8 +68,10 @@ class HardSphereStepper final : public Simulation {
     upload_particles<Space, D>(hp, p_);
     recs_.allocate(n);
     per_particle_.assign(static_cast<size_t>(n), 0);
+    last_counts_.assign(static_cast<size_t>(n), 0);
     diss_ = Kokkos::View<double**, mem>("dpm::hard_sphere::dissipated", n, 2);
-    parallel_ = s.hs_processor == "parallel";
+    parallel_ = s.hs_processor == "parallel" ||
+                (s.hs_processor == "auto" && n >= kAutoParallelParticles && HostExec().concurrency() >= 2);
     if (parallel_) w0_ = Kokkos::View<double* [R], mem>("dpm::hard_sphere::w0", n);
     const int S = s.species_count();
     S_ = S;
@@ -207,6 +215,7 @@ class HardSphereStepper final : public Simulation {
     return c;
   }
   std::string backend() const override { return backend_; }
+  std::string event_processor() const override { return parallel_ ? "parallel" : "serial"; }
   const std::map<std::string, StageStat>& stages() const override { return stages_; }
   std::size_t bytes() const override {
     return p_.bytes() + nl_.bytes() + cl_.bytes() + recs_.bytes() + (diss_.span() + w0_.span()) * sizeof(double) +
@@ -251,6 +260,7 @@ class HardSphereStepper final : public Simulation {
     l.rollbacks = rollbacks_;
     l.regions = regions_;
     l.threads = threads_;
+    l.region_cuts = cuts_;
     return l;
   }
 
@@ -348,25 +358,32 @@ class HardSphereStepper final : public Simulation {
     in.n = p_.size();
     RegionStats stats;
     if (parallel) {
-      // the slabs' threads: the stepper's own space when it runs on the host
-      // (Kokkos::Serial: one thread, the slabs in index order), else the
-      // default host space (the views' execution space is that one even for
-      // a Serial stepper, whose views live in HostSpace)
-      using HostExec = std::conditional_t<Kokkos::SpaceAccessibility<Space, Kokkos::HostSpace>::accessible, Space,
-                                          Kokkos::DefaultHostExecutionSpace>;
       using Proc = RegionEventProcessor<HostExec, D, WV, SV, IV, DV>;
       using Buffers = typename Proc::Buffers;
       if (!region_buffers_) region_buffers_ = std::make_shared<Buffers>();
       Buffers& buffers = *static_cast<Buffers*>(region_buffers_.get());
       Proc proc(in, w, mass, sp, pair_, wall_, S_, diss, buffers);
-      stats = proc.run(scene_.hs_max_collisions_per_particle, scene_.hs_regions, tally_);
+      const int K = scene_.hs_regions;
+      std::vector<double> cuts;
+      if (K > 1 && scene_.hs_region_cuts == "balanced")
+        cuts = balanced_slab_cuts(
+            in.n, [&](long i) { return rec(i).x[0]; }, [&](long i) { return last_counts_[i]; }, box_.length[0], K);
+      stats = proc.run(scene_.hs_max_collisions_per_particle, K, tally_, cuts);
+      cuts_ = cuts;
       if (!stats.limit)  // (else the step is redone by the serial reference, which counts it)
-        for (size_t i = 0; i < buffers.count.size(); ++i) per_particle_[i] += buffers.count[i];
+        for (size_t i = 0; i < buffers.count.size(); ++i) {
+          per_particle_[i] += buffers.count[i];
+          last_counts_[i] = buffers.count[i];
+        }
     } else {
       SerialEventProcessor<D, WV, SV, IV, DV> proc(in, w, mass, sp, pair_, wall_, S_,
                                                    event_search(), diss, &workspace_);
       proc.run(scene_.hs_max_collisions_per_particle, tally_, limit);
-      workspace_.for_each_count([&](int i, long c) { per_particle_[i] += c; });
+      std::fill(last_counts_.begin(), last_counts_.end(), 0L);
+      workspace_.for_each_count([&](int i, long c) {
+        per_particle_[i] += c;
+        last_counts_[i] = c;
+      });
     }
     Kokkos::deep_copy(recs_.rec, rec);
     Kokkos::deep_copy(p_.w, w);
@@ -534,6 +551,8 @@ class HardSphereStepper final : public Simulation {
   CollisionTally tally_;
   SerialEventWorkspace workspace_;  // the serial processor's buffers, kept across steps
   std::vector<long> per_particle_;  // collisions of each particle since t = 0 (collision_spread)
+  std::vector<long> last_counts_;   // ... in the last step (the parallel processor's balanced slab cuts)
+  std::vector<double> cuts_;        // the parallel processor's slab borders in the last step
   bool split_ = true;  // external forces as two half impulses per DT (time.integrator other than "euler")
   std::unique_ptr<GasCoupling<Space, D>> gas_;  // a coupled scene's gas and coupling stage, else null
   Kokkos::View<double**, mem> diss_;  // dissipated energy of the step per particle (normal, tangential)

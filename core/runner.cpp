@@ -54,7 +54,11 @@ const std::vector<std::string> kSeries = {
     "dissipated",    "total",           "pair_contacts",      "wall_contacts",       "max_overlap",
     "list_rebuilds", "substeps",        "iterations",         "collisions",          "wall_collisions",
     "sliding_collisions", "sticking_collisions", "elastic_collisions", "dissipated_normal", "dissipated_tangential",
-    "step_collisions", "step_max_per_particle", "step_segments", "step_border_events"};
+    "step_collisions", "step_max_per_particle"};
+// the parallel processor's work, written when the scene asks for that
+// processor (with "auto" it depends on the thread count)
+const std::vector<std::string> kParallelSeries = {"step_segments", "step_border_events"};
+bool parallel_series(const Scene& s) { return s.hard_sphere() && s.hs_processor == "parallel"; }
 
 // columns of a scene with an enabled [gas] (docs/output.md)
 const std::vector<std::string> kGasSeries = {"gas_mass",       "gas_inflow",            "gas_outflow",
@@ -66,6 +70,7 @@ const std::vector<std::string> kCouplingSeries = {"from_gas", "clipped_cells", "
 
 std::vector<std::string> series_columns(const Scene& s) {
   std::vector<std::string> c = kSeries;
+  if (parallel_series(s)) c.insert(c.end(), kParallelSeries.begin(), kParallelSeries.end());
   if (s.gas.enabled) c.insert(c.end(), kGasSeries.begin(), kGasSeries.end());
   if (s.coupled()) c.insert(c.end(), kCouplingSeries.begin(), kCouplingSeries.end());
   for (const ProbeSpec& p : s.probes) c.push_back(p.column());
@@ -78,8 +83,8 @@ std::vector<double> series_row(const Scene& s, const Ledger& l, long substeps, c
           l.dissipated, l.total,   l.pair_contacts, l.wall_contacts, l.max_overlap,
           d(l.list_rebuilds), d(substeps), d(l.iterations), d(l.collisions), d(l.wall_collisions),
           d(l.sliding_collisions), d(l.sticking_collisions), d(l.elastic_collisions), l.dissipated_normal,
-          l.dissipated_tangential, d(l.step_collisions), d(l.step_max_per_particle), d(l.step_segments),
-          d(l.step_border_events)};
+          l.dissipated_tangential, d(l.step_collisions), d(l.step_max_per_particle)};
+  if (parallel_series(s)) row.insert(row.end(), {d(l.step_segments), d(l.step_border_events)});
   if (gas) {
     const GasTotals& t = gas->totals();
     const GasStepStats& st = gas->last_step();
@@ -458,11 +463,20 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
         out << "\n";
       }
     }
-    if (s.hard_sphere() && s.hs_processor == "parallel") {
+    if (s.hard_sphere() && s.hs_processor == "auto")
+      out << "  event processor: " << sim->event_processor() << " (hard_sphere.processor = \"auto\": the parallel one "
+          << "from " << kAutoParallelParticles << " particles on 2 or more threads)\n";
+    if (s.hard_sphere() && sim->event_processor() == "parallel") {
       // the parallel processor's work; the undone events depend on thread
       // timing and are not in the series
       const long ev = last.collisions + last.wall_collisions;
-      out << "  parallel events: " << last.regions << " slabs on " << last.threads << " threads, "
+      out << "  parallel events: " << last.regions << " slabs on " << last.threads << " threads";
+      if (!last.region_cuts.empty()) {
+        out << " (borders at x =";
+        for (size_t k = 0; k < last.region_cuts.size() && k < 8; ++k) out << (k ? ", " : " ") << last.region_cuts[k];
+        out << (last.region_cuts.size() > 8 ? ", ..." : "") << " m in the last step, balanced by its collisions)";
+      }
+      out << ", "
           << last.border_events << " border events processed serially ("
           << (ev > 0 ? 100.0 * last.border_events / ev : 0.0) << " %), " << last.segments << " segments, "
           << last.undone << " events undone, " << last.rollbacks << " steps redone serially (collision limit)\n";

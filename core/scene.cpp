@@ -666,8 +666,9 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
       s.hs_max_collisions_per_particle = r.integer("max_collisions_per_particle", 1000, 1, 1000000000);
       s.hs_overlap_tolerance = r.number("overlap_tolerance", 1.0e-6, 0.0, 0.1, true);
       s.hs_event_search = r.string("event_search", "calendar", {"calendar", "tree", "heap"});
-      s.hs_processor = r.string("processor", "serial", {"serial", "parallel"});
+      s.hs_processor = r.string("processor", "auto", {"auto", "serial", "parallel"});
       s.hs_regions = static_cast<int>(r.integer("regions", 2, 1, 4096));
+      s.hs_region_cuts = r.string("region_cuts", "balanced", {"balanced", "equal"});
       r.finish();
     }
   }

@@ -15,6 +15,11 @@
 
 namespace dpm {
 
+// hard_sphere.processor = "auto": the parallel processor from this many
+// particles on, with two or more threads (docs/scenes.md: the crossover of
+// the 2-D benchmark gas lies between 5,000 and 10,000 particles on 2 threads)
+constexpr long kAutoParallelParticles = 10000;
+
 struct SceneError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
@@ -110,8 +115,9 @@ struct Scene {
   long hs_max_collisions_per_particle = 1000;  // per step DT: beyond it the run stops (exit 3)
   double hs_overlap_tolerance = 1.0e-6;   // fraction of the smaller diameter: beyond it the run stops (exit 3)
   std::string hs_event_search = "calendar";  // "calendar" (time buckets), "tree" (tournament tree) or "heap"
-  std::string hs_processor = "serial";    // "serial" (reference) or "parallel" (kernels/hard_sphere_regions.hpp)
+  std::string hs_processor = "auto";      // "serial" (reference), "parallel" (kernels/hard_sphere_regions.hpp) or "auto" (parallel from 10,000 particles on 2+ threads)
   int hs_regions = 2;                     // parallel processor: slabs along x
+  std::string hs_region_cuts = "balanced";  // parallel processor: slab borders at equal shares of the last step's collisions, or "equal" widths
 
   bool gravity = true;
   double gravity_acceleration = 9.81;  // m/s^2, along -y

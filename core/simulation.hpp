@@ -36,6 +36,7 @@ struct Ledger {
   long segments = 0, border_events = 0, undone = 0;
   long rollbacks = 0;  // steps redone by the serial reference (collision limit), cumulative
   int regions = 0, threads = 0;  // slabs and threads of the last step
+  std::vector<double> region_cuts;  // the last step's slab borders along x, m (empty: equal widths)
   // particle-gas coupling (0 in dry scenes)
   double from_gas = 0;          // E_drag of eq 4.11: work of the gas forces on the particles since t = 0, J (total = eq 4.12)
   long clipped_cells = 0;       // gas cells raised to gas.void_fraction_floor in the last deposit
@@ -82,6 +83,9 @@ class Simulation {
   virtual CollisionSpread collision_spread() const { return {}; }
   virtual std::size_t bytes() const = 0;  // device memory held by the state and lists
   virtual std::string backend() const = 0;
+  // The hard-sphere event processor that runs ("serial" or "parallel",
+  // hard_sphere.processor; "" for the soft-sphere model).
+  virtual std::string event_processor() const { return ""; }
   // The gas phase, or nullptr in a dry scene (which never builds one).
   virtual const GasSolver* gas() const { return nullptr; }
 };

@@ -9,10 +9,17 @@
 //
 // Regions and borders
 // -------------------
-// At the start of each step DT the domain is cut into K slabs of equal
-// width along x (hard_sphere.regions, default 2; the threads take the slabs
-// in turn, so any number of slabs runs on any number of threads, and the
-// counters of the series do not depend on the thread count). A particle is
+// At the start of each step DT the domain is cut into K slabs along x
+// (hard_sphere.regions, default 2; the threads take the slabs in turn, so
+// any number of slabs runs on any number of threads, and the counters of
+// the series do not depend on the thread count). The cuts
+// (hard_sphere.region_cuts) are at equal widths, or, by default, where
+// each slab held an equal share of the last step's collisions
+// (balanced_slab_cuts below): the concurrent phase lasts as long as its
+// busiest slab, and collisions gather where particles rest on each other
+// (a static zone at one wall of the bubble-injection bed holds 12-22 % of
+// them). The cuts depend only on the state and the counts of the last
+// step, never on timing, and any cuts give the serial result. A particle is
 // a *border* particle when one of its neighbour-list partners lies in
 // another slab, otherwise it is *interior* to its slab. Then:
 //  - an interior particle's list partners all lie in its own slab, so an
@@ -152,6 +159,48 @@ struct RegionStats {
   long undone = 0;         // events undone
 };
 
+// Slab borders for K slabs of a box of width `width` along x, placed so
+// that each slab holds an equal share of the particles' weights: particle i
+// at x(i) weighs 1 + count(i), count(i) its collisions in the last step
+// (the 1 stands for its share of the per-step work, and places the cuts by
+// particle numbers when nothing collided). The weights are summed over 1024
+// bins of equal width (at least 16 per slab); cut k is the first bin edge
+// at which the running sum reaches k/K of the total, held at least
+// width / (2K) from the previous cut and from the box's far side, so that
+// no slab gets so thin that most of its particles are border particles.
+// Integer sums and bin edges: the same cuts on any machine. Returns the
+// K - 1 cuts, ascending; particle i lies in slab r = the number of cuts
+// <= x(i).
+template <class X, class C>
+std::vector<double> balanced_slab_cuts(long n, const X& x, const C& count, double width, int K) {
+  std::vector<double> cuts;
+  if (K <= 1 || !(width > 0.0)) return cuts;
+  const int bins = 16 * K > 1024 ? 16 * K : 1024;
+  std::vector<long long> w(static_cast<size_t>(bins), 0);
+  long long total = 0;
+  for (long i = 0; i < n; ++i) {
+    int b = static_cast<int>(std::floor(x(i) / width * bins));
+    b = b < 0 ? 0 : b >= bins ? bins - 1 : b;
+    const long long wi = 1 + static_cast<long long>(count(i));
+    w[static_cast<size_t>(b)] += wi;
+    total += wi;
+  }
+  const double min_width = width / (2.0 * K);
+  long long run = 0;
+  int b = 0;
+  double prev = 0.0;
+  for (int k = 1; k < K; ++k) {
+    // the first edge (b + 1) with run(0..b) * K >= k * total
+    while (b < bins && (run + w[static_cast<size_t>(b)]) * K < k * total) run += w[static_cast<size_t>(b++)];
+    double cut = b < bins ? (b + 1) * (width / bins) : width;
+    if (cut < prev + min_width) cut = prev + min_width;
+    if (cut > width - (K - k) * min_width) cut = width - (K - k) * min_width;
+    cuts.push_back(cut);
+    prev = cut;
+  }
+  return cuts;
+}
+
 // Host views and records (as for SerialEventProcessor); Exec is the host
 // execution space whose threads run the slabs.
 template <class Exec, int D, class WV, class SV, class IV, class DV>
@@ -182,8 +231,10 @@ class RegionEventProcessor {
         border_(buffers.is_border), count_(buffers.count) {}
 
   // Processes every event of the step [0, horizon]; the records hold the
-  // first predictions. `regions`: the number of slabs (at least 1).
-  RegionStats run(long max_per_particle, int regions, CollisionTally& tally) {
+  // first predictions. `regions`: the number of slabs (at least 1);
+  // `cuts`: the regions - 1 slab borders along x, ascending
+  // (balanced_slab_cuts), or none for slabs of equal width.
+  RegionStats run(long max_per_particle, int regions, CollisionTally& tally, const std::vector<double>& cuts = {}) {
     const long n = in_.n;
     max_per_particle_ = max_per_particle;
     using Policy = Kokkos::TeamPolicy<Exec>;
@@ -211,16 +262,25 @@ class RegionEventProcessor {
     abort_.store(false);
     done_ = false;
     const double width = in_.length[0];
+    const bool by_cuts = K > 1 && cuts.size() == static_cast<size_t>(K - 1);
 
     SpinBarrier barrier(T);
     Kokkos::parallel_for(
         "dpm::hard_sphere::regions::run", Policy(1, T), [&](const Member& m) {
           const int rank = m.team_rank(), size = m.team_size();
           const long chunk = (n + size - 1) / size, i0 = rank * chunk, i1 = i0 + chunk < n ? i0 + chunk : n;
-          for (long i = i0; i < i1; ++i) {
-            const int r = static_cast<int>(std::floor(in_.rec[i].x[0] / width * K));
-            region_[i] = r < 0 ? 0 : r >= K ? K - 1 : r;
-          }
+          if (by_cuts)
+            for (long i = i0; i < i1; ++i) {
+              const double xi = in_.rec[i].x[0];
+              int r = 0;
+              while (r < K - 1 && !(xi < cuts[static_cast<size_t>(r)])) ++r;
+              region_[i] = r;
+            }
+          else
+            for (long i = i0; i < i1; ++i) {
+              const int r = static_cast<int>(std::floor(in_.rec[i].x[0] / width * K));
+              region_[i] = r < 0 ? 0 : r >= K ? K - 1 : r;
+            }
           barrier.wait();
           for (long i = i0; i < i1; ++i) {
             char b = 0;

@@ -74,7 +74,7 @@ int g_regions = 2;  // hard_sphere.regions of the "parallel" configuration
 std::string search_toml(const char* search) {
   if (std::string(search) == "parallel")
     return "[hard_sphere]\nprocessor = \"parallel\"\nregions = " + std::to_string(g_regions) + "\n";
-  return std::string("[hard_sphere]\nevent_search = \"") + search + "\"\n";
+  return std::string("[hard_sphere]\nprocessor = \"serial\"\nevent_search = \"") + search + "\"\n";
 }
 
 System gas_2d(long n_req, const char* search) {

@@ -19,6 +19,8 @@
 #include "../core/particles.hpp"
 #include "../core/scene.hpp"
 #include "../core/simulation.hpp"
+#include "../kernels/hard_sphere_regions.hpp"
+#include "determinism.hpp"
 #include "h5read.hpp"
 #include "helpers.hpp"
 #include "random_gas.hpp"
@@ -95,10 +97,12 @@ struct Outcome {
 // Runs the serial reference and the parallel processor on 1 thread
 // (Kokkos::Serial) and on the default space for `steps` steps, comparing
 // the full state and the counters after every step.
-Outcome compare(ParScene d, const HostParticles& p0, long steps, int regions) {
-  d.extra += "regions = " + std::to_string(regions) + "\n";
+// `cuts`: hard_sphere.region_cuts ("equal" widths, or "balanced" by the
+// last step's collisions).
+Outcome compare(ParScene d, const HostParticles& p0, long steps, int regions, const std::string& cuts) {
+  d.extra += "regions = " + std::to_string(regions) + "\nregion_cuts = \"" + cuts + "\"\n";
   const Scene ss = d.scene("serial"), sp = d.scene("parallel");
-  INFO(regions << " slabs");
+  INFO(regions << " slabs, cuts " << cuts);
   auto ref = make_simulation(ss, p0, "serial");
   auto p1 = make_simulation(sp, p0, "serial");
   auto p2 = make_simulation(sp, p0, "default");
@@ -177,8 +181,8 @@ HostParticles hex_gas(ParScene& d, long n, double diam, double phi, double speed
   return p;
 }
 
-void report(const char* what, int regions, const Outcome& o) {
-  WARN(what << ", " << regions << " slabs: " << o.collisions << " pair and " << o.wall_collisions
+void report(const char* what, int regions, const std::string& cuts, const Outcome& o) {
+  WARN(what << ", " << regions << " slabs (" << cuts << " cuts): " << o.collisions << " pair and " << o.wall_collisions
             << " wall collisions, " << o.border_events << " border events, " << o.segments << " segments, "
             << o.undone_serial << " (Serial) and " << o.undone_threads << " (2 threads) events undone, "
             << o.rollbacks << " steps redone serially");
@@ -199,9 +203,10 @@ TEST_CASE("parallel hard sphere: dense elastic disc gas (area fraction 0.6) equa
   d.dt = 5e-5;
   const HostParticles p = hex_gas(d, 400, 850e-6, 0.6, 0.5, 11);
   long undone_serial = 0;
+  for (const char* cuts : {"equal", "balanced"})
   for (int k : {2, 3, 7}) {
-    const Outcome o = compare(d, p, 40, k);
-    report("dense gas", k, o);
+    const Outcome o = compare(d, p, 40, k, cuts);
+    report("dense gas", k, cuts, o);
     CHECK(o.collisions > 2000);
     check_both_phases(o);
     undone_serial += o.undone_serial;
@@ -209,7 +214,7 @@ TEST_CASE("parallel hard sphere: dense elastic disc gas (area fraction 0.6) equa
   // the undo path runs, and deterministically: on Kokkos::Serial one thread
   // takes the slabs in index order, and a later slab that publishes an
   // earlier border event makes the earlier slabs undo (seen: 7, 5 and 0
-  // events with 2, 3 and 7 slabs; before the Serial stepper ran its slabs
+  // events with 2, 3 and 7 slabs of equal cuts; before the Serial stepper ran its slabs
   // on Kokkos::Serial they ran on the OpenMP threads there too)
   CHECK(undone_serial > 0);
 }
@@ -224,9 +229,10 @@ TEST_CASE("parallel hard sphere: inelastic rough gas under gravity equals the se
   d.species[0].placement = "{ kind = \"random\", region = [0.0, 0.05, 0.0, 0.05] }";
   const Scene s = d.scene("serial");
   const HostParticles p = random_gas(s, 0.5, 50.0, 5);
+  for (const char* cuts : {"equal", "balanced"})
   for (int k : {2, 4}) {
-    const Outcome o = compare(d, p, 120, k);
-    report("inelastic gas", k, o);
+    const Outcome o = compare(d, p, 120, k, cuts);
+    report("inelastic gas", k, cuts, o);
     CHECK(o.collisions > 200);
     CHECK(o.wall_collisions > 20);
     check_both_phases(o);
@@ -237,7 +243,7 @@ TEST_CASE("parallel hard sphere: a lattice with exactly simultaneous collisions 
           "[hard-sphere][parallel]") {
   // Dyadic sizes and speeds: rows of discs moving alternately left and right
   // meet pairwise at the same instant (exact ties, broken by the indices),
-  // then the outer ones reach the walls together. Slab borders at dyadic x
+  // then the outer ones reach the walls together. Slab borders (equal cuts) at dyadic x
   // (16 and 8 slabs of a 32-diameter box) pass exactly through lattice
   // columns.
   ParScene d;
@@ -252,9 +258,10 @@ TEST_CASE("parallel hard sphere: a lattice with exactly simultaneous collisions 
       const double u = (i % 2 == 0 ? 1.0 : -1.0), w = (j % 2 == 0 ? 1.0 : -1.0) * 0.5;
       b.push_back({{(i + 1) * s, (j + 1) * s, 0}, {u, (i % 3 == 0) ? w : 0.0, 0}});
     }
+  for (const char* cuts : {"equal", "balanced"})
   for (int k : {2, 3, 8}) {
-    const Outcome o = compare(d, bodies(sc, b), 120, k);
-    report("lattice", k, o);
+    const Outcome o = compare(d, bodies(sc, b), 120, k, cuts);
+    report("lattice", k, cuts, o);
     CHECK(o.collisions > 200);
     CHECK(o.wall_collisions > 20);
     check_both_phases(o);
@@ -272,7 +279,8 @@ TEST_CASE("parallel hard sphere: Newton's cradle across slab borders and the thr
   std::vector<Body> b;
   // a chain of 30 nearly touching discs from x = 0.02 to 0.137 m, indices
   // descending along the chain, hit by a fast disc: the momentum crosses
-  // the borders at 0.1 m (2 slabs) or 0.067 and 0.133 m (3 slabs)
+  // the borders at 0.1 m (2 slabs) or 0.067 and 0.133 m (3 slabs) with
+  // equal cuts, and somewhere along it with balanced ones
   const int chain = 30;
   for (int k = chain - 1; k >= 0; --k) b.push_back({{0.02 + k * (D + gap), 0.01, 0}, {0, 0, 0}});
   b.push_back({{0.01, 0.01, 0}, {1.0, 0, 0}});
@@ -281,9 +289,10 @@ TEST_CASE("parallel hard sphere: Newton's cradle across slab borders and the thr
   b.push_back({{X, Y + dy + 1e-4, 0}, {0, -1.0, 0}});
   b.push_back({{X - dx, Y, 0}, {0, 0, 0}});
   b.push_back({{X + dx, Y, 0}, {0, 0, 0}});
+  for (const char* cuts : {"equal", "balanced"})
   for (int k : {2, 3}) {
-    const Outcome o = compare(d, bodies(sc, b), 40, k);
-    report("cradle", k, o);
+    const Outcome o = compare(d, bodies(sc, b), 40, k, cuts);
+    report("cradle", k, cuts, o);
     CHECK(o.collisions >= chain + 2);
     check_both_phases(o);
   }
@@ -312,9 +321,10 @@ TEST_CASE("parallel hard sphere: a polydisperse 3-D flat bed with friction equal
   d.species = sp;
   const Scene s = d.scene("serial");
   const HostParticles p = random_gas(s, 1.0, 30.0, 9);
+  for (const char* cuts : {"equal", "balanced"})
   for (int k : {2, 5}) {
-    const Outcome o = compare(d, p, 100, k);
-    report("3-D flat bed", k, o);
+    const Outcome o = compare(d, p, 100, k, cuts);
+    report("3-D flat bed", k, cuts, o);
     CHECK(o.collisions > 300);
     check_both_phases(o);
   }
@@ -354,8 +364,8 @@ TEST_CASE("parallel hard sphere: a dense inelastic cluster up to the step where 
   for (int k : {2, 3}) {
     INFO(k << " slabs");
     ParScene dp = d;
-    const Outcome o = compare(dp, p0, fail_step - 1, k);
-    report("inelastic cluster", k, o);
+    const Outcome o = compare(dp, p0, fail_step - 1, k, "balanced");
+    report("inelastic cluster", k, "balanced", o);
     check_both_phases(o);
     dp.extra += "regions = " + std::to_string(k) + "\n";
     const Scene sp = dp.scene("parallel");
@@ -451,4 +461,140 @@ processor = ")") + processor + "\"\n";
   const long nrows = read_count(dir.file("p2") + f, "series/count");
   const auto coll = read_doubles(dir.file("p2") + f, "series/collisions");
   CHECK(coll[nrows - 1] > 100);
+}
+
+TEST_CASE("parallel hard sphere: balanced slab cuts split the weights evenly, by an independent count",
+          "[hard-sphere][parallel]") {
+  const double W = 0.195;
+  Rng rng(21);
+  for (int round = 0; round < 200; ++round) {
+    const int K = 2 + round % 5;
+    const long n = 50 + static_cast<long>(rng.uniform() * 3000);
+    std::vector<double> x(n);
+    std::vector<long> c(n);
+    // a lopsided bed: a hot zone of heavy collisions at a random place
+    const double hot = rng.uniform() * W, hot_w = 0.02 * W;
+    for (long i = 0; i < n; ++i) {
+      x[i] = rng.uniform() * W;
+      c[i] = std::fabs(x[i] - hot) < hot_w ? static_cast<long>(rng.uniform() * 1000) : static_cast<long>(rng.uniform() * 3);
+    }
+    if (round % 7 == 0) std::fill(c.begin(), c.end(), 0L);  // a first step: by particle numbers
+    const auto cuts =
+        balanced_slab_cuts(n, [&](long i) { return x[i]; }, [&](long i) { return c[i]; }, W, K);
+    INFO("round " << round << ", K = " << K << ", n = " << n);
+    REQUIRE(cuts.size() == static_cast<size_t>(K - 1));
+    // each slab at least W / (2K) wide
+    const double m = W / (2.0 * K);
+    double prev = 0.0;
+    for (double cut : cuts) {
+      CHECK(cut >= prev + m * (1 - 1e-12));
+      prev = cut;
+    }
+    CHECK(W - prev >= m * (1 - 1e-12));
+    // the weight left of each cut, counted particle by particle: at least
+    // k/K of the total, and short of it by less than one bin's weight
+    // before the cut's bin edge (unless the width limit moved the cut)
+    long long total = 0;
+    for (long i = 0; i < n; ++i) total += 1 + c[i];
+    const double bin = W / 1024.0;
+    for (int k = 1; k < K; ++k) {
+      const double cut = cuts[k - 1];
+      long long left = 0, before = 0;  // x < cut, x < cut - bin
+      for (long i = 0; i < n; ++i) {
+        if (x[i] < cut) left += 1 + c[i];
+        if (x[i] < cut - bin) before += 1 + c[i];
+      }
+      const bool limited = std::fabs(cut - (k * m)) < 1e-12 || std::fabs(cut - (W - (K - k) * m)) < 1e-12 ||
+                           (k > 1 && std::fabs(cut - cuts[k - 2] - m) < 1e-12);
+      if (limited) continue;
+      CHECK(left * K >= k * total);
+      CHECK(before * K < k * total);
+    }
+  }
+  // a hot zone against the right wall: the cut follows it, up to the limit
+  std::vector<double> x;
+  std::vector<long> c;
+  for (int i = 0; i < 1000; ++i) {
+    x.push_back((i + 0.5) * W / 1000);
+    c.push_back(x.back() > 0.9 * W ? 10000 : 0);
+  }
+  const auto cuts = balanced_slab_cuts(
+      1000, [&](long i) { return x[i]; }, [&](long i) { return c[i]; }, W, 2);
+  REQUIRE(cuts.size() == 1);
+  CHECK(cuts[0] == Approx(0.75 * W));  // held W / 4 from the right wall
+  const auto cuts3 = balanced_slab_cuts(
+      1000, [&](long i) { return x[i]; }, [&](long) { return 0L; }, W, 3);
+  REQUIRE(cuts3.size() == 2);
+  CHECK(cuts3[0] == Approx(W / 3).margin(W / 1024));  // uniform: equal widths, to a bin
+  CHECK(cuts3[1] == Approx(2 * W / 3).margin(W / 1024));
+}
+
+TEST_CASE("hard sphere: processor \"auto\" takes the parallel processor from 10,000 particles on 2 threads, "
+          "with the same output bits as the serial one on 1 thread",
+          "[hard-sphere][parallel][determinism]") {
+  using namespace dpm::test;
+  ScratchDir dir("hs-auto");
+  auto scene = [](long count, const std::string& processor) {
+    std::ostringstream o;
+    o << R"([scene]
+name = "hsauto"
+dimension = 2
+duration = 0.02
+seed = 5
+[domain]
+width = 0.12
+height = 0.12
+[time]
+dt = 1.0e-4
+output_interval = 0.005
+[particles]
+model = "hard-sphere"
+[[particles.species]]
+name = "glass"
+density = 2500.0
+diameter = 850e-6
+count = )" << count << R"(
+placement = { kind = "random", region = [0.0, 0.12, 0.0, 0.12] }
+initial_velocity = [0.2, -0.3]
+[collisions]
+restitution = 0.9
+friction = 0.2
+)";
+    if (!processor.empty()) o << "[hard_sphere]\nprocessor = \"" << processor << "\"\n";
+    return o.str();
+  };
+  const std::string big = dir.write("hsauto.toml", scene(10000, ""));
+  const std::string small = dir.write("hsauto_small.toml", scene(9999, ""));
+  const std::string ser = dir.write("hsauto_serial.toml", scene(10000, "serial"));
+  auto r1 = run_dpm("run " + big + " --threads 1 --out " + dir.file("t1"));
+  auto r2 = run_dpm("run " + big + " --threads 2 --out " + dir.file("t2"));
+  auto rb = run_dpm("run " + big + " --backend serial --out " + dir.file("bs"));
+  auto rm = run_dpm("run " + small + " --threads 2 --out " + dir.file("small"));
+  auto rs = run_dpm("run " + ser + " --threads 2 --out " + dir.file("s"));
+  INFO(r1.output + r2.output + rb.output + rm.output + rs.output);
+  REQUIRE(r1.exit_code == 0);
+  REQUIRE(r2.exit_code == 0);
+  REQUIRE(rb.exit_code == 0);
+  REQUIRE(rm.exit_code == 0);
+  REQUIRE(rs.exit_code == 0);
+  CHECK(r2.output.find("event processor: parallel") != std::string::npos);
+  CHECK(r2.output.find("parallel events: 2 slabs on 2 threads") != std::string::npos);
+  CHECK(r1.output.find("event processor: serial") != std::string::npos);
+  CHECK(rb.output.find("event processor: serial") != std::string::npos);
+  CHECK(rm.output.find("event processor: serial") != std::string::npos);
+  CHECK(rs.output.find("event processor") == std::string::npos);  // chosen by the scene: not reported
+  const std::string f = "/hsauto.h5";
+  const std::vector<std::string> cols = {"particles/position", "particles/velocity", "particles/angular_velocity",
+                                         "series/total", "series/collisions", "series/wall_collisions",
+                                         "series/step_collisions", "series/dissipated_normal",
+                                         "series/dissipated_tangential", "series/list_rebuilds"};
+  require_bitwise_equal(dir.file("t1") + f, dir.file("t2") + f, cols);
+  require_bitwise_equal(dir.file("t1") + f, dir.file("bs") + f, cols);
+  require_bitwise_equal(dir.file("t1") + f, dir.file("s") + f, cols);
+  const auto coll = read_doubles(dir.file("t2") + f, "series/collisions");
+  CHECK(coll[read_count(dir.file("t2") + f, "series/count") - 1] > 1000);  // the processors did work
+  // the parallel processor's counters are not written with "auto" (they
+  // would depend on the thread count), nor with "serial"
+  CHECK_THROWS(read_doubles(dir.file("t2") + f, "series/step_segments"));
+  CHECK_THROWS(read_doubles(dir.file("s") + f, "series/step_border_events"));
 }

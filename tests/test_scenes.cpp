@@ -71,8 +71,9 @@ const std::vector<Malformed> kMalformed = {
     {"hard_sphere_max_collisions.toml", "hard_sphere.max_collisions_per_particle", 29, "must lie in [1, 1000000000], got 0"},
     {"hard_sphere_elastic_below.toml", "hard_sphere.elastic_below", 29, "must lie in [0, 1000] m/s, got -0.0001"},
     {"hard_sphere_event_search.toml", "hard_sphere.event_search", 29, "must be one of \"calendar\", \"tree\", \"heap\", got \"list\""},
-    {"hard_sphere_processor.toml", "hard_sphere.processor", 29, "must be one of \"serial\", \"parallel\", got \"cells\""},
+    {"hard_sphere_processor.toml", "hard_sphere.processor", 29, "must be one of \"auto\", \"serial\", \"parallel\", got \"cells\""},
     {"hard_sphere_regions.toml", "hard_sphere.regions", 29, "must lie in [1, 4096], got -1"},
+    {"hard_sphere_region_cuts.toml", "hard_sphere.region_cuts", 29, "must be one of \"balanced\", \"equal\", got \"quantile\""},
     {"region_entries.toml", "particles.species[0].placement.region", 23, "must have 4 entries, got 6"},
     {"too_big.toml", "particles.species[0].diameter", 21, "do not fit in the domain"},
     {"dt_too_long.toml", "time.dt", 12, "longer than scene.duration"},
@@ -399,8 +400,9 @@ TEST_CASE("the hard-sphere model: [hard_sphere] defaults, and [soft_sphere] is o
   CHECK(h.hs_max_collisions_per_particle == 1000);
   CHECK(h.hs_overlap_tolerance == 1.0e-6);
   CHECK(h.hs_event_search == "calendar");  // the fastest of the three (docs/performance.md)
-  CHECK(h.hs_processor == "serial");  // the faster one on this machine (docs/performance.md)
+  CHECK(h.hs_processor == "auto");  // parallel from 10,000 particles on 2+ threads (docs/performance.md)
   CHECK(h.hs_regions == 2);
+  CHECK(h.hs_region_cuts == "balanced");  // 11-13 % less event time in the bubble bed (docs/performance.md)
   // a stiffness far too high for the contact sub-step is an error for the
   // soft-sphere model only
   const std::vector<std::string> stiff = {"soft_sphere.normal_stiffness=1e12"};
