@@ -41,10 +41,13 @@ foreach(src ${DPM_TEST_SOURCES})
     target_compile_options(${name} PRIVATE -ffp-contract=off)
   endif()
   # the lane form of the pair prediction as the stepper's TUs build it
-  # (core/CMakeLists.txt): vectorised sqrt
+  # (core/CMakeLists.txt): vectorised sqrt, and no floating-point
+  # contraction, under which the lane form and predict_pair are the same
+  # IEEE operations (with contraction the compiler may fuse them differently
+  # in the two, and the bits then depend on the optimiser)
   if(name STREQUAL "test_hard_sphere_law" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang"
      AND NOT CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
-    target_compile_options(${name} PRIVATE -fno-math-errno)
+    target_compile_options(${name} PRIVATE -fno-math-errno -ffp-contract=off)
   endif()
   # The environment is set on the discovered tests by a script of our own:
   # catch_discover_tests(... PROPERTIES ENVIRONMENT "a;b;c") flattens the
