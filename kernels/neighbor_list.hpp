@@ -20,8 +20,12 @@
 // through the permutation. Label family: dpm::neighbor.
 #include <Kokkos_Core.hpp>
 
+#include <algorithm>
+#include <string>
+
 #include "binning.hpp"
 #include "laws/vec.hpp"
+#include "particle_views.hpp"
 
 namespace dpm {
 
@@ -49,10 +53,16 @@ struct NeighborList {
   Kokkos::View<double* [D], mem> own_force;
   Kokkos::View<double* [R], mem> own_torque;
   int owned = 0;
+  // the build's working buffers, kept from build to build: the positions
+  // and radii in cell order, and each particle's candidates (a row of
+  // `capacity` entries) found by the counting search for the fill pass
+  Kokkos::View<double* [D + 1], mem> cell_xr;
+  Kokkos::View<int*, mem> scratch;
+  int capacity = 16;  // grows when a build needs more
   std::size_t bytes() const {
-    return (offset.span() + partner.span() + slot.span() + first_slot.span()) * sizeof(int) +
+    return (offset.span() + partner.span() + slot.span() + first_slot.span() + scratch.span()) * sizeof(int) +
            (xi.span() + sqrt_meff.span() + force.span() + arm.span() + x_build.span() + own_force.span() +
-            own_torque.span()) * sizeof(double);
+            own_torque.span() + cell_xr.span()) * sizeof(double);
   }
   long entries() const { return static_cast<long>(partner.extent(0)); }
 };
@@ -61,14 +71,20 @@ struct BoxGeometry {
   double length[3] = {0, 0, 0};
 };
 
-// Calls f(partner) for every candidate of particle i in a fixed order: the
-// stencil cells in index order, ascending index inside a cell, then walls.
-template <int D, class XView, class RView, class CellStart, class Sorted, class F>
-KOKKOS_INLINE_FUNCTION void for_each_candidate(const int i, const XView& x, const RView& r, const double skin,
-                                               const BoxGeometry& b, const CellGrid<D>& grid,
-                                               const CellStart& cell_start, const Sorted& sorted, F&& f) {
-  const double ri = r(i);
-  const int cx = grid.coord(x(i, 0), 0), cy = grid.coord(x(i, 1), 1), cz = D == 3 ? grid.coord(x(i, D - 1), 2) : 0;
+// Calls f(p, in) for every candidate p of particle i in a fixed order: the
+// stencil cells in index order, ascending index inside a cell, then walls;
+// `in`: p is a partner (centre distance below r_i + r_p + skin, a wall
+// closer than r_i + skin). The candidates' positions and radii are read
+// from xr, their copy in cell order (entry q is particle sorted(q)): a
+// cell is one run of memory.
+template <int D, class XView, class XR, class CellStart, class Sorted, class F>
+KOKKOS_INLINE_FUNCTION void for_each_candidate_flagged(const int i, const XView& x, const double ri, const XR& xr,
+                                                       const double skin, const BoxGeometry& b,
+                                                       const CellGrid<D>& grid, const CellStart& cell_start,
+                                                       const Sorted& sorted, F&& f) {
+  double xi[D];
+  for (int k = 0; k < D; ++k) xi[k] = x(i, k);
+  const int cx = grid.coord(xi[0], 0), cy = grid.coord(xi[1], 1), cz = D == 3 ? grid.coord(xi[D - 1], 2) : 0;
   const int z0 = D == 3 ? (cz > 0 ? cz - 1 : 0) : 0;
   const int z1 = D == 3 ? (cz + 1 < grid.n[2] ? cz + 1 : cz) : 0;
   for (int l = z0; l <= z1; ++l)
@@ -80,53 +96,90 @@ KOKKOS_INLINE_FUNCTION void for_each_candidate(const int i, const XView& x, cons
           if (j == i) continue;
           double d2 = 0.0;
           for (int k = 0; k < D; ++k) {
-            const double d = x(j, k) - x(i, k);
+            const double d = xr(q, k) - xi[k];
             d2 += d * d;
           }
-          const double cut = ri + r(j) + skin;
-          if (d2 < cut * cut) f(j);
+          const double cut = ri + xr(q, D) + skin;
+          f(j, d2 < cut * cut);
         }
       }
   for (int w = 0; w < 2 * D; ++w) {
     const int axis = w / 2;
-    const double gap = (w % 2 == 0) ? x(i, axis) : b.length[axis] - x(i, axis);
-    if (gap < ri + skin) f(wall_partner(w));
+    const double gap = (w % 2 == 0) ? xi[axis] : b.length[axis] - xi[axis];
+    f(wall_partner(w), gap < ri + skin);
   }
+}
+// Calls f(partner) for every partner of particle i, in the same order.
+template <int D, class XView, class XR, class CellStart, class Sorted, class F>
+KOKKOS_INLINE_FUNCTION void for_each_candidate(const int i, const XView& x, const double ri, const XR& xr,
+                                               const double skin, const BoxGeometry& b, const CellGrid<D>& grid,
+                                               const CellStart& cell_start, const Sorted& sorted, F&& f) {
+  for_each_candidate_flagged<D>(i, x, ri, xr, skin, b, grid, cell_start, sorted, [&](int p, bool in) {
+    if (in) f(p);
+  });
 }
 
 // Rebuilds `nl` for positions x (radius r, mass m): pairs with centre
 // distance below r_i + r_j + skin, walls closer than r_i + skin. The
-// tangential displacements of the previous list are carried over.
+// tangential displacements of the previous list are carried over. One
+// search per particle: the counting pass keeps the partners in a scratch
+// row of nl.capacity entries, from which the fill pass builds the list; a
+// particle with capacity partners or more is searched again by the fill
+// pass, and the capacity grows for the next build. The list (entries, order, slots) does
+// not depend on the capacity.
 template <class Space, int D, class XView, class RView>
 void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long n, double skin, const BoxGeometry& box,
                          const CellGrid<D>& grid, const CellList<Space>& cl, NeighborList<Space, D>& nl) {
   using mem = typename Space::memory_space;
   constexpr int R = SpinDim<D>::value;
+  const auto no_init = [](const char* label) { return Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)); };
   const NeighborList<Space, D> old = nl;
   NeighborList<Space, D> fresh;
-  fresh.offset = Kokkos::View<int*, mem>("dpm::neighbor::offset", n + 1);
+  fresh.offset = Kokkos::View<int*, mem>(no_init("dpm::neighbor::offset"), n + 1);
   const bool same_n = old.x_build.extent(0) == static_cast<size_t>(n);
   fresh.x_build = same_n ? old.x_build : Kokkos::View<double* [D], mem>("dpm::neighbor::x_build", n);
   fresh.own_force = same_n ? old.own_force : Kokkos::View<double* [D], mem>("dpm::neighbor::own_force", n);
   fresh.own_torque = same_n ? old.own_torque : Kokkos::View<double* [R], mem>("dpm::neighbor::own_torque", n);
+  fresh.capacity = old.capacity > 0 ? old.capacity : 16;
+  const int cap = fresh.capacity;
+  fresh.cell_xr = same_n ? old.cell_xr : Kokkos::View<double* [D + 1], mem>(no_init("dpm::neighbor::cell_xr"), n);
+  fresh.scratch = old.scratch.extent(0) == static_cast<size_t>(n) * cap
+                      ? old.scratch
+                      : Kokkos::View<int*, mem>(no_init("dpm::neighbor::scratch"), static_cast<size_t>(n) * cap);
   auto offset = fresh.offset;
   auto cell_start = cl.cell_start;
   auto sorted = cl.sorted;
+  auto cell_xr = fresh.cell_xr;
+  auto scratch = fresh.scratch;
   const BoxGeometry b = box;
-  // counts of entries and of owned entries per particle, then offsets
-  Kokkos::View<int*, mem> counts("dpm::neighbor::counts", n), owned_counts("dpm::neighbor::owned_counts", n);
+  // positions and radii in cell order: the searches read a cell in sequence
+  Kokkos::parallel_for(
+      "dpm::neighbor::order", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long q) {
+        const int j = sorted(q);
+        for (int k = 0; k < D; ++k) cell_xr(q, k) = x(j, k);
+        cell_xr(q, D) = r(j);
+      });
+  const Rows<const double, D + 1> xr(cell_xr);
+  // counts of entries and of owned entries per particle (the candidates kept
+  // in the particle's scratch row), then offsets
+  Kokkos::View<int*, mem> counts(no_init("dpm::neighbor::counts"), n), owned_counts(no_init("dpm::neighbor::owned_counts"), n);
   Kokkos::parallel_for(
       "dpm::neighbor::count", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
+        const long row = ii * cap;
         int cnt = 0, own = 0;
-        for_each_candidate<D>(i, x, r, skin, b, grid, cell_start, sorted, [&](int p) {
-          ++cnt;
-          if (owns(i, p)) ++own;
+        // without branches on `in`: every candidate is written to the next
+        // free place of the row (the last one when the row is full), which
+        // the next partner overwrites
+        for_each_candidate_flagged<D>(i, x, r(i), xr, skin, b, grid, cell_start, sorted, [&](int p, bool in) {
+          scratch(row + (cnt < cap ? cnt : cap - 1)) = p;
+          cnt += in ? 1 : 0;
+          own += (in & owns(i, p)) ? 1 : 0;
         });
         counts(i) = cnt;
         owned_counts(i) = own;
       });
-  Kokkos::View<int*, mem> first_slot("dpm::neighbor::first_slot", n + 1);
+  Kokkos::View<int*, mem> first_slot(no_init("dpm::neighbor::first_slot"), n + 1);
   fresh.first_slot = first_slot;
   Kokkos::parallel_scan(
       "dpm::neighbor::offsets", Kokkos::RangePolicy<Space>(0, n + 1),
@@ -146,10 +199,12 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   Kokkos::deep_copy(total, Kokkos::subview(offset, n));
   Kokkos::deep_copy(owned, Kokkos::subview(first_slot, n));
   fresh.owned = owned;
-  fresh.partner = Kokkos::View<int*, mem>("dpm::neighbor::partner", total);
-  fresh.slot = Kokkos::View<int*, mem>("dpm::neighbor::slot", total);
-  fresh.xi = Kokkos::View<double* [D], mem>("dpm::neighbor::xi", owned);
-  fresh.sqrt_meff = Kokkos::View<double*, mem>("dpm::neighbor::sqrt_meff", owned);
+  // every entry of these is written below (force and arm are written by the
+  // next contact pass, and start at zero)
+  fresh.partner = Kokkos::View<int*, mem>(no_init("dpm::neighbor::partner"), total);
+  fresh.slot = Kokkos::View<int*, mem>(no_init("dpm::neighbor::slot"), total);
+  fresh.xi = Kokkos::View<double* [D], mem>(no_init("dpm::neighbor::xi"), owned);
+  fresh.sqrt_meff = Kokkos::View<double*, mem>(no_init("dpm::neighbor::sqrt_meff"), owned);
   fresh.force = Kokkos::View<double* [D], mem>("dpm::neighbor::force", owned);
   fresh.arm = Kokkos::View<double* [R], mem>("dpm::neighbor::arm", owned);
   auto partner = fresh.partner;
@@ -169,7 +224,7 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
         const int i = static_cast<int>(ii);
         int q = first_slot(i);
         int e_own = offset(i), e_mirror = offset(i) + (first_slot(i + 1) - first_slot(i));
-        for_each_candidate<D>(i, x, r, skin, b, grid, cell_start, sorted, [&](int p) {
+        auto put = [&](int p) {
           if (owns(i, p)) {
             const int e = e_own++;
             partner(e) = p;
@@ -187,7 +242,12 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
           } else {
             partner(e_mirror++) = p;
           }
-        });
+        };
+        const int cnt = offset(i + 1) - offset(i);
+        if (cnt < cap)  // (a full row may have been overwritten by later candidates)
+          for (int m = 0; m < cnt; ++m) put(scratch(ii * cap + m));
+        else
+          for_each_candidate<D>(i, x, r(i), xr, skin, b, grid, cell_start, sorted, put);
         for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
       });
   // each mirror entry (j -> i, j > i) takes the slot of its owner's entry
@@ -204,6 +264,21 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
             }
         }
       });
+  // the next build keeps every particle's candidates in its row, unless a
+  // few particles have far more than the others (a size mixture): those
+  // are searched twice rather than every particle given their room
+  int most = 0;
+  Kokkos::parallel_reduce(
+      "dpm::neighbor::most", Kokkos::RangePolicy<Space>(0, n),
+      KOKKOS_LAMBDA(const long i, int& m) {
+        const int c = offset(i + 1) - offset(i);
+        if (c > m) m = c;
+      },
+      Kokkos::Max<int>(most));
+  if (most >= cap) {
+    const long mean = n > 0 ? (total + n - 1) / n : 0;
+    fresh.capacity = static_cast<int>(std::max<long>(cap, std::min<long>(most + most / 4 + 4, 3 * mean + 16)));
+  }
   nl = fresh;  // the old list is released here
 }
 

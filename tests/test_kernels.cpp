@@ -118,9 +118,11 @@ struct Built {
   BoxGeometry box;
 };
 
+// `capacity`: the list's scratch row length before the build (0: the default)
 template <class Space, int D>
-Built<Space, D> build(const Cloud<D>& c, double skin) {
+Built<Space, D> build(const Cloud<D>& c, double skin, int capacity = 0) {
   Built<Space, D> b;
+  if (capacity > 0) b.nl.capacity = capacity;
   b.p = to_views<Space, D>(c, 7);
   for (int k = 0; k < 3; ++k) b.box.length[k] = k < D ? c.L[k] : 0.0;
   b.grid = make_cell_grid<D>(b.box.length, 2 * 0.75e-3 + skin);
@@ -161,6 +163,33 @@ void check_binning_and_list() {
     if (got != brute_partners<D>(c, i, skin)) ++mismatches;
   }
   CHECK(mismatches == 0);
+  // the list does not depend on the build's scratch capacity: rows too short
+  // for most particles (their candidates are searched a second time) give
+  // the same arrays, bit for bit, and the capacity grows for the next build
+  auto small = build<Space, D>(c, skin, 3);
+  CHECK(small.nl.capacity > 3);
+  auto same_ints = [](const auto& a, const auto& b2) {
+    auto ha = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), a);
+    auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b2);
+    if (ha.span() != hb.span()) return false;
+    for (size_t k = 0; k < ha.span(); ++k)
+      if (!(ha.data()[k] == hb.data()[k])) return false;
+    return true;
+  };
+  CHECK(same_ints(small.nl.offset, b.nl.offset));
+  CHECK(same_ints(small.nl.partner, b.nl.partner));
+  CHECK(same_ints(small.nl.slot, b.nl.slot));
+  CHECK(same_ints(small.nl.first_slot, b.nl.first_slot));
+  CHECK(same_ints(small.nl.sqrt_meff, b.nl.sqrt_meff));
+  long most = 0;
+  for (long i = 0; i < c.n(); ++i) most = std::max<long>(most, off(i + 1) - off(i));
+  INFO("most entries of a particle: " << most);
+  CHECK(most >= 3);  // the short rows were exercised
+  // a rebuild with the grown capacity, the same positions: the same list
+  build_neighbor_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid,
+                                small.cl, small.nl);
+  CHECK(same_ints(small.nl.partner, b.nl.partner));
+  CHECK(same_ints(small.nl.slot, b.nl.slot));
 }
 
 // contact force of every particle by an O(N^2) host loop over the same law
