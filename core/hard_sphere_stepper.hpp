@@ -12,8 +12,11 @@
 //      involved (lazy update) and re-predicting their neighbours:
 //      hard_sphere.processor = "serial": the reference        [host, serial]
 //      "parallel": slabs of the domain process their interior events
-//      concurrently, border events serially, with an undo log
+//      concurrently, border events serially, with an undo log; the slab
+//      borders balanced by the last step's collisions
 //      (kernels/hard_sphere_regions.hpp)                       [host, threads]
+//      "auto" (default): "parallel" from kAutoParallelParticles particles
+//      on 2 or more threads, else "serial"
 //   4. every particle moved to the end of DT (state from records)  [kernel]
 //   5. checks: NaN, overlaps of list pairs and walls beyond
 //      hard_sphere.overlap_tolerance, and, when a particle has moved

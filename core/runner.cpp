@@ -264,6 +264,14 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
       out << "  elastic below (MINCO) " << s.hs_elastic_below << " m/s; at most " << s.hs_max_collisions_per_particle
           << " collisions per particle per step; overlap tolerance " << s.hs_overlap_tolerance
           << " of the smaller diameter; event search " << s.hs_event_search << "\n";
+      out << "  event processor " << s.hs_processor;
+      if (s.hs_processor == "auto")
+        out << " (the parallel one from " << kAutoParallelParticles << " particles on 2 or more threads: "
+            << (p.size() >= kAutoParallelParticles ? "parallel" : "serial") << " here with 2 or more threads)";
+      if (s.hs_processor == "parallel" || (s.hs_processor == "auto" && p.size() >= kAutoParallelParticles))
+        out << "; parallel: " << s.hs_regions << " slabs along x, borders " << s.hs_region_cuts
+            << (s.hs_region_cuts == "balanced" ? " by the last step's collisions" : " widths");
+      out << "\n";
       if (s.dimension == 3) {
         double d = 0.0;
         for (const auto& sp : s.species) d = std::max(d, sp.diameter);

@@ -583,6 +583,14 @@ friction = 0.2
   CHECK(rb.output.find("event processor: serial") != std::string::npos);
   CHECK(rm.output.find("event processor: serial") != std::string::npos);
   CHECK(rs.output.find("event processor") == std::string::npos);  // chosen by the scene: not reported
+  // dpm check says which one a run on 2 or more threads takes
+  auto cb = run_dpm("check " + big), cm = run_dpm("check " + small);
+  INFO(cb.output + cm.output);
+  CHECK(cb.output.find("event processor auto (the parallel one from 10000 particles on 2 or more threads: "
+                       "parallel here") != std::string::npos);
+  CHECK(cb.output.find("2 slabs along x, borders balanced") != std::string::npos);
+  CHECK(cm.output.find("serial here") != std::string::npos);
+  CHECK(cm.output.find("slabs along x") == std::string::npos);
   const std::string f = "/hsauto.h5";
   const std::vector<std::string> cols = {"particles/position", "particles/velocity", "particles/angular_velocity",
                                          "series/total", "series/collisions", "series/wall_collisions",
