@@ -71,7 +71,6 @@ class HardSphereStepper final : public Simulation {
     upload_particles<Space, D>(hp, p_);
     recs_.allocate(n);
     per_particle_.assign(static_cast<size_t>(n), 0);
-    last_counts_.assign(static_cast<size_t>(n), 0);
     diss_ = Kokkos::View<double**, mem>("dpm::hard_sphere::dissipated", n, 2);
     parallel_ = s.hs_processor == "parallel" ||
                 (s.hs_processor == "auto" && n >= kAutoParallelParticles && HostExec().concurrency() >= 2);
@@ -368,25 +367,25 @@ class HardSphereStepper final : public Simulation {
       Proc proc(in, w, mass, sp, pair_, wall_, S_, diss, buffers);
       const int K = scene_.hs_regions;
       std::vector<double> cuts;
-      if (K > 1 && scene_.hs_region_cuts == "balanced")
+      if (K > 1 && scene_.hs_region_cuts == "balanced") {
+        // the buffers still hold each particle's collisions of the last
+        // step (none before the first; a step stopped at the collision
+        // limit ends the run)
+        const std::vector<long>& last = buffers.count;
+        const bool have = last.size() == static_cast<size_t>(in.n);
         cuts = balanced_slab_cuts(
-            in.n, [&](long i) { return rec(i).x[0]; }, [&](long i) { return last_counts_[i]; }, box_.length[0], K);
+            in.n, [&](long i) { return rec(i).x[0]; }, [&](long i) { return have ? last[i] : 0L; }, box_.length[0],
+            K);
+      }
       stats = proc.run(scene_.hs_max_collisions_per_particle, K, tally_, cuts);
       cuts_ = cuts;
       if (!stats.limit)  // (else the step is redone by the serial reference, which counts it)
-        for (size_t i = 0; i < buffers.count.size(); ++i) {
-          per_particle_[i] += buffers.count[i];
-          last_counts_[i] = buffers.count[i];
-        }
+        for (size_t i = 0; i < buffers.count.size(); ++i) per_particle_[i] += buffers.count[i];
     } else {
       SerialEventProcessor<D, WV, SV, IV, DV> proc(in, w, mass, sp, pair_, wall_, S_,
                                                    event_search(), diss, &workspace_);
       proc.run(scene_.hs_max_collisions_per_particle, tally_, limit);
-      std::fill(last_counts_.begin(), last_counts_.end(), 0L);
-      workspace_.for_each_count([&](int i, long c) {
-        per_particle_[i] += c;
-        last_counts_[i] = c;
-      });
+      workspace_.for_each_count([&](int i, long c) { per_particle_[i] += c; });
     }
     Kokkos::deep_copy(recs_.rec, rec);
     Kokkos::deep_copy(p_.w, w);
@@ -554,7 +553,6 @@ class HardSphereStepper final : public Simulation {
   CollisionTally tally_;
   SerialEventWorkspace workspace_;  // the serial processor's buffers, kept across steps
   std::vector<long> per_particle_;  // collisions of each particle since t = 0 (collision_spread)
-  std::vector<long> last_counts_;   // ... in the last step (the parallel processor's balanced slab cuts)
   std::vector<double> cuts_;        // the parallel processor's slab borders in the last step
   bool split_ = true;  // external forces as two half impulses per DT (time.integrator other than "euler")
   std::unique_ptr<GasCoupling<Space, D>> gas_;  // a coupled scene's gas and coupling stage, else null

@@ -13,6 +13,8 @@
 // are updated with integer atomics; the per-cell pass then sorts each
 // cell's slice by particle index.
 #include <Kokkos_Core.hpp>
+
+#include <string>
 #include <algorithm>
 #include <type_traits>
 
@@ -198,6 +200,26 @@ void bin_particles(const XView& x, long n, const Grid& grid, CellList<Space>& cl
       "dpm::binning::order", Kokkos::RangePolicy<Space>(0, nc), KOKKOS_LAMBDA(const int c) {
         order_cell(sorted, cell_start(c), cell_start(c + 1));
         clear_counts(counts, c);
+      });
+}
+
+// The positions and radii in the binned order: row q of xr holds x and r of
+// particle cl.sorted(q), so that a search over a cell's particles reads
+// them in sequence (the neighbour-list builds). xr is (re)allocated to n
+// rows when its size differs.
+template <class Space, int D, class XView, class RView>
+void copy_in_cell_order(const XView& x, const RView& r, long n, const CellList<Space>& cl,
+                        Kokkos::View<double* [D + 1], typename Space::memory_space>& xr) {
+  if (xr.extent(0) != static_cast<size_t>(n))
+    xr = Kokkos::View<double* [D + 1], typename Space::memory_space>(
+        Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string("dpm::binning::cell_xr")), n);
+  auto out = xr;
+  auto sorted = cl.sorted;
+  Kokkos::parallel_for(
+      "dpm::binning::cell_xr", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long q) {
+        const int j = sorted(q);
+        for (int k = 0; k < D; ++k) out(q, k) = x(j, k);
+        out(q, D) = r(j);
       });
 }
 

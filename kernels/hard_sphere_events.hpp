@@ -256,16 +256,8 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
   const int cap = nl.capacity;
   // positions and radii in cell order: the search reads its candidates in
   // sequence instead of by index
-  if (nl.cell_xr.extent(0) != static_cast<size_t>(n))
-    nl.cell_xr = Kokkos::View<double* [D + 1], mem>("dpm::hard_sphere::cell_xr", n);
-  auto cell_xr = nl.cell_xr;
-  Kokkos::parallel_for(
-      "dpm::hard_sphere::list_order", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long q) {
-        const int j = sorted(q);
-        for (int k = 0; k < D; ++k) cell_xr(q, k) = x(j, k);
-        cell_xr(q, D) = r(j);
-      });
-  const Rows<const double, D + 1> xr(cell_xr);
+  copy_in_cell_order<Space, D>(x, r, n, cl, nl.cell_xr);
+  const Rows<const double, D + 1> xr(nl.cell_xr);
   Kokkos::parallel_for(
       "dpm::hard_sphere::list_search", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);

@@ -142,24 +142,18 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   fresh.own_torque = same_n ? old.own_torque : Kokkos::View<double* [R], mem>("dpm::neighbor::own_torque", n);
   fresh.capacity = old.capacity > 0 ? old.capacity : 16;
   const int cap = fresh.capacity;
-  fresh.cell_xr = same_n ? old.cell_xr : Kokkos::View<double* [D + 1], mem>(no_init("dpm::neighbor::cell_xr"), n);
+  fresh.cell_xr = old.cell_xr;
   fresh.scratch = old.scratch.extent(0) == static_cast<size_t>(n) * cap
                       ? old.scratch
                       : Kokkos::View<int*, mem>(no_init("dpm::neighbor::scratch"), static_cast<size_t>(n) * cap);
   auto offset = fresh.offset;
   auto cell_start = cl.cell_start;
   auto sorted = cl.sorted;
-  auto cell_xr = fresh.cell_xr;
   auto scratch = fresh.scratch;
   const BoxGeometry b = box;
   // positions and radii in cell order: the searches read a cell in sequence
-  Kokkos::parallel_for(
-      "dpm::neighbor::order", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long q) {
-        const int j = sorted(q);
-        for (int k = 0; k < D; ++k) cell_xr(q, k) = x(j, k);
-        cell_xr(q, D) = r(j);
-      });
-  const Rows<const double, D + 1> xr(cell_xr);
+  copy_in_cell_order<Space, D>(x, r, n, cl, fresh.cell_xr);
+  const Rows<const double, D + 1> xr(fresh.cell_xr);
   // counts of entries and of owned entries per particle (the candidates kept
   // in the particle's scratch row), then offsets
   Kokkos::View<int*, mem> counts(no_init("dpm::neighbor::counts"), n), owned_counts(no_init("dpm::neighbor::owned_counts"), n);
