@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <string>
+#include <type_traits>
 
 #include "binning.hpp"
 #include "laws/vec.hpp"
@@ -59,12 +60,31 @@ struct NeighborList {
   Kokkos::View<double* [D + 1], mem> cell_xr;
   Kokkos::View<int*, mem> scratch;
   int capacity = 16;  // grows when a build needs more
+  Kokkos::View<int*, mem> counts, owned_counts;  // [N], the build's counts
+  // The arrays of the list before this one, which the next build fills
+  // (it reads this list's offsets, partners, slots and histories while it
+  // writes the new ones): no allocation, and so no page faults on fresh
+  // memory, per rebuild (a fifth of a rebuild's time in the bubble bed,
+  // docs/performance.md). The per-entry and per-slot arrays may therefore be
+  // longer than the list: its entries are offset(N), its slots owned.
+  struct Spare {
+    Kokkos::View<int*, mem> offset, partner, slot;
+    Kokkos::View<double* [D], mem> xi;
+  } spare;
   std::size_t bytes() const {
-    return (offset.span() + partner.span() + slot.span() + first_slot.span() + scratch.span()) * sizeof(int) +
+    return (offset.span() + partner.span() + slot.span() + first_slot.span() + scratch.span() + counts.span() +
+            owned_counts.span() + spare.offset.span() + spare.partner.span() + spare.slot.span()) *
+               sizeof(int) +
            (xi.span() + sqrt_meff.span() + force.span() + arm.span() + x_build.span() + own_force.span() +
-            own_torque.span() + cell_xr.span()) * sizeof(double);
+            own_torque.span() + cell_xr.span() + spare.xi.span()) *
+               sizeof(double);
   }
-  long entries() const { return static_cast<long>(partner.extent(0)); }
+  long entries() const {  // offset(N)
+    if (offset.extent(0) == 0) return 0;
+    int e = 0;
+    Kokkos::deep_copy(e, Kokkos::subview(offset, offset.extent(0) - 1));
+    return e;
+  }
 };
 
 struct BoxGeometry {
@@ -135,7 +155,16 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   const auto no_init = [](const char* label) { return Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)); };
   const NeighborList<Space, D> old = nl;
   NeighborList<Space, D> fresh;
-  fresh.offset = Kokkos::View<int*, mem>(no_init("dpm::neighbor::offset"), n + 1);
+  // an array of at least `need` entries: `keep` when it is long enough (the
+  // spare list's, or one of the old list's that the build does not read),
+  // else a new one with room to grow
+  const auto reuse = [&](const auto& keep, size_t need, const char* label) {
+    using V = std::decay_t<decltype(keep)>;
+    return keep.extent(0) >= need ? keep : V(no_init(label), need + need / 8 + 16);
+  };
+  fresh.offset = old.spare.offset.extent(0) == static_cast<size_t>(n + 1)
+                     ? old.spare.offset
+                     : Kokkos::View<int*, mem>(no_init("dpm::neighbor::offset"), n + 1);
   const bool same_n = old.x_build.extent(0) == static_cast<size_t>(n);
   fresh.x_build = same_n ? old.x_build : Kokkos::View<double* [D], mem>("dpm::neighbor::x_build", n);
   fresh.own_force = same_n ? old.own_force : Kokkos::View<double* [D], mem>("dpm::neighbor::own_force", n);
@@ -156,7 +185,13 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   const Rows<const double, D + 1> xr(fresh.cell_xr);
   // counts of entries and of owned entries per particle (the candidates kept
   // in the particle's scratch row), then offsets
-  Kokkos::View<int*, mem> counts(no_init("dpm::neighbor::counts"), n), owned_counts(no_init("dpm::neighbor::owned_counts"), n);
+  fresh.counts = old.counts.extent(0) == static_cast<size_t>(n) ? old.counts
+                                                                : Kokkos::View<int*, mem>(no_init("dpm::neighbor::counts"), n);
+  fresh.owned_counts = old.owned_counts.extent(0) == static_cast<size_t>(n)
+                           ? old.owned_counts
+                           : Kokkos::View<int*, mem>(no_init("dpm::neighbor::owned_counts"), n);
+  auto counts = fresh.counts;
+  auto owned_counts = fresh.owned_counts;
   Kokkos::parallel_for(
       "dpm::neighbor::count", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
@@ -173,7 +208,10 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
         counts(i) = cnt;
         owned_counts(i) = own;
       });
-  Kokkos::View<int*, mem> first_slot(no_init("dpm::neighbor::first_slot"), n + 1);
+  // (the old list's first slots are not read by the build)
+  Kokkos::View<int*, mem> first_slot = old.first_slot.extent(0) == static_cast<size_t>(n + 1)
+                                           ? old.first_slot
+                                           : Kokkos::View<int*, mem>(no_init("dpm::neighbor::first_slot"), n + 1);
   fresh.first_slot = first_slot;
   Kokkos::parallel_scan(
       "dpm::neighbor::offsets", Kokkos::RangePolicy<Space>(0, n + 1),
@@ -193,14 +231,22 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   Kokkos::deep_copy(total, Kokkos::subview(offset, n));
   Kokkos::deep_copy(owned, Kokkos::subview(first_slot, n));
   fresh.owned = owned;
-  // every entry of these is written below (force and arm are written by the
-  // next contact pass, and start at zero)
-  fresh.partner = Kokkos::View<int*, mem>(no_init("dpm::neighbor::partner"), total);
-  fresh.slot = Kokkos::View<int*, mem>(no_init("dpm::neighbor::slot"), total);
-  fresh.xi = Kokkos::View<double* [D], mem>(no_init("dpm::neighbor::xi"), owned);
-  fresh.sqrt_meff = Kokkos::View<double*, mem>(no_init("dpm::neighbor::sqrt_meff"), owned);
-  fresh.force = Kokkos::View<double* [D], mem>("dpm::neighbor::force", owned);
-  fresh.arm = Kokkos::View<double* [R], mem>("dpm::neighbor::arm", owned);
+  // every entry of these is written below; force and arm are written, for
+  // every slot, by the next contact pass before anything reads them
+  // (contact_pairs, and the discrete-gradient pass), so none is zero-filled
+  // (partners, slots and histories are read from the old list: the spare
+  // list's arrays take the new ones; the masses and the forces of the old
+  // list are not read, so its own arrays are reused)
+  fresh.partner = reuse(old.spare.partner, static_cast<size_t>(total), "dpm::neighbor::partner");
+  fresh.slot = reuse(old.spare.slot, static_cast<size_t>(total), "dpm::neighbor::slot");
+  fresh.xi = reuse(old.spare.xi, static_cast<size_t>(owned), "dpm::neighbor::xi");
+  fresh.sqrt_meff = reuse(old.sqrt_meff, static_cast<size_t>(owned), "dpm::neighbor::sqrt_meff");
+  fresh.force = reuse(old.force, static_cast<size_t>(owned), "dpm::neighbor::force");
+  fresh.arm = reuse(old.arm, static_cast<size_t>(owned), "dpm::neighbor::arm");
+  fresh.spare.offset = old.offset;
+  fresh.spare.partner = old.partner;
+  fresh.spare.slot = old.slot;
+  fresh.spare.xi = old.xi;
   auto partner = fresh.partner;
   auto slot = fresh.slot;
   auto xi = fresh.xi;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <random>
+#include <map>
 #include <set>
 #include <vector>
 
@@ -168,19 +169,25 @@ void check_binning_and_list() {
   // the same arrays, bit for bit, and the capacity grows for the next build
   auto small = build<Space, D>(c, skin, 3);
   CHECK(small.nl.capacity > 3);
-  auto same_ints = [](const auto& a, const auto& b2) {
+  // (the per-entry and per-slot arrays may be longer than the list: the
+  // first `count` elements of each, entries() or owned, are compared)
+  auto same_ints = [](const auto& a, const auto& b2, long count) {
     auto ha = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), a);
     auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), b2);
-    if (ha.span() != hb.span()) return false;
-    for (size_t k = 0; k < ha.span(); ++k)
-      if (!(ha.data()[k] == hb.data()[k])) return false;
+    if (static_cast<long>(ha.extent(0)) < count || static_cast<long>(hb.extent(0)) < count) return false;
+    for (long k = 0; k < count; ++k)
+      if (!(ha(k) == hb(k))) return false;
     return true;
   };
-  CHECK(same_ints(small.nl.offset, b.nl.offset));
-  CHECK(same_ints(small.nl.partner, b.nl.partner));
-  CHECK(same_ints(small.nl.slot, b.nl.slot));
-  CHECK(same_ints(small.nl.first_slot, b.nl.first_slot));
-  CHECK(same_ints(small.nl.sqrt_meff, b.nl.sqrt_meff));
+  REQUIRE(small.nl.entries() == b.nl.entries());
+  REQUIRE(small.nl.owned == b.nl.owned);
+  const long entries = b.nl.entries(), owned = b.nl.owned;
+  CHECK(entries == off(c.n()));
+  CHECK(same_ints(small.nl.offset, b.nl.offset, c.n() + 1));
+  CHECK(same_ints(small.nl.partner, b.nl.partner, entries));
+  CHECK(same_ints(small.nl.slot, b.nl.slot, entries));
+  CHECK(same_ints(small.nl.first_slot, b.nl.first_slot, c.n() + 1));
+  CHECK(same_ints(small.nl.sqrt_meff, b.nl.sqrt_meff, owned));
   long most = 0;
   for (long i = 0; i < c.n(); ++i) most = std::max<long>(most, off(i + 1) - off(i));
   INFO("most entries of a particle: " << most);
@@ -188,8 +195,17 @@ void check_binning_and_list() {
   // a rebuild with the grown capacity, the same positions: the same list
   build_neighbor_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid,
                                 small.cl, small.nl);
-  CHECK(same_ints(small.nl.partner, b.nl.partner));
-  CHECK(same_ints(small.nl.slot, b.nl.slot));
+  CHECK(same_ints(small.nl.partner, b.nl.partner, entries));
+  CHECK(same_ints(small.nl.slot, b.nl.slot, entries));
+  // and a third build, into the first build's arrays (a list keeps the
+  // arrays of the one before it for the next build), the same again
+  build_neighbor_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid,
+                                small.cl, small.nl);
+  CHECK(same_ints(small.nl.offset, b.nl.offset, c.n() + 1));
+  CHECK(same_ints(small.nl.partner, b.nl.partner, entries));
+  CHECK(same_ints(small.nl.slot, b.nl.slot, entries));
+  CHECK(same_ints(small.nl.first_slot, b.nl.first_slot, c.n() + 1));
+  CHECK(same_ints(small.nl.sqrt_meff, b.nl.sqrt_meff, owned));
 }
 
 // contact force of every particle by an O(N^2) host loop over the same law
@@ -623,4 +639,82 @@ TEST_CASE("half-list verlet sub-step equals full-list forces + kick + kick_drift
     CHECK(diff == 0);
   }
   CHECK(eq(a.p.f, b.p.f) == 0);
+}
+
+TEST_CASE("list rebuilds carry each pair's history into the arrays of the list before", "[kernels]") {
+  // A build writes the new list into the arrays of the list before the
+  // current one (NeighborList::spare) while it reads the current one's
+  // partners, slots and histories. Four builds in a row, the particles moved
+  // between them so that the lists change shape: after each, the list holds
+  // the brute-force partners, and every owned entry's history is the one its
+  // pair had in the list before (zero for a new pair).
+  using Space = Kokkos::DefaultExecutionSpace;
+  using Host = Kokkos::HostSpace;
+  Cloud<2> c = make_cloud<2>(900, 31);
+  const double skin = 0.2e-3;
+  auto b = build<Space, 2>(c, skin);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  // (i, partner) -> history of the owned entry, read from the list
+  auto histories = [&]() {
+    std::map<std::pair<int, int>, std::pair<double, double>> h;
+    auto off = Kokkos::create_mirror_view_and_copy(Host(), b.nl.offset);
+    auto fs = Kokkos::create_mirror_view_and_copy(Host(), b.nl.first_slot);
+    auto par = Kokkos::create_mirror_view_and_copy(Host(), b.nl.partner);
+    auto slot = Kokkos::create_mirror_view_and_copy(Host(), b.nl.slot);
+    auto xi = Kokkos::create_mirror_view_and_copy(Host(), b.nl.xi);
+    for (long i = 0; i < c.n(); ++i)
+      for (int e = off(i); e < off(i) + (fs(i + 1) - fs(i)); ++e)
+        h[{static_cast<int>(i), par(e)}] = {xi(slot(e), 0), xi(slot(e), 1)};
+    return h;
+  };
+  long carried = 0, fresh_pairs = 0, reused = 0;
+  for (int round = 0; round < 4; ++round) {
+    // distinct histories in the current list's slots
+    {
+      auto xi = Kokkos::create_mirror_view(b.nl.xi);
+      for (size_t q = 0; q < xi.extent(0); ++q) {
+        xi(q, 0) = 1e-9 * (q + 1 + 1000 * round);
+        xi(q, 1) = -2e-9 * (q + 1);
+      }
+      Kokkos::deep_copy(b.nl.xi, xi);
+    }
+    const auto before = histories();
+    // move a third of the particles by up to 0.4 mm (inside the box)
+    for (long i = 0; i < c.n(); ++i)
+      if (u(rng) < 1.0 / 3.0)
+        for (int k = 0; k < 2; ++k)
+          c.x[i * 2 + k] = std::min(c.L[k] - c.r[i], std::max(c.r[i], c.x[i * 2 + k] + 0.8e-3 * (u(rng) - 0.5)));
+    {
+      auto x = Kokkos::create_mirror_view(b.p.x);
+      for (long i = 0; i < c.n(); ++i)
+        for (int k = 0; k < 2; ++k) x(i, k) = c.x[i * 2 + k];
+      Kokkos::deep_copy(b.p.x, x);
+    }
+    const int* spare = b.nl.spare.partner.data();
+    bin_particles<Space, 2>(b.p.x, c.n(), b.grid, b.cl);
+    build_neighbor_list<Space, 2>(b.p.x, b.p.radius, b.p.mass, c.n(), skin, b.box, b.grid, b.cl, b.nl);
+    reused += spare != nullptr && b.nl.partner.data() == spare ? 1 : 0;
+    // the partners are the brute-force ones
+    auto off = Kokkos::create_mirror_view_and_copy(Host(), b.nl.offset);
+    auto par = Kokkos::create_mirror_view_and_copy(Host(), b.nl.partner);
+    long wrong = 0;
+    for (long i = 0; i < c.n(); ++i) {
+      std::set<int> got(&par(off(i)), &par(off(i)) + (off(i + 1) - off(i)));
+      if (got != brute_partners<2>(c, i, skin)) ++wrong;
+    }
+    CHECK(wrong == 0);
+    // each pair's history carried over, new pairs at zero
+    long bad = 0;
+    for (const auto& [key, h] : histories()) {
+      const auto it = before.find(key);
+      const std::pair<double, double> want = it == before.end() ? std::pair<double, double>{0.0, 0.0} : it->second;
+      if (h != want) ++bad;
+      (it == before.end() ? fresh_pairs : carried) += 1;
+    }
+    CHECK(bad == 0);
+  }
+  CHECK(reused >= 2);  // the builds took the spare arrays (all but the first)
+  CHECK(carried > 1000);
+  CHECK(fresh_pairs > 100);  // the lists changed
 }
