@@ -70,6 +70,17 @@
 #include "particle_views.hpp"
 #include "reduce.hpp"
 
+// nvcc checks that a host-device function calls only host-device code.
+// The helpers marked with this are templates on a callback, which the host
+// instantiates with host lambdas (the failure reports, the serial
+// processor's kept predictions) and the kernels with device ones; the
+// check is off for them, as Thrust does for its algorithms.
+#if defined(__CUDACC__) && !defined(__clang__)
+#define DPM_HOST_DEVICE_CALLBACK _Pragma("nv_exec_check_disable")
+#else
+#define DPM_HOST_DEVICE_CALLBACK
+#endif
+
 namespace dpm {
 
 constexpr int kNoEvent = INT_MIN;
@@ -149,6 +160,7 @@ KOKKOS_INLINE_FUNCTION bool event_before(double ta, long la, long ha, double tb,
 // half_side (R_i + R_j) on every axis. Fixed order (stencil cells in index
 // order, ascending index inside a cell); the cells must be at least
 // half_side * 2 R_max wide.
+DPM_HOST_DEVICE_CALLBACK
 template <int D, class XView, class RView, class CellStart, class Sorted, class F>
 KOKKOS_INLINE_FUNCTION void for_each_in_square(const int i, const XView& x, const RView& r, const double half_side,
                                                const CellGrid<D>& grid, const CellStart& cell_start,
@@ -377,6 +389,7 @@ constexpr int kPredictLanes = 8;
 struct IgnorePredictions {
   KOKKOS_INLINE_FUNCTION void operator()(int, double) const {}
 };
+DPM_HOST_DEVICE_CALLBACK
 template <int D, class In, class Seen = IgnorePredictions>
 KOKKOS_INLINE_FUNCTION void earliest_event(const In& in, const int i, double& t_best, int& p_best,
                                            Seen&& seen = Seen()) {
