@@ -53,7 +53,8 @@ struct NeighborList {
   // contact pass, in list order (the gather adds the mirrors to it)
   Kokkos::View<double* [D], mem> own_force;
   Kokkos::View<double* [R], mem> own_torque;
-  int owned = 0;
+  int owned = 0;  // slots (owned entries)
+  int total = 0;  // entries, offset(N)
   // the build's working buffers, kept from build to build: the positions
   // and radii in cell order, and each particle's candidates (a row of
   // `capacity` entries) found by the counting search for the fill pass
@@ -64,9 +65,9 @@ struct NeighborList {
   // The arrays of the list before this one, which the next build fills
   // (it reads this list's offsets, partners, slots and histories while it
   // writes the new ones): no allocation, and so no page faults on fresh
-  // memory, per rebuild (a fifth of a rebuild's time in the bubble bed,
+  // memory, per rebuild (9 % of the neighbour stage of the bubble bed,
   // docs/performance.md). The per-entry and per-slot arrays may therefore be
-  // longer than the list: its entries are offset(N), its slots owned.
+  // longer than the list: its entries are `total`, its slots `owned`.
   struct Spare {
     Kokkos::View<int*, mem> offset, partner, slot;
     Kokkos::View<double* [D], mem> xi;
@@ -79,12 +80,7 @@ struct NeighborList {
             own_torque.span() + cell_xr.span() + spare.xi.span()) *
                sizeof(double);
   }
-  long entries() const {  // offset(N)
-    if (offset.extent(0) == 0) return 0;
-    int e = 0;
-    Kokkos::deep_copy(e, Kokkos::subview(offset, offset.extent(0) - 1));
-    return e;
-  }
+  long entries() const { return total; }
 };
 
 struct BoxGeometry {
@@ -162,9 +158,13 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
     using V = std::decay_t<decltype(keep)>;
     return keep.extent(0) >= need ? keep : V(no_init(label), need + need / 8 + 16);
   };
-  fresh.offset = old.spare.offset.extent(0) == static_cast<size_t>(n + 1)
-                     ? old.spare.offset
-                     : Kokkos::View<int*, mem>(no_init("dpm::neighbor::offset"), n + 1);
+  // the same for the per-particle arrays, which have exactly `need` entries
+  const auto reuse_exact = [&](const auto& keep, size_t need, const char* label) {
+    using V = std::decay_t<decltype(keep)>;
+    return keep.extent(0) == need ? keep : V(no_init(label), need);
+  };
+  const size_t np = static_cast<size_t>(n);
+  fresh.offset = reuse_exact(old.spare.offset, np + 1, "dpm::neighbor::offset");
   const bool same_n = old.x_build.extent(0) == static_cast<size_t>(n);
   fresh.x_build = same_n ? old.x_build : Kokkos::View<double* [D], mem>("dpm::neighbor::x_build", n);
   fresh.own_force = same_n ? old.own_force : Kokkos::View<double* [D], mem>("dpm::neighbor::own_force", n);
@@ -185,11 +185,8 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   const Rows<const double, D + 1> xr(fresh.cell_xr);
   // counts of entries and of owned entries per particle (the candidates kept
   // in the particle's scratch row), then offsets
-  fresh.counts = old.counts.extent(0) == static_cast<size_t>(n) ? old.counts
-                                                                : Kokkos::View<int*, mem>(no_init("dpm::neighbor::counts"), n);
-  fresh.owned_counts = old.owned_counts.extent(0) == static_cast<size_t>(n)
-                           ? old.owned_counts
-                           : Kokkos::View<int*, mem>(no_init("dpm::neighbor::owned_counts"), n);
+  fresh.counts = reuse_exact(old.counts, np, "dpm::neighbor::counts");
+  fresh.owned_counts = reuse_exact(old.owned_counts, np, "dpm::neighbor::owned_counts");
   auto counts = fresh.counts;
   auto owned_counts = fresh.owned_counts;
   Kokkos::parallel_for(
@@ -209,10 +206,8 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
         owned_counts(i) = own;
       });
   // (the old list's first slots are not read by the build)
-  Kokkos::View<int*, mem> first_slot = old.first_slot.extent(0) == static_cast<size_t>(n + 1)
-                                           ? old.first_slot
-                                           : Kokkos::View<int*, mem>(no_init("dpm::neighbor::first_slot"), n + 1);
-  fresh.first_slot = first_slot;
+  fresh.first_slot = reuse_exact(old.first_slot, np + 1, "dpm::neighbor::first_slot");
+  auto first_slot = fresh.first_slot;
   Kokkos::parallel_scan(
       "dpm::neighbor::offsets", Kokkos::RangePolicy<Space>(0, n + 1),
       KOKKOS_LAMBDA(const long i, int& acc, const bool final) {
@@ -231,6 +226,7 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
   Kokkos::deep_copy(total, Kokkos::subview(offset, n));
   Kokkos::deep_copy(owned, Kokkos::subview(first_slot, n));
   fresh.owned = owned;
+  fresh.total = total;
   // every entry of these is written below; force and arm are written, for
   // every slot, by the next contact pass before anything reads them
   // (contact_pairs, and the discrete-gradient pass), so none is zero-filled
