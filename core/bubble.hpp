@@ -23,10 +23,10 @@ double bubble_equivalent_diameter(const GasSolver& gas, double x, double y, doub
 // A connected region of interior gas cells above a void-fraction threshold
 // (4-neighbour, as above).
 struct BubbleRegion {
-  long cells = 0;                   // 0: no such region
-  double equivalent_diameter = 0;   // sqrt(4 A / pi), m, A = cells dx dy
-  double x = 0, y = 0;              // mean of its cells' centres, m
-  double bottom = 0, top = 0;       // lowest and highest cell faces it spans, m
+  long cells = 0;                  // 0: no such region
+  double equivalent_diameter = 0;  // sqrt(4 A / pi), m, A = cells dx dy
+  double x = 0, y = 0;             // mean of its cells' centres, m
+  double bottom = 0, top = 0;      // lowest and highest cell faces it spans, m
 };
 
 // The regions above `threshold` of the whole grid, split into the freeboard

@@ -59,7 +59,7 @@ class GasCoupling {
       f_.allocate_curl(g_);
       h_curl_ = Kokkos::create_mirror_view(f_.curl);
     }
-    if (lift_.torque) text_ = Kokkos::View<double* [SpinDim<D>::value], mem>("dpm::coupling::torque", n);
+    if (lift_.torque) text_ = Kokkos::View<double * [SpinDim<D>::value], mem>("dpm::coupling::torque", n);
     K_ = Kokkos::View<double*, mem>("dpm::coupling::K", n);
     fw_.allocate(n);
     fext_ = Kokkos::View<double* [D], mem>("dpm::coupling::force", n);
@@ -143,14 +143,22 @@ class GasCoupling {
     timed("coupling", [&] { gas_kick<Space, D>(p, fext_, h, g, work_, text_); });
   }
 
-  const Kokkos::View<double* [D], mem>& force() const { return fext_; }
-  const Kokkos::View<double*, mem>& gas_work() const { return work_; }
-  const Kokkos::View<double* [SpinDim<D>::value], mem>& torque() const { return text_; }  // empty unless rotational_drag
-  const GasSolver& solver() const { return gas_; }
+  const Kokkos::View<double* [D], mem>& force() const {
+    return fext_;
+  } const Kokkos::View<double*, mem>& gas_work() const {
+    return work_;
+  }
+  const Kokkos::View<double* [SpinDim<D>::value], mem>& torque() const {
+    return text_;
+  }  // empty unless rotational_drag
+  const GasSolver& solver() const {
+    return gas_;
+  }
   const CouplingGrid& grid() const { return g_; }
   const GasFields<Space>& fields() const { return f_; }
   std::size_t bytes() const {
-    return gas_.bytes() + f_.bytes() + fw_.bytes() + cl_.bytes() + (K_.span() + fext_.span() + work_.span() + text_.span()) * sizeof(double);
+    return gas_.bytes() + f_.bytes() + fw_.bytes() + cl_.bytes() +
+           (K_.span() + fext_.span() + work_.span() + text_.span()) * sizeof(double);
   }
 
   // E_drag of eq 4.11: the work of the gas forces on the particles so far, J
@@ -184,8 +192,8 @@ class GasCoupling {
         const double e = h_eps_(g_.cell(i, j));
         if (!(e > 0.0 && e <= 1.0)) {
           std::ostringstream o;
-          o << "void fraction " << e << " in gas cell (" << i << ", " << j
-            << ") at t = " << gas_.time() << " s: the particles' volume exceeds the cell's; set gas.void_fraction_floor";
+          o << "void fraction " << e << " in gas cell (" << i << ", " << j << ") at t = " << gas_.time()
+            << " s: the particles' volume exceeds the cell's; set gas.void_fraction_floor";
           throw NumericalError(o.str());
         }
         emin = std::min(emin, e);
@@ -209,8 +217,7 @@ class GasCoupling {
   void upload_curl() {
     for (int j = 0; j <= g_.ny; ++j)
       for (int i = 0; i <= g_.nx; ++i)
-        h_curl_(g_.node(i, j)) =
-            (gas_.v(i + 1, j) - gas_.v(i, j)) / g_.dx - (gas_.u(i, j + 1) - gas_.u(i, j)) / g_.dy;
+        h_curl_(g_.node(i, j)) = (gas_.v(i + 1, j) - gas_.v(i, j)) / g_.dx - (gas_.u(i, j + 1) - gas_.u(i, j)) / g_.dy;
     Kokkos::deep_copy(f_.curl, h_curl_);
   }
   void upload_gradients() {
@@ -230,7 +237,7 @@ class GasCoupling {
   CellList<Space> cl_;
   GasLaws laws_;
   LiftLaws lift_;
-  Kokkos::View<double* [SpinDim<D>::value], mem> text_;  // rotational drag torque (empty unless switched on)
+  Kokkos::View<double * [SpinDim<D>::value], mem> text_;  // rotational drag torque (empty unless switched on)
   typename Kokkos::View<double*, mem>::HostMirror h_curl_;
   GasFields<Space> f_;
   FaceWeights<Space> fw_;

@@ -128,7 +128,8 @@ struct GasSolver::Impl {
   // between the corrections of the step (upwind_side, kernels/laws/gas.hpp:
   // held after two reversals, which ended the hard-sphere bubble run at
   // t = 0.26-0.28 s with a stalled residual by the wall at the bed surface).
-  std::vector<int> uside, vside, uflip, vflip;  // int: stores through a char type may alias anything and cost the loops their optimisation
+  std::vector<int> uside, vside, uflip,
+      vflip;           // int: stores through a char type may alias anything and cost the loops their optimisation
   int flips_last = 0;  // faces whose flow reversed in the last correction
   // particle side, per face: implicit exchange coefficient and explicit source
   std::vector<double> fbu, fsu, fbv, fsv;
@@ -136,12 +137,12 @@ struct GasSolver::Impl {
   std::vector<int> usrc, vsrc;  // outflow face: the face it copies
   // viscous stresses: normal at cells, shear at nodes (I, J), I = 0..nx, J = 0..ny
   std::vector<double> txx, tyy, txy;
-  std::vector<double> p_prev;  // gauge pressure of the previous level, for the predictor
+  std::vector<double> p_prev;    // gauge pressure of the previous level, for the predictor
   std::vector<double> history_;  // the step's residual after each pressure correction
   bool have_prev = false;
   std::vector<double> row_max, row_courant;
   std::vector<int> row_flips, row_held;
-  int held_step = 0;  // faces held upwind in this step
+  int held_step = 0;        // faces held upwind in this step
   long reversals_step = 0;  // flow reversals between the corrections of this step
   std::vector<int> row_arg;
 
@@ -666,7 +667,7 @@ struct GasSolver::Impl {
         each_face([&](double w, double&, int& side, int& rev, double, double) {
           const int before = rev;
           flips += upwind_side(false, w, side, rev) ? 1 : 0;  // kernels/laws/gas.hpp
-          held += (before < 2 && rev == 2) ? 1 : 0;             // held from now on
+          held += (before < 2 && rev == 2) ? 1 : 0;           // held from now on
         });
         each_face(fluxes);
       }
@@ -690,8 +691,8 @@ struct GasSolver::Impl {
       int at = 0;
       for (int i = 1; i <= nx; ++i) {
         const int c = C(i, j);
-        const double d = (er[c] - er_n[c]) * vol / dt + (Fu[U(i, j)] - Fu[U(i - 1, j)]) * dy +
-                         (Fv[V(i, j)] - Fv[V(i, j - 1)]) * dx;
+        const double d =
+            (er[c] - er_n[c]) * vol / dt + (Fu[U(i, j)] - Fu[U(i - 1, j)]) * dy + (Fv[V(i, j)] - Fv[V(i, j - 1)]) * dx;
         resid[c] = d;
         const double rel = std::fabs(d) * dt / (er[c] * vol);
         if (worse(rel, worst)) {
@@ -760,7 +761,8 @@ struct GasSolver::Impl {
             if (sk != FaceKind::Active) continue;
             // upwind of the boundary face (its side, as in face_velocities): c
             // when leaving, the ghost when entering
-            const int ghost = fc.is_u ? (fc.sigma > 0 ? C(i + 1, j) : C(i - 1, j)) : (fc.sigma > 0 ? C(i, j + 1) : C(i, j - 1));
+            const int ghost =
+                fc.is_u ? (fc.sigma > 0 ? C(i + 1, j) : C(i - 1, j)) : (fc.sigma > 0 ? C(i, j + 1) : C(i, j - 1));
             const bool low = fc.is_u ? uside[fc.f] : vside[fc.f];
             const bool leaving = fc.sigma > 0 ? low : !low;
             const double erb = leaving ? er[c] : er[ghost];
@@ -826,7 +828,8 @@ struct GasSolver::Impl {
       const bool ok = ldlt ? ldlt->info() == Eigen::Success : lu->info() == Eigen::Success;
       if (!ok) throw NumericalError("gas: the sparse direct factorisation failed at t = " + fmt(time) + " s");
       dp = ldlt ? Vector(ldlt->solve(rhs)) : Vector(lu->solve(rhs));
-      if (!dp.allFinite()) throw NumericalError("gas: the sparse direct solve gave non-finite values at t = " + fmt(time) + " s");
+      if (!dp.allFinite())
+        throw NumericalError("gas: the sparse direct solve gave non-finite values at t = " + fmt(time) + " s");
     }
     if (first) iterations_after_refresh = its;
     else if (its > 2 * iterations_after_refresh + 2) need_factor = true;
@@ -900,11 +903,10 @@ struct GasSolver::Impl {
           o << "; the flow reversed on " << flips_last << " faces in the last correction (" << held_step
             << " faces held upwind after two reversals in this step)";
         if (h > kStall && !(recent < 0.5 * earlier))
-          o << "; the residual has stopped falling (at best " << recent << " in the last " << kStall
-            << " corrections, " << earlier << " before them): more iterations will not help. Lower time.dt, or "
+          o << "; the residual has stopped falling (at best " << recent << " in the last " << kStall << " corrections, "
+            << earlier << " before them): more iterations will not help. Lower time.dt, or "
             << "raise gas.tolerance if " << recent << " is near round-off";
-        else
-          o << "; raise gas.max_iterations or lower time.dt";
+        else o << "; raise gas.max_iterations or lower time.dt";
         throw NumericalError(o.str());
       }
       assemble(need_factor || spec.linear_solver == GasLinearSolver::Iterative);
@@ -1021,8 +1023,8 @@ void GasSolver::set_v(int i, int j, double value) { m_->v[m_->V(i, j)] = value; 
 
 double GasSolver::pressure_at(double x, double y) const {
   const Impl& m = *m_;
-  const GridWeights w = grid_weights(centre_axis_weight(x, m.dx, 1.0 / m.dx, m.nx),
-                                     centre_axis_weight(y, m.dy, 1.0 / m.dy, m.ny));
+  const GridWeights w =
+      grid_weights(centre_axis_weight(x, m.dx, 1.0 / m.dx, m.nx), centre_axis_weight(y, m.dy, 1.0 / m.dy, m.ny));
   return w.w[0][0] * pressure(w.i, w.j) + w.w[1][0] * pressure(w.i + 1, w.j) + w.w[1][1] * pressure(w.i + 1, w.j + 1) +
          w.w[0][1] * pressure(w.i, w.j + 1);
 }
@@ -1036,9 +1038,9 @@ double GasSolver::influx_velocity(std::size_t segment, double t) const {
 std::size_t GasSolver::bytes() const {
   const Impl& m = *m_;
   std::size_t b = 0;
-  for (auto* a : {&m.eps, &m.beta, &m.sx, &m.sy, &m.p, &m.rho, &m.er, &m.er_n, &m.resid, &m.txx, &m.tyy, &m.txy,
-                  &m.u, &m.u_old, &m.Fu, &m.Fu_old, &m.Ru, &m.ku, &m.uin, &m.v, &m.v_old, &m.Fv, &m.Fv_old, &m.Rv,
-                  &m.kv, &m.vin, &m.fbu, &m.fsu, &m.fbv, &m.fsv})
+  for (auto* a : {&m.eps,   &m.beta, &m.sx,     &m.sy,    &m.p,  &m.rho,    &m.er,  &m.er_n, &m.resid, &m.txx,
+                  &m.tyy,   &m.txy,  &m.u,      &m.u_old, &m.Fu, &m.Fu_old, &m.Ru,  &m.ku,   &m.uin,   &m.v,
+                  &m.v_old, &m.Fv,   &m.Fv_old, &m.Rv,    &m.kv, &m.vin,    &m.fbu, &m.fsu,  &m.fbv,   &m.fsv})
     b += a->size() * sizeof(double);
   b += m.flag.size() * (sizeof(CellFlag) + 2 * sizeof(int)) + (m.ukind.size() + m.vkind.size()) * (1 + sizeof(int));
   // matrix (value + index), its column-major copy, and the factor or preconditioner

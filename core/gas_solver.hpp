@@ -50,21 +50,21 @@
 namespace dpm {
 
 struct GasStepStats {
-  int iterations = 0;          // pressure corrections (linear solves) in the step
-  long linear_iterations = 0;  // iterations of the iterative linear solver in the step
+  int iterations = 0;             // pressure corrections (linear solves) in the step
+  long linear_iterations = 0;     // iterations of the iterative linear solver in the step
   double initial_residual = 0.0;  // largest relative mass residual before the first correction
-  double residual = 0.0;       // largest relative mass residual of a cell at the end of the step
-  double inflow = 0.0;         // mass flow into the domain through its boundary, kg/(m s)
-  double outflow = 0.0;        // mass flow out of the domain, kg/(m s)
-  double courant = 0.0;        // largest (|u| dt/dx + |v| dt/dy) of a cell at the end of the step
+  double residual = 0.0;          // largest relative mass residual of a cell at the end of the step
+  double inflow = 0.0;            // mass flow into the domain through its boundary, kg/(m s)
+  double outflow = 0.0;           // mass flow out of the domain, kg/(m s)
+  double courant = 0.0;           // largest (|u| dt/dx + |v| dt/dy) of a cell at the end of the step
 };
 
 struct GasTotals {
   long steps = 0, iterations = 0, linear_iterations = 0;
-  long factorizations = 0;  // preconditioner set-ups or numeric factorisations
+  long factorizations = 0;                       // preconditioner set-ups or numeric factorisations
   double inflow_mass = 0.0, outflow_mass = 0.0;  // kg/m since the start
-  double seconds = 0.0;         // wall time in step()
-  double linear_seconds = 0.0;  // of which in the linear solver (set-up and solves)
+  double seconds = 0.0;                          // wall time in step()
+  double linear_seconds = 0.0;                   // of which in the linear solver (set-up and solves)
   // faces whose mass flux kept its upwind side after two flow reversals
   // within a step's corrections (kernels/laws/gas.hpp, upwind_side), and the
   // steps with at least one

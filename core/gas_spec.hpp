@@ -57,23 +57,24 @@ struct GasBoundarySpec {
 };
 
 struct GasSpec {
-  bool enabled = false;  // false: a dry scene, the solver is never built
-  int nx = 0, ny = 0;    // cells across (x) and up (y)
-  double molar_mass = 28.8e-3;   // M_g, kg/mol (eq 3.3)
-  double temperature = 293.0;    // T, K
-  double pressure = 101325.0;    // reference pressure, Pa: at the top of the initial hydrostatic field, default of pressure cells
-  double viscosity = 1.8e-5;     // mu_g, Pa s (eq 3.4)
-  double tolerance = 1e-8;       // pressure correction: largest relative mass residual of a cell
-  int max_iterations = 50;       // pressure-correction iterations per step
+  bool enabled = false;         // false: a dry scene, the solver is never built
+  int nx = 0, ny = 0;           // cells across (x) and up (y)
+  double molar_mass = 28.8e-3;  // M_g, kg/mol (eq 3.3)
+  double temperature = 293.0;   // T, K
+  double pressure =
+      101325.0;  // reference pressure, Pa: at the top of the initial hydrostatic field, default of pressure cells
+  double viscosity = 1.8e-5;  // mu_g, Pa s (eq 3.4)
+  double tolerance = 1e-8;    // pressure correction: largest relative mass residual of a cell
+  int max_iterations = 50;    // pressure-correction iterations per step
   GasLinearSolver linear_solver = GasLinearSolver::Direct;
-  double linear_tolerance = 1e-6;   // iterative solver: relative residual of each linear solve
-  int linear_max_iterations = 2000; // iterative solver: iterations of one linear solve
+  double linear_tolerance = 1e-6;    // iterative solver: relative residual of each linear solve
+  int linear_max_iterations = 2000;  // iterative solver: iterations of one linear solve
   GasConvection convection = GasConvection::Upwind;
   std::vector<GasBoundarySpec> boundaries;  // as given; sides not covered are no-slip walls
   // particle-gas coupling (scenes with particles, docs/scenes.md)
-  bool two_way = true;               // "two-way": the particles' reaction enters the gas; "one-way": it does not
-  std::string drag = "ergun-wen-yu"; // the drag law of eq 2.66
-  double void_fraction_floor = 0.1;  // deposited void fractions below it are raised to it (counted per step)
+  bool two_way = true;                // "two-way": the particles' reaction enters the gas; "one-way": it does not
+  std::string drag = "ergun-wen-yu";  // the drag law of eq 2.66
+  double void_fraction_floor = 0.1;   // deposited void fractions below it are raised to it (counted per step)
 };
 
 // The largest dt for which the explicit viscous term is stable on the grid

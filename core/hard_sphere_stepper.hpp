@@ -99,7 +99,8 @@ class HardSphereStepper final : public Simulation {
     report_grid_ = make_cell_grid<D>(box_.length, half_side_ * 2.0 * rmax);
     // a pair outside the list has closed in by the margin before it touches,
     // so one of the two has moved by half of it (slack for round-off)
-    moved_ = std::max(0.0, 0.5 * margin_ * (1.0 - 1e-9) - 1e-12 * std::max({box_.length[0], box_.length[1], box_.length[2]}));
+    moved_ = std::max(
+        0.0, 0.5 * margin_ * (1.0 - 1e-9) - 1e-12 * std::max({box_.length[0], box_.length[1], box_.length[2]}));
     g_ = s.gravity ? s.gravity_acceleration : 0.0;
     dt_ = s.dt;
     split_ = s.integrator != Integrator::Euler;
@@ -374,16 +375,15 @@ class HardSphereStepper final : public Simulation {
         const std::vector<long>& last = buffers.count;
         const bool have = last.size() == static_cast<size_t>(in.n);
         cuts = balanced_slab_cuts(
-            in.n, [&](long i) { return rec(i).x[0]; }, [&](long i) { return have ? last[i] : 0L; }, box_.length[0],
-            K);
+            in.n, [&](long i) { return rec(i).x[0]; }, [&](long i) { return have ? last[i] : 0L; }, box_.length[0], K);
       }
       stats = proc.run(scene_.hs_max_collisions_per_particle, K, tally_, cuts);
       cuts_ = cuts;
       if (!stats.limit)  // (else the step is redone by the serial reference, which counts it)
         for (size_t i = 0; i < buffers.count.size(); ++i) per_particle_[i] += buffers.count[i];
     } else {
-      SerialEventProcessor<D, WV, SV, IV, DV> proc(in, w, mass, sp, pair_, wall_, S_,
-                                                   event_search(), diss, &workspace_);
+      SerialEventProcessor<D, WV, SV, IV, DV> proc(in, w, mass, sp, pair_, wall_, S_, event_search(), diss,
+                                                   &workspace_);
       proc.run(scene_.hs_max_collisions_per_particle, tally_, limit);
       workspace_.for_each_count([&](int i, long c) { per_particle_[i] += c; });
     }
@@ -418,8 +418,8 @@ class HardSphereStepper final : public Simulation {
     if (s.depth < 5.0 * d) {
       std::ostringstream o;
       o.precision(4);
-      o << "the 3-D bed is " << s.depth / d << " particle diameters deep (domain.depth = " << s.depth
-        << " m, D = " << d << " m): below 5 diameters the hard-sphere model jams between the front and back "
+      o << "the 3-D bed is " << s.depth / d << " particle diameters deep (domain.depth = " << s.depth << " m, D = " << d
+        << " m): below 5 diameters the hard-sphere model jams between the front and back "
         << "walls (thesis ch. 4 §6). Make domain.depth at least " << 5.0 * d
         << " m, or use the soft-sphere model (particles.model = \"soft-sphere\").";
       throw NumericalError(o.str());
@@ -435,8 +435,8 @@ class HardSphereStepper final : public Simulation {
     return o.str();
   }
   static const char* wall_name(int w) {
-    static const char* names[] = {"left (x = 0)", "right (x = width)", "bottom (y = 0)", "top (y = height)",
-                                  "back (z = 0)", "front (z = depth)"};
+    static const char* names[] = {"left (x = 0)",     "right (x = width)", "bottom (y = 0)",
+                                  "top (y = height)", "back (z = 0)",      "front (z = depth)"};
     return names[w];
   }
 
@@ -444,9 +444,9 @@ class HardSphereStepper final : public Simulation {
     HostParticles hp = snapshot();  // positions at the particles' own reference times
     std::ostringstream o;
     o.precision(6);
-    o << where(h.particle, hp) << " took part in more than hard_sphere.max_collisions_per_particle = "
-      << scene_.hs_max_collisions_per_particle << " collisions within one step DT = " << dt_ << " s, at t = "
-      << step_ * dt_ + h.time << " s (last with ";
+    o << where(h.particle, hp)
+      << " took part in more than hard_sphere.max_collisions_per_particle = " << scene_.hs_max_collisions_per_particle
+      << " collisions within one step DT = " << dt_ << " s, at t = " << step_ * dt_ + h.time << " s (last with ";
     if (h.partner >= 0) o << "particle " << hp.id[h.partner];
     else o << "the " << wall_name(partner_wall(h.partner)) << " wall";
     o << "). This is a static zone or inelastic collapse (thesis ch. 4 §1, ch. 6): particles in lasting contact "
@@ -527,9 +527,8 @@ class HardSphereStepper final : public Simulation {
            "the particle speeds (a particle moved up to "
         << (moved > 0 ? moved : margin_) << " m on one axis since the list build; the list margin is " << margin_
         << " m). Raise hard_sphere.neighbor_list_size (now " << scene_.hs_neighbor_list_size
-        << "), rebuild it every step (hard_sphere.neighbor_list_interval = 1; now "
-        << scene_.hs_neighbor_list_interval << (scene_.hs_neighbor_list_interval == 0 ? ", by displacement only" : "")
-        << "), or shorten time.dt.";
+        << "), rebuild it every step (hard_sphere.neighbor_list_interval = 1; now " << scene_.hs_neighbor_list_interval
+        << (scene_.hs_neighbor_list_interval == 0 ? ", by displacement only" : "") << "), or shorten time.dt.";
     } else {
       o << ". The collision was lost to round-off, typically in a static zone where particles rest on each other "
            "(thesis ch. 4 §1): use the soft-sphere model (particles.model = \"soft-sphere\").";
@@ -554,13 +553,13 @@ class HardSphereStepper final : public Simulation {
   SerialEventWorkspace workspace_;  // the serial processor's buffers, kept across steps
   std::vector<long> per_particle_;  // collisions of each particle since t = 0 (collision_spread)
   std::vector<double> cuts_;        // the parallel processor's slab borders in the last step
-  bool split_ = true;  // external forces as two half impulses per DT (time.integrator other than "euler")
+  bool split_ = true;               // external forces as two half impulses per DT (time.integrator other than "euler")
   std::unique_ptr<GasCoupling<Space, D>> gas_;  // a coupled scene's gas and coupling stage, else null
-  Kokkos::View<double**, mem> diss_;  // dissipated energy of the step per particle (normal, tangential)
-  Kokkos::View<double**, mem> sum_scratch_;  // block sums of diss_ (block_column_sums), kept from step to step
+  Kokkos::View<double**, mem> diss_;            // dissipated energy of the step per particle (normal, tangential)
+  Kokkos::View<double**, mem> sum_scratch_;     // block sums of diss_ (block_column_sums), kept from step to step
   bool parallel_ = false;
   std::shared_ptr<void> region_buffers_;  // the parallel processor's buffers, kept across steps
-  Kokkos::View<double* [R], mem> w0_;  // the spins at the start of the step (collision-limit restart)
+  Kokkos::View<double* [R], mem> w0_;     // the spins at the start of the step (collision-limit restart)
   long step_segments_ = 0, step_border_events_ = 0, step_undone_ = 0;
   int regions_ = 0, threads_ = 0;
   long total_segments_ = 0, total_border_events_ = 0, total_undone_ = 0, rollbacks_ = 0;

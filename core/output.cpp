@@ -1,9 +1,9 @@
 #include "output.hpp"
 
-#include <csignal>
-#include <cstdlib>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -362,9 +362,8 @@ void OutputFile::write_xdmf() const {
         << "\" Precision=\"8\" Format=\"HDF\">" << h5_name_ << ":/" << ds << "</DataItem>\n";
     } else {
       o << "<DataItem Dimensions=\"3 2\" Format=\"XML\">" << k << " 0 1 1 1 " << N << "</DataItem>\n";
-      o << "<DataItem Dimensions=\"" << C << " " << N << "\" NumberType=\"" << type
-        << "\" Precision=\"" << (std::string(type) == "Int" ? 4 : 8) << "\" Format=\"HDF\">" << h5_name_ << ":/"
-        << ds << "</DataItem>\n";
+      o << "<DataItem Dimensions=\"" << C << " " << N << "\" NumberType=\"" << type << "\" Precision=\""
+        << (std::string(type) == "Int" ? 4 : 8) << "\" Format=\"HDF\">" << h5_name_ << ":/" << ds << "</DataItem>\n";
     }
     o << "</DataItem>\n";
     return o.str();
@@ -409,8 +408,8 @@ void OutputFile::write_xdmf() const {
         o << "<DataItem Dimensions=\"3 3\" Format=\"XML\">" << k << " 0 0 1 1 1 1 " << NY << " " << NX
           << "</DataItem>\n<DataItem Dimensions=\"" << C << " " << NY << " " << NX;
       } else {
-        o << "<DataItem Dimensions=\"3 4\" Format=\"XML\">" << k << " 0 0 " << comp << " 1 1 1 1 1 " << NY << " "
-          << NX << " 1</DataItem>\n<DataItem Dimensions=\"" << C << " " << NY << " " << NX << " " << comps;
+        o << "<DataItem Dimensions=\"3 4\" Format=\"XML\">" << k << " 0 0 " << comp << " 1 1 1 1 1 " << NY << " " << NX
+          << " 1</DataItem>\n<DataItem Dimensions=\"" << C << " " << NY << " " << NX << " " << comps;
       }
       o << "\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">" << h5_name_ << ":/" << ds
         << "</DataItem>\n</DataItem>\n";
@@ -423,8 +422,8 @@ void OutputFile::write_xdmf() const {
         << "<Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << NY + 1 << " " << NX + 1 << "\"/>\n"
         << "<Geometry GeometryType=\"ORIGIN_DXDY\">\n"
         << "<DataItem Dimensions=\"2\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">0 0</DataItem>\n"
-        << "<DataItem Dimensions=\"2\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">" << gdy_ << " "
-        << gdx_ << "</DataItem>\n</Geometry>\n";
+        << "<DataItem Dimensions=\"2\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">" << gdy_ << " " << gdx_
+        << "</DataItem>\n</Geometry>\n";
       x << "<Attribute Name=\"void_fraction\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
         << cell_slab("gas/void_fraction", kk, 0, 0) << "</Attribute>\n"
         << "<Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
@@ -492,7 +491,8 @@ SnapshotData read_snapshot(const std::string& file, long index, const std::strin
     auto read = [&](const char* name, hid_t type, long cols, void* buf) {
       hid_t ds = H5Dopen2(f, name, H5P_DEFAULT);
       hid_t fs = H5Dget_space(ds);
-      hsize_t start[3] = {static_cast<hsize_t>(index), 0, 0}, cnt[3] = {1, static_cast<hsize_t>(n), static_cast<hsize_t>(cols)};
+      hsize_t start[3] = {static_cast<hsize_t>(index), 0, 0},
+              cnt[3] = {1, static_cast<hsize_t>(n), static_cast<hsize_t>(cols)};
       int rank = cols > 0 ? 3 : 2;
       H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, nullptr, cnt, nullptr);
       hid_t ms = H5Screate_simple(rank, cnt, nullptr);

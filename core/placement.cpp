@@ -76,7 +76,9 @@ struct PlacementGrid {
   }
   int coord(double x, int k) const { return std::clamp(static_cast<int>(std::floor(x / cell)), 0, n[k] - 1); }
   size_t index(int i, int j, int l) const { return (static_cast<size_t>(l) * n[1] + j) * n[0] + i; }
-  size_t index_of(const double* x) const { return index(coord(x[0], 0), coord(x[1], 1), dim == 3 ? coord(x[2], 2) : 0); }
+  size_t index_of(const double* x) const {
+    return index(coord(x[0], 0), coord(x[1], 1), dim == 3 ? coord(x[2], 2) : 0);
+  }
   // calls f(j) for each stored particle within reach (reach cells around x)
   template <class F>
   bool any_near(const double* x, int reach, F f) const {
@@ -132,12 +134,11 @@ void check_initial_state(const Scene& s, const HostParticles& p) {
     const double allow = tolerance(i) * 2.0 * p.radius[i];
     for (int k = 0; k < D; ++k) {
       const double x = p.position[i * D + k];
-      if (!std::isfinite(x) || x - p.radius[i] < -1e-12 * L[k] - allow ||
-          x + p.radius[i] > L[k] * (1 + 1e-12) + allow)
+      if (!std::isfinite(x) || x - p.radius[i] < -1e-12 * L[k] - allow || x + p.radius[i] > L[k] * (1 + 1e-12) + allow)
         throw SceneError(where(s, static_cast<size_t>(p.species[i])) + ": key 'particles.species[" +
-                         std::to_string(p.species[i]) +
-                         "].placement': particle " + std::to_string(p.id[i]) + " at " + axis[k] + " = " + g(x) +
-                         " m (radius " + g(p.radius[i]) + " m) lies outside the domain [0, " + g(L[k]) + "] m");
+                         std::to_string(p.species[i]) + "].placement': particle " + std::to_string(p.id[i]) + " at " +
+                         axis[k] + " = " + g(x) + " m (radius " + g(p.radius[i]) + " m) lies outside the domain [0, " +
+                         g(L[k]) + "] m");
     }
   }
   PlacementGrid grid(s, std::max(dmax, 1e-300));
@@ -159,9 +160,9 @@ void check_initial_state(const Scene& s, const HostParticles& p) {
     });
     if (bad >= 0)
       throw SceneError(where(s, static_cast<size_t>(p.species[i])) + ": key 'particles.species[" +
-                       std::to_string(p.species[i]) +
-                       "].placement': particles " + std::to_string(p.id[bad]) + " and " + std::to_string(p.id[i]) +
-                       " overlap at t = 0 by " + g(ov) + " m; increase the lattice spacing or the region, "
+                       std::to_string(p.species[i]) + "].placement': particles " + std::to_string(p.id[bad]) + " and " +
+                       std::to_string(p.id[i]) + " overlap at t = 0 by " + g(ov) +
+                       " m; increase the lattice spacing or the region, "
                        "or use kind = \"random\"");
     grid.cells[grid.index_of(xi)].push_back(static_cast<int>(i));
   }
@@ -194,7 +195,8 @@ HostParticles place_particles(const Scene& s) {
     double v0[3] = {sp.initial_velocity[0], sp.initial_velocity[1], sp.initial_velocity[2]};
     double w0[3];
     if (D == 2) w0[0] = sp.initial_angular_velocity[2];
-    else for (int k = 0; k < 3; ++k) w0[k] = sp.initial_angular_velocity[k];
+    else
+      for (int k = 0; k < 3; ++k) w0[k] = sp.initial_angular_velocity[k];
 
     if (sp.placement.kind == PlacementKind::File) {
       SnapshotData snap = read_snapshot(sp.placement.file, sp.placement.snapshot, sp.name, D);
@@ -206,8 +208,8 @@ HostParticles place_particles(const Scene& s) {
         throw SceneError(at + ": key '" + key + ".file': " + sp.placement.file + " holds no particles of species \"" +
                          sp.name + "\"");
       for (long i = 0; i < snap.count(); ++i)
-        push(&snap.position[i * D], &snap.velocity[i * D], &snap.angular_velocity[i * R], snap.radius[i],
-             sp.density, static_cast<int>(si));
+        push(&snap.position[i * D], &snap.velocity[i * D], &snap.angular_velocity[i * R], snap.radius[i], sp.density,
+             static_cast<int>(si));
       for (long i = 0; i < snap.count(); ++i) p.id[p.size() - snap.count() + i] = snap.id[i];
       continue;
     }
@@ -240,8 +242,7 @@ HostParticles place_particles(const Scene& s) {
         for (int k = 0; k < D; ++k) {
           lo[k] = reg[2 * k] + r;
           span[k] = reg[2 * k + 1] - reg[2 * k] - 2 * r;
-          if (span[k] < 0)
-            throw SceneError(at + ": key '" + key + ".region': narrower than a particle diameter");
+          if (span[k] < 0) throw SceneError(at + ": key '" + key + ".region': narrower than a particle diameter");
         }
         bool placed = false;
         for (int att = 0; att < max_attempts && !placed; ++att) {
@@ -390,8 +391,7 @@ SeparationStats separate_overlaps(const Scene& s, HostParticles& p, long max_swe
         const double d = std::sqrt(d2);
         if (d > 0.0)
           for (int k = 0; k < D; ++k) n[k] /= d;
-        else
-          n[0] = 0.0, n[1] = 1.0, n[2] = 0.0;  // coincident centres: the upper one up
+        else n[0] = 0.0, n[1] = 1.0, n[2] = 0.0;  // coincident centres: the upper one up
         // the upper particle takes the share 1/2 + |n_y|/2 of the push: all
         // of it along the vertical, half of it (each its half) across
         const double push = rs * (1.0 + kPush) - d, up = 0.5 + 0.5 * std::fabs(n[1]);
@@ -413,8 +413,7 @@ SeparationStats separate_overlaps(const Scene& s, HostParticles& p, long max_swe
                      g(st.max_overlap_before) + " m)");
   }
   for (long i = 0; i < N; ++i) {
-    st.max_displacement =
-        std::max(st.max_displacement, std::sqrt(distance2(&p.position[i * D], &start[i * D], D)));
+    st.max_displacement = std::max(st.max_displacement, std::sqrt(distance2(&p.position[i * D], &start[i * D], D)));
     st.moved += moved[i] ? 1 : 0;
   }
   return st;

@@ -49,21 +49,36 @@ std::string human_bytes(double b) {
   return o.str();
 }
 
-const std::vector<std::string> kSeries = {
-    "time",          "kinetic",         "rotational",         "potential",           "elastic",
-    "dissipated",    "total",           "pair_contacts",      "wall_contacts",       "max_overlap",
-    "list_rebuilds", "substeps",        "iterations",         "collisions",          "wall_collisions",
-    "sliding_collisions", "sticking_collisions", "elastic_collisions", "dissipated_normal", "dissipated_tangential",
-    "step_collisions", "step_max_per_particle"};
+const std::vector<std::string> kSeries = {"time",
+                                          "kinetic",
+                                          "rotational",
+                                          "potential",
+                                          "elastic",
+                                          "dissipated",
+                                          "total",
+                                          "pair_contacts",
+                                          "wall_contacts",
+                                          "max_overlap",
+                                          "list_rebuilds",
+                                          "substeps",
+                                          "iterations",
+                                          "collisions",
+                                          "wall_collisions",
+                                          "sliding_collisions",
+                                          "sticking_collisions",
+                                          "elastic_collisions",
+                                          "dissipated_normal",
+                                          "dissipated_tangential",
+                                          "step_collisions",
+                                          "step_max_per_particle"};
 // the parallel processor's work, written when the scene asks for that
 // processor (with "auto" it depends on the thread count)
 const std::vector<std::string> kParallelSeries = {"step_segments", "step_border_events"};
 bool parallel_series(const Scene& s) { return s.hard_sphere() && s.hs_processor == "parallel"; }
 
 // columns of a scene with an enabled [gas] (docs/output.md)
-const std::vector<std::string> kGasSeries = {"gas_mass",       "gas_inflow",            "gas_outflow",
-                                             "gas_corrections", "gas_linear_iterations", "gas_residual",
-                                             "gas_courant"};
+const std::vector<std::string> kGasSeries = {
+    "gas_mass", "gas_inflow", "gas_outflow", "gas_corrections", "gas_linear_iterations", "gas_residual", "gas_courant"};
 
 // columns of a coupled scene (particles and gas)
 const std::vector<std::string> kCouplingSeries = {"from_gas", "clipped_cells", "min_void_fraction"};
@@ -79,11 +94,28 @@ std::vector<std::string> series_columns(const Scene& s) {
 
 std::vector<double> series_row(const Scene& s, const Ledger& l, long substeps, const GasSolver* gas) {
   auto d = [](long v) { return static_cast<double>(v); };
-  std::vector<double> row = {l.time,       l.kinetic, l.rotational,    l.potential,     l.elastic,
-          l.dissipated, l.total,   l.pair_contacts, l.wall_contacts, l.max_overlap,
-          d(l.list_rebuilds), d(substeps), d(l.iterations), d(l.collisions), d(l.wall_collisions),
-          d(l.sliding_collisions), d(l.sticking_collisions), d(l.elastic_collisions), l.dissipated_normal,
-          l.dissipated_tangential, d(l.step_collisions), d(l.step_max_per_particle)};
+  std::vector<double> row = {l.time,
+                             l.kinetic,
+                             l.rotational,
+                             l.potential,
+                             l.elastic,
+                             l.dissipated,
+                             l.total,
+                             l.pair_contacts,
+                             l.wall_contacts,
+                             l.max_overlap,
+                             d(l.list_rebuilds),
+                             d(substeps),
+                             d(l.iterations),
+                             d(l.collisions),
+                             d(l.wall_collisions),
+                             d(l.sliding_collisions),
+                             d(l.sticking_collisions),
+                             d(l.elastic_collisions),
+                             l.dissipated_normal,
+                             l.dissipated_tangential,
+                             d(l.step_collisions),
+                             d(l.step_max_per_particle)};
   if (parallel_series(s)) row.insert(row.end(), {d(l.step_segments), d(l.step_border_events)});
   if (gas) {
     const GasTotals& t = gas->totals();
@@ -92,8 +124,7 @@ std::vector<double> series_row(const Scene& s, const Ledger& l, long substeps, c
                            st.residual, st.courant});
   }
   if (s.coupled()) row.insert(row.end(), {l.from_gas, d(l.clipped_cells), l.min_void_fraction});
-  for (std::size_t k = 0; k < s.probes.size(); ++k)
-    row.push_back(k < l.probe_values.size() ? l.probe_values[k] : 0.0);
+  for (std::size_t k = 0; k < s.probes.size(); ++k) row.push_back(k < l.probe_values.size() ? l.probe_values[k] : 0.0);
   return row;
 }
 
@@ -114,9 +145,9 @@ void print_gas(const Scene& s, std::ostream& out) {
   const GasSpec& g = s.gas;
   const double dx = s.width / g.nx, dy = s.height / g.ny;
   const double rho = ideal_gas_density(g.pressure, g.molar_mass, g.temperature);
-  out << "gas: " << g.nx << " x " << g.ny << " cells of " << dx * 1e3 << " x " << dy * 1e3 << " mm; M = "
-      << g.molar_mass << " kg/mol, T = " << g.temperature << " K, rho = " << rho << " kg/m^3 at the reference "
-      << g.pressure << " Pa (eq 3.3), mu = " << g.viscosity << " Pa s\n";
+  out << "gas: " << g.nx << " x " << g.ny << " cells of " << dx * 1e3 << " x " << dy * 1e3
+      << " mm; M = " << g.molar_mass << " kg/mol, T = " << g.temperature << " K, rho = " << rho
+      << " kg/m^3 at the reference " << g.pressure << " Pa (eq 3.3), mu = " << g.viscosity << " Pa s\n";
   out << "  convection " << (g.convection == GasConvection::Upwind ? "upwind" : "van Leer (TVD)")
       << ", pressure correction to a relative mass residual of " << g.tolerance << " (at most " << g.max_iterations
       << " corrections per step), "
@@ -183,13 +214,12 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
       print_probes(s, out);
       const double snaps = std::floor(s.duration / s.output_interval + 1e-9) + 2;
       out << "expected memory: " << human_bytes(static_cast<double>(estimate_bytes(s))) << "; output file about "
-          << human_bytes(snaps * (s.gas.nx + 1.0) * (s.gas.ny + 1.0) * 8.0 * 6.0) << " for "
-          << static_cast<long>(snaps) << " snapshots\n";
+          << human_bytes(snaps * (s.gas.nx + 1.0) * (s.gas.ny + 1.0) * 8.0 * 6.0) << " for " << static_cast<long>(snaps)
+          << " snapshots\n";
       return 0;
     }
     out << " m, duration " << s.duration << " s, model " << s.model << "\n";
-    if (s.hard_sphere())
-      out << "  DT = " << s.dt << " s (external forces; collisions event-driven inside it)\n";
+    if (s.hard_sphere()) out << "  DT = " << s.dt << " s (external forces; collisions event-driven inside it)\n";
     else
       out << "  DT = " << s.dt << " s, DT_contact = " << s.contact_dt() << " s (" << s.contact_substeps
           << " sub-steps), integrator " << integrator_name(s.integrator) << "\n";
@@ -208,11 +238,12 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
       out << "  " << sp.name << ": " << count[a] << " particles, " << mass[a] << " kg, D = " << sp.diameter * 1e3
           << " mm";
       if (sp.size_kind == SizeKind::Lognormal)
-        out << " (log-normal, sigma " << sp.geometric_std * 1e3 << " mm, sieved to [" << sp.min_diameter() * 1e3
-            << ", " << sp.max_diameter() * 1e3 << "] mm)";
+        out << " (log-normal, sigma " << sp.geometric_std * 1e3 << " mm, sieved to [" << sp.min_diameter() * 1e3 << ", "
+            << sp.max_diameter() * 1e3 << "] mm)";
       out << ", rho = " << sp.density << " kg/m^3";
-      if (g > 0) out << ", u_mf (Wen-Yu, air) = " << std::setprecision(3) << wen_yu_umf(sp.diameter, sp.density, g)
-                     << std::setprecision(6) << " m/s";
+      if (g > 0)
+        out << ", u_mf (Wen-Yu, air) = " << std::setprecision(3) << wen_yu_umf(sp.diameter, sp.density, g)
+            << std::setprecision(6) << " m/s";
       out << "\n";
     }
     if (s.dimension == 3) {
@@ -257,17 +288,19 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
       const double margin = (0.5 * L - 1.0) * dmin;
       out << "\n  list margin (D_nblist/2 - 1) D_min = " << margin * 1e3 << " mm; rebuilt ";
       if (s.hs_neighbor_list_interval > 0)
-        out << "every " << s.hs_neighbor_list_interval << " steps (" << s.hs_neighbor_list_interval * s.dt << " s) and ";
-      out << "when a particle has moved " << 0.125 * margin * 1e3
-          << " mm; a relative speed above about " << std::setprecision(3) << 0.75 * margin / s.dt
-          << std::setprecision(6) << " m/s within one step can miss a collision (then exit 3)\n";
+        out << "every " << s.hs_neighbor_list_interval << " steps (" << s.hs_neighbor_list_interval * s.dt
+            << " s) and ";
+      out << "when a particle has moved " << 0.125 * margin * 1e3 << " mm; a relative speed above about "
+          << std::setprecision(3) << 0.75 * margin / s.dt << std::setprecision(6)
+          << " m/s within one step can miss a collision (then exit 3)\n";
       out << "  elastic below (MINCO) " << s.hs_elastic_below << " m/s; at most " << s.hs_max_collisions_per_particle
           << " collisions per particle per step; overlap tolerance " << s.hs_overlap_tolerance
           << " of the smaller diameter; event search " << s.hs_event_search << "\n";
       out << "  event processor " << s.hs_processor;
       if (s.hs_processor == "auto")
-        out << " (the parallel one from " << kAutoParallelParticles << " particles on 2 or more threads: "
-            << (p.size() >= kAutoParallelParticles ? "parallel" : "serial") << " here with 2 or more threads)";
+        out << " (the parallel one from " << kAutoParallelParticles
+            << " particles on 2 or more threads: " << (p.size() >= kAutoParallelParticles ? "parallel" : "serial")
+            << " here with 2 or more threads)";
       if (s.hs_processor == "parallel" || (s.hs_processor == "auto" && p.size() >= kAutoParallelParticles))
         out << "; parallel: " << s.hs_regions << " slabs along x, borders " << s.hs_region_cuts
             << (s.hs_region_cuts == "balanced" ? " by the last step's collisions" : " widths");
@@ -276,7 +309,8 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
         double d = 0.0;
         for (const auto& sp : s.species) d = std::max(d, sp.diameter);
         out << "  bed depth " << s.depth / d << " particle diameters"
-            << (s.depth < 5.0 * d ? " (below 5: the run stops with exit code 3, thesis ch. 4 §6)" : " (>= 5, thesis ch. 4 §6)")
+            << (s.depth < 5.0 * d ? " (below 5: the run stops with exit code 3, thesis ch. 4 §6)"
+                                  : " (>= 5, thesis ch. 4 §6)")
             << "\n";
       }
     }
@@ -313,8 +347,8 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
     p = place_particles(s);
     if (p.separated.sweeps > 0 && !o.quiet)
       out << "placement.separate: " << p.separated.moved << " particles pushed apart in " << p.separated.sweeps
-          << " sweeps (largest overlap before " << p.separated.max_overlap_before
-          << " m, largest move " << p.separated.max_displacement << " m)" << std::endl;
+          << " sweeps (largest overlap before " << p.separated.max_overlap_before << " m, largest move "
+          << p.separated.max_displacement << " m)" << std::endl;
     sim = make_simulation(s, p, o.backend);
   } catch (const SceneError& e) {
     err << "error: " << e.what() << "\n";
@@ -416,12 +450,15 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
         std::ostringstream line;
         line << "t = " << std::fixed << std::setprecision(4) << t << " / " << s.duration << " s, wall "
              << human_time(wall) << ", ETA " << human_time(eta) << ", " << std::scientific << std::setprecision(2)
-             << thr << (gas_only ? " cell-updates/s" : hs ? " collisions/s" : " particle-substeps/s");
+             << thr
+             << (gas_only ? " cell-updates/s"
+                 : hs     ? " collisions/s"
+                          : " particle-substeps/s");
         if (tty) {
           const int width = 30;
           const int filled = static_cast<int>(frac * width);
-          err << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] "
-              << std::setw(3) << static_cast<int>(100 * frac) << "% " << line.str() << "   " << std::flush;
+          err << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << std::setw(3)
+              << static_cast<int>(100 * frac) << "% " << line.str() << "   " << std::flush;
         } else {
           out << line.str() << std::endl;
         }
@@ -447,22 +484,22 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
     } else if (wall > 0 && s.hard_sphere())
       out << "  throughput " << std::scientific << std::setprecision(3)
           << static_cast<double>(last.collisions + last.wall_collisions) / wall << " collisions/s ("
-          << std::defaultfloat << last.collisions << " pair, " << last.wall_collisions << " wall), "
-          << std::scientific << wall / std::max(sim->time(), 1e-300) << " wall s per simulated s\n"
+          << std::defaultfloat << last.collisions << " pair, " << last.wall_collisions << " wall), " << std::scientific
+          << wall / std::max(sim->time(), 1e-300) << " wall s per simulated s\n"
           << std::defaultfloat;
     else if (wall > 0)
       out << "  throughput " << std::scientific << std::setprecision(3)
-          << static_cast<double>(sim->substeps_done()) * sim->particle_count() / wall
-          << " particle-substeps/s, " << wall / std::max(sim->time(), 1e-300) << " wall s per simulated s\n"
+          << static_cast<double>(sim->substeps_done()) * sim->particle_count() / wall << " particle-substeps/s, "
+          << wall / std::max(sim->time(), 1e-300) << " wall s per simulated s\n"
           << std::defaultfloat;
     if (s.hard_sphere()) {
       const CollisionSpread c = sim->collision_spread();
       if (c.total > 0) {
         const double per_step = static_cast<double>(c.busiest) / std::max<long>(1, sim->step());
-        out << "  collisions by particle: " << c.collided << " of " << c.particles << " particles collided; the busiest "
-            << c.top << " (1 %) had " << std::setprecision(3) << 100.0 * c.top_share
-            << " % of the particle collisions; the busiest, id " << c.busiest_id << ", " << c.busiest << " ("
-            << per_step << " per step), now at (";
+        out << "  collisions by particle: " << c.collided << " of " << c.particles
+            << " particles collided; the busiest " << c.top << " (1 %) had " << std::setprecision(3)
+            << 100.0 * c.top_share << " % of the particle collisions; the busiest, id " << c.busiest_id << ", "
+            << c.busiest << " (" << per_step << " per step), now at (";
         for (size_t k = 0; k < c.busiest_position.size(); ++k) out << (k ? ", " : "") << c.busiest_position[k];
         out << ") m" << std::setprecision(6);
         if (per_step > 10.0)
@@ -484,15 +521,13 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
         for (size_t k = 0; k < last.region_cuts.size() && k < 8; ++k) out << (k ? ", " : " ") << last.region_cuts[k];
         out << (last.region_cuts.size() > 8 ? ", ..." : "") << " m in the last step, balanced by its collisions)";
       }
-      out << ", "
-          << last.border_events << " border events processed serially ("
+      out << ", " << last.border_events << " border events processed serially ("
           << (ev > 0 ? 100.0 * last.border_events / ev : 0.0) << " %), " << last.segments << " segments, "
           << last.undone << " events undone, " << last.rollbacks << " steps redone serially (collision limit)\n";
     }
     out << "  stages:";
     for (auto& [name, st] : sim->stages())
-      out << " " << name << " " << std::fixed << std::setprecision(3) << st.seconds << " s (" << st.calls
-          << " calls);";
+      out << " " << name << " " << std::fixed << std::setprecision(3) << st.seconds << " s (" << st.calls << " calls);";
     out << std::defaultfloat << " output " << std::setprecision(3) << output_s << " s\n";
     if (gas) {
       const GasTotals& gt = gas->totals();
@@ -514,12 +549,12 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
           << gas->last_step().courant << "; memory " << human_bytes(static_cast<double>(gas->bytes())) << "\n";
     }
     if (s.has_particles()) {
-    out << "  energy: kinetic " << last.kinetic << " J, potential " << last.potential << " J, rotational "
-        << last.rotational << " J, elastic " << last.elastic << " J, dissipated " << last.dissipated << " J, total "
-        << last.total << " J\n";
-    out << "  contacts: " << last.pair_contacts << " particle, " << last.wall_contacts << " wall; max overlap "
-        << 100 * last.max_overlap << " % of D; " << last.list_rebuilds << " list rebuilds; memory "
-        << human_bytes(static_cast<double>(sim->bytes())) << "\n";
+      out << "  energy: kinetic " << last.kinetic << " J, potential " << last.potential << " J, rotational "
+          << last.rotational << " J, elastic " << last.elastic << " J, dissipated " << last.dissipated << " J, total "
+          << last.total << " J\n";
+      out << "  contacts: " << last.pair_contacts << " particle, " << last.wall_contacts << " wall; max overlap "
+          << 100 * last.max_overlap << " % of D; " << last.list_rebuilds << " list rebuilds; memory "
+          << human_bytes(static_cast<double>(sim->bytes())) << "\n";
     }
     for (std::size_t k = 0; k < s.probes.size(); ++k) {
       const ProbeSpec& pr = s.probes[k];

@@ -76,8 +76,8 @@ class TableReader {
   }
   bool has(const std::string& key) const { return t_.contains(key); }
 
-  double number(const std::string& key, std::optional<double> def, double lo, double hi,
-                bool lo_open = false, const char* unit = "") {
+  double number(const std::string& key, std::optional<double> def, double lo, double hi, bool lo_open = false,
+                const char* unit = "") {
     const toml::node* n = node(key);
     if (!n) {
       if (!def) fail(key, "is required");
@@ -104,7 +104,8 @@ class TableReader {
     auto i = n->as_integer();
     if (!i) fail(key, std::string("must be an integer, got ") + type_name(*n), n);
     long v = static_cast<long>(i->get());
-    if (v < lo || v > hi) fail(key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v), n);
+    if (v < lo || v > hi)
+      fail(key, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v), n);
     return v;
   }
   bool boolean(const std::string& key, bool def) {
@@ -161,10 +162,13 @@ class TableReader {
       if (!i) fail(key, "must contain integers only", n);
       v.push_back(static_cast<long>(i->get()));
       if (v.back() < lo || v.back() > hi)
-        fail(key, "entries must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                      std::to_string(v.back()), n);
+        fail(key,
+             "entries must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+                 std::to_string(v.back()),
+             n);
     }
-    if (v.size() != count) fail(key, "must have " + std::to_string(count) + " entries, got " + std::to_string(v.size()), n);
+    if (v.size() != count)
+      fail(key, "must have " + std::to_string(count) + " entries, got " + std::to_string(v.size()), n);
     return v;
   }
   const toml::table* table(const std::string& key, bool required) {
@@ -208,8 +212,7 @@ class TableReader {
 
 void apply_override(toml::table& root, const std::string& spec) {
   auto eq = spec.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw SceneError("--set '" + spec + "': expected key.path=value");
+  if (eq == std::string::npos || eq == 0) throw SceneError("--set '" + spec + "': expected key.path=value");
   std::string path = spec.substr(0, eq);
   std::string value = spec.substr(eq + 1);
   std::vector<std::string> parts;
@@ -292,13 +295,16 @@ PlacementSpec read_placement(TableReader& sp, int dim, double max_diameter) {
     p.region = r.numbers("region", 2 * dim, 2 * dim);
     for (int k = 0; k < dim; ++k)
       if (!(p.region[2 * k] < p.region[2 * k + 1]))
-        r.fail("region", "each lower bound must be below its upper bound (entries " + std::to_string(2 * k) +
-                             ", " + std::to_string(2 * k + 1) + ")", r.raw().get("region"));
+        r.fail("region",
+               "each lower bound must be below its upper bound (entries " + std::to_string(2 * k) + ", " +
+                   std::to_string(2 * k + 1) + ")",
+               r.raw().get("region"));
     if (p.kind == PlacementKind::Lattice) {
       p.spacing = r.number("spacing", 0.0, 0.0, 1e3, false, "m");
       if (p.spacing > 0.0 && p.spacing < max_diameter)
-        r.fail("spacing", "the lattice pitch " + fmt(p.spacing) + " m is smaller than the largest particle diameter " +
-                              fmt(max_diameter) + " m: neighbours would overlap at t = 0",
+        r.fail("spacing",
+               "the lattice pitch " + fmt(p.spacing) + " m is smaller than the largest particle diameter " +
+                   fmt(max_diameter) + " m: neighbours would overlap at t = 0",
                r.raw().get("spacing"));
     }
   }
@@ -325,15 +331,16 @@ GasSpec read_gas(const toml::table& t, const std::string& label, double width, d
   g.viscosity = r.number("viscosity", 1.8e-5, 0.0, 1e3, false, "Pa s");
   g.tolerance = r.number("tolerance", 1e-8, 1e-13, 1e-2, false, "");
   g.max_iterations = static_cast<int>(r.integer("max_iterations", 50, 1, 10000));
-  g.linear_solver = r.string("linear_solver", "direct", {"direct", "iterative"}) == "direct" ? GasLinearSolver::Direct
-                                                                                              : GasLinearSolver::Iterative;
+  g.linear_solver = r.string("linear_solver", "direct", {"direct", "iterative"}) == "direct"
+                        ? GasLinearSolver::Direct
+                        : GasLinearSolver::Iterative;
   g.linear_tolerance = r.number("linear_tolerance", 1e-6, 1e-14, 0.5, false, "");
   g.linear_max_iterations = static_cast<int>(r.integer("linear_max_iterations", 2000, 1, 10000000));
   g.two_way = r.string("coupling", "two-way", {"two-way", "one-way"}) == "two-way";
   g.drag = r.string("drag", "ergun-wen-yu", {"ergun-wen-yu", "richardson-zaki"});
   g.void_fraction_floor = r.number("void_fraction_floor", 0.1, 0.0, 1.0, true, "");
   g.convection = r.string("convection", "upwind", {"upwind", "van-leer"}) == "upwind" ? GasConvection::Upwind
-                                                                                        : GasConvection::VanLeer;
+                                                                                      : GasConvection::VanLeer;
   const double dx = width / g.nx, dy = height / g.ny;
   if (const toml::node* bn = r.node("boundaries")) {
     auto arr = bn->as_array();
@@ -346,8 +353,12 @@ GasSpec read_gas(const toml::table& t, const std::string& label, double width, d
       GasBoundarySpec seg;
       seg.key = key;
       const std::string side = b.string("side", std::nullopt, {"left", "right", "bottom", "top"});
-      seg.side = side == "left" ? GasSide::Left : side == "right" ? GasSide::Right : side == "bottom" ? GasSide::Bottom : GasSide::Top;
-      const std::string kind = b.string("kind", std::nullopt, {"no-slip", "free-slip", "influx", "pressure", "outflow"});
+      seg.side = side == "left"     ? GasSide::Left
+                 : side == "right"  ? GasSide::Right
+                 : side == "bottom" ? GasSide::Bottom
+                                    : GasSide::Top;
+      const std::string kind =
+          b.string("kind", std::nullopt, {"no-slip", "free-slip", "influx", "pressure", "outflow"});
       seg.kind = kind == "no-slip"     ? CellFlag::NoSlip
                  : kind == "free-slip" ? CellFlag::FreeSlip
                  : kind == "influx"    ? CellFlag::Influx
@@ -367,14 +378,18 @@ GasSpec read_gas(const toml::table& t, const std::string& label, double width, d
         if (!(range[0] < range[1])) b.fail(along, "the lower end must be below the upper end", rn);
         const double slack = 1e-9 * length;
         if (range[0] < -slack || range[1] > length + slack)
-          b.fail(along, "the segment [" + fmt(range[0]) + ", " + fmt(range[1]) + "] m lies outside the " + side +
-                            " side, which runs from 0 to " + fmt(length) + " m (domain." +
-                            (horizontal ? "width" : "height") + ")", rn);
+          b.fail(along,
+                 "the segment [" + fmt(range[0]) + ", " + fmt(range[1]) + "] m lies outside the " + side +
+                     " side, which runs from 0 to " + fmt(length) + " m (domain." + (horizontal ? "width" : "height") +
+                     ")",
+                 rn);
         for (double e : range) {
           const double cells = e / h;
           if (std::fabs(cells - std::round(cells)) > 1e-6)
-            b.fail(along, "the segment end " + fmt(e) + " m is not on a cell face: the gas cells are " + fmt(h) +
-                              " m wide (gas.cells), so ends must be multiples of it", rn);
+            b.fail(along,
+                   "the segment end " + fmt(e) + " m is not on a cell face: the gas cells are " + fmt(h) +
+                       " m wide (gas.cells), so ends must be multiples of it",
+                   rn);
         }
         seg.lo = std::round(range[0] / h) * h;
         seg.hi = std::round(range[1] / h) * h;
@@ -426,10 +441,11 @@ GasSpec read_gas(const toml::table& t, const std::string& label, double width, d
       const toml::node* bn = t.get("boundaries");
       const toml::node* at = bn && bn->as_array() ? bn->as_array()->get(k) : bn;
       TableReader whole(t, "", label);
-      whole.fail(first_influx->key,
-                 "influx into a closed box: no segment of kind \"pressure\" or \"outflow\" lets the gas out "
-                 "(uncovered parts of the sides are no-slip walls); add one, e.g. { side = \"top\", kind = \"pressure\" }",
-                 at);
+      whole.fail(
+          first_influx->key,
+          "influx into a closed box: no segment of kind \"pressure\" or \"outflow\" lets the gas out "
+          "(uncovered parts of the sides are no-slip walls); add one, e.g. { side = \"top\", kind = \"pressure\" }",
+          at);
     }
   }
   r.finish();
@@ -499,9 +515,10 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
     s.dt = r.number("dt", std::nullopt, 0.0, 1.0, true, "s");
     s.contact_substeps = static_cast<int>(r.integer("contact_substeps", 10, 1, 1000000));
     s.output_interval = r.number("output_interval", s.duration / 10.0, 0.0, 1e6, true, "s");
-    s.series_interval = r.number("series_interval", std::min(s.output_interval, s.duration) / 10.0, 0.0, 1e6, true, "s");
+    s.series_interval =
+        r.number("series_interval", std::min(s.output_interval, s.duration) / 10.0, 0.0, 1e6, true, "s");
     std::string integ = r.string("integrator", "verlet", {"euler", "verlet", "discrete-gradient"});
-    s.integrator = integ == "euler"   ? Integrator::Euler
+    s.integrator = integ == "euler"    ? Integrator::Euler
                    : integ == "verlet" ? Integrator::Verlet
                                        : Integrator::DiscreteGradient;
     s.iteration_tolerance = r.number("iteration_tolerance", 1e-10, 1e-15, 1e-3, false, "");
@@ -528,7 +545,8 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
       TableReader sp(t, pre, label);
       SpeciesSpec spec;
       spec.name = sp.string("name", std::nullopt);
-      if (spec.name == "wall") sp.fail("name", "\"wall\" is reserved (it names the walls in [[collisions.pair]])", t.get("name"));
+      if (spec.name == "wall")
+        sp.fail("name", "\"wall\" is reserved (it names the walls in [[collisions.pair]])", t.get("name"));
       for (auto& other : s.species)
         if (other.name == spec.name) sp.fail("name", "duplicate species name \"" + spec.name + "\"", t.get("name"));
       spec.density = sp.number("density", std::nullopt, 0.0, 1e6, true, "kg/m^3");
@@ -549,14 +567,13 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
         double lim = std::min(s.width, s.height);
         if (s.dimension == 3) lim = std::min(lim, s.depth);
         if (spec.max_diameter() >= lim)
-          sp.fail("diameter", "particles of " + fmt(spec.max_diameter()) + " m do not fit in the domain (" + fmt(lim) +
-                                  " m)", t.get("diameter"));
+          sp.fail("diameter",
+                  "particles of " + fmt(spec.max_diameter()) + " m do not fit in the domain (" + fmt(lim) + " m)",
+                  t.get("diameter"));
       }
       spec.placement = read_placement(sp, s.dimension, spec.max_diameter());
-      if (spec.placement.kind == PlacementKind::File)
-        spec.count = sp.integer("count", 0, 0, 100000000);
-      else
-        spec.count = sp.integer("count", std::nullopt, 1, 100000000);
+      if (spec.placement.kind == PlacementKind::File) spec.count = sp.integer("count", 0, 0, 100000000);
+      else spec.count = sp.integer("count", std::nullopt, 1, 100000000);
       if (sp.has("initial_velocity")) {
         auto v = sp.numbers("initial_velocity", s.dimension, s.dimension);
         for (int k = 0; k < s.dimension; ++k) spec.initial_velocity[k] = v[k];
@@ -635,24 +652,24 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
       // that also runs with the hard-sphere model keeps its [soft_sphere]
       // table, validated key by key but not against the time step
       if (s.model == "soft-sphere" && s.has_particles()) {
-      // eq 2.55 / 2.58 with B2 per pair kind: the smallest contact time in the
-      // scene must span at least 3 contact steps (thesis §5.3).
-      const double dtc = s.contact_dt();
-      double worst = std::numeric_limits<double>::infinity();
-      std::string worst_pair;
-      for (const PairContactTime& c : contact_times(s))
-        if (c.shortest() < worst) {
-          worst = c.shortest();
-          worst_pair = c.pair;
+        // eq 2.55 / 2.58 with B2 per pair kind: the smallest contact time in the
+        // scene must span at least 3 contact steps (thesis §5.3).
+        const double dtc = s.contact_dt();
+        double worst = std::numeric_limits<double>::infinity();
+        std::string worst_pair;
+        for (const PairContactTime& c : contact_times(s))
+          if (c.shortest() < worst) {
+            worst = c.shortest();
+            worst_pair = c.pair;
+          }
+        if (!(worst / dtc > 3.0)) {
+          std::ostringstream o;
+          o << "contact time " << fmt(worst) << " s (eq 2.55, pair " << worst_pair << ") spans only "
+            << fmt(worst / dtc) << " contact steps of " << fmt(dtc)
+            << " s; the thesis needs more than 3 (§5.3). Raise time.contact_substeps to at least "
+            << static_cast<long>(std::floor(3.0 * s.dt / worst)) + 1 << " or lower the stiffness";
+          r.fail("normal_stiffness", o.str(), st->get("normal_stiffness"));
         }
-      if (!(worst / dtc > 3.0)) {
-        std::ostringstream o;
-        o << "contact time " << fmt(worst) << " s (eq 2.55, pair " << worst_pair << ") spans only "
-          << fmt(worst / dtc) << " contact steps of " << fmt(dtc)
-          << " s; the thesis needs more than 3 (§5.3). Raise time.contact_substeps to at least "
-          << static_cast<long>(std::floor(3.0 * s.dt / worst)) + 1 << " or lower the stiffness";
-        r.fail("normal_stiffness", o.str(), st->get("normal_stiffness"));
-      }
       }
       r.finish();
     }
@@ -698,14 +715,13 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
   if (const toml::node* pn = top.node("probes")) {  // [[probes]]
     auto arr = pn->as_array();
     if (!arr || !arr->is_array_of_tables()) top.fail("probes", "must be an array of tables ([[probes]])", pn);
-    if (!s.gas.enabled)
-      top.fail("probes", "probes (gas pressure, bubbles) need an enabled [gas]", pn);
+    if (!s.gas.enabled) top.fail("probes", "probes (gas pressure, bubbles) need an enabled [gas]", pn);
     for (size_t k = 0; k < arr->size(); ++k) {
       const toml::table& t = *arr->get(k)->as_table();
       TableReader r(t, "probes[" + std::to_string(k) + "]", label);
       ProbeSpec pr;
-      pr.kind = r.string("kind", std::nullopt, {"pressure", "bubble"}) == "bubble" ? ProbeKind::Bubble
-                                                                                   : ProbeKind::Pressure;
+      pr.kind =
+          r.string("kind", std::nullopt, {"pressure", "bubble"}) == "bubble" ? ProbeKind::Bubble : ProbeKind::Pressure;
       pr.name = r.string("name", "probe" + std::to_string(k + 1));
       for (char c : pr.name)
         if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_'))
@@ -714,7 +730,7 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
         if (o.name == pr.name) r.fail("name", "duplicate probe name \"" + pr.name + "\"", t.get("name"));
       if (pr.kind == ProbeKind::Bubble)  // which bubble (core/bubble.hpp)
         pr.at = r.string("at", "position", {"position", "largest"}) == "largest" ? BubbleTarget::Largest
-                                                                                : BubbleTarget::Position;
+                                                                                 : BubbleTarget::Position;
       if (pr.at == BubbleTarget::Largest) {
         if (const toml::node* pp = t.get("position"))
           r.fail("position",

@@ -67,7 +67,7 @@ enum class BubbleTarget { Position, Largest };
 
 struct ProbeSpec {
   ProbeKind kind = ProbeKind::Pressure;
-  std::string name;  // series column "p_<name>" (pressure) or "d_<name>" (bubble)
+  std::string name;         // series column "p_<name>" (pressure) or "d_<name>" (bubble)
   double x = 0.0, y = 0.0;  // position; unused (0) with at = "largest"
   // kind = "bubble" (core/bubble.hpp): which bubble; cells with a void
   // fraction above `threshold` belong to a bubble; the summary prints the
@@ -103,21 +103,23 @@ struct Scene {
   std::vector<CollisionSpec> pair;
   std::vector<CollisionSpec> wall;
 
-  double normal_stiffness = 0.0;          // k_n, N/m
+  double normal_stiffness = 0.0;                  // k_n, N/m
   double tangential_stiffness_ratio = 2.0 / 7.0;  // k_t / k_n
-  double neighbor_skin = 0.25;            // fraction of the largest diameter
-  double max_overlap = 0.1;               // fraction of the smaller diameter: beyond it the run stops (exit 3)
+  double neighbor_skin = 0.25;                    // fraction of the largest diameter
+  double max_overlap = 0.1;                       // fraction of the smaller diameter: beyond it the run stops (exit 3)
 
   // [hard_sphere] (thesis ch. 2 §2.3-2.4, docs/scenes.md)
-  double hs_neighbor_list_size = 3.0;     // D_nblist: side of the neighbour square in units of R_a + R_b
-  int hs_neighbor_list_interval = 0;      // dt_nblist in steps DT; 0: rebuilt only by displacement
-  double hs_elastic_below = 1.0e-4;       // MINCO, m/s
+  double hs_neighbor_list_size = 3.0;          // D_nblist: side of the neighbour square in units of R_a + R_b
+  int hs_neighbor_list_interval = 0;           // dt_nblist in steps DT; 0: rebuilt only by displacement
+  double hs_elastic_below = 1.0e-4;            // MINCO, m/s
   long hs_max_collisions_per_particle = 1000;  // per step DT: beyond it the run stops (exit 3)
-  double hs_overlap_tolerance = 1.0e-6;   // fraction of the smaller diameter: beyond it the run stops (exit 3)
-  std::string hs_event_search = "calendar";  // "calendar" (time buckets), "tree" (tournament tree) or "heap"
-  std::string hs_processor = "auto";      // "serial" (reference), "parallel" (kernels/hard_sphere_regions.hpp) or "auto" (parallel from 10,000 particles on 2+ threads)
-  int hs_regions = 2;                     // parallel processor: slabs along x
-  std::string hs_region_cuts = "balanced";  // parallel processor: slab borders at equal shares of the last step's collisions, or "equal" widths
+  double hs_overlap_tolerance = 1.0e-6;        // fraction of the smaller diameter: beyond it the run stops (exit 3)
+  std::string hs_event_search = "calendar";    // "calendar" (time buckets), "tree" (tournament tree) or "heap"
+  std::string hs_processor = "auto";  // "serial" (reference), "parallel" (kernels/hard_sphere_regions.hpp) or "auto"
+                                      // (parallel from 10,000 particles on 2+ threads)
+  int hs_regions = 2;                 // parallel processor: slabs along x
+  std::string hs_region_cuts =
+      "balanced";  // parallel processor: slab borders at equal shares of the last step's collisions, or "equal" widths
 
   bool gravity = true;
   double gravity_acceleration = 9.81;  // m/s^2, along -y
@@ -128,7 +130,8 @@ struct Scene {
   bool drag = true;
   bool pressure_gradient = true;
   bool lift_saffman = false, lift_magnus = false, rotational_drag = false;  // ch. 7 §2.2, off by default
-  // [[probes]]: gas pressure at fixed points, the bubble holding a point or the largest bubble in the bed, a series column each
+  // [[probes]]: gas pressure at fixed points, the bubble holding a point or the largest bubble in the bed, a series
+  // column each
   std::vector<ProbeSpec> probes;
   bool coupled() const { return gas.enabled && has_particles(); }
 

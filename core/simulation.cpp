@@ -1,7 +1,7 @@
 #include "simulation.hpp"
 
-#include "backends.hpp"
 #include <sstream>
+#include "backends.hpp"
 
 namespace dpm {
 
@@ -46,9 +46,11 @@ std::unique_ptr<Simulation> make_simulation(const Scene& scene, const HostPartic
     return make_gas_only(scene, backend == "default");
   }
   const bool hs = scene.hard_sphere();
-  if (backend == "default") return hs ? make_hard_sphere_default(scene, particles) : make_soft_sphere_default(scene, particles);
+  if (backend == "default")
+    return hs ? make_hard_sphere_default(scene, particles) : make_soft_sphere_default(scene, particles);
 #if defined(DPM_HAVE_SERIAL_BACKEND)
-  if (backend == "serial") return hs ? make_hard_sphere_serial(scene, particles) : make_soft_sphere_serial(scene, particles);
+  if (backend == "serial")
+    return hs ? make_hard_sphere_serial(scene, particles) : make_soft_sphere_serial(scene, particles);
 #endif
   std::ostringstream o;
   o << "unknown backend '" << backend << "'; this build has:";

@@ -24,24 +24,25 @@ struct Ledger {
   long list_rebuilds = 0;
   long iterations = 0;  // discrete-gradient fixed-point iterations so far (0 for the other integrators)
   // hard-sphere model (0 for the soft-sphere model): cumulative counts since t = 0
-  long collisions = 0, wall_collisions = 0;  // particle-particle and particle-wall collisions processed
-  long sliding_collisions = 0, sticking_collisions = 0;  // eqs 2.21-2.22, pairs and walls together
-  long elastic_collisions = 0;  // normal impact velocity below MINCO (e = 1 used)
+  long collisions = 0, wall_collisions = 0;                 // particle-particle and particle-wall collisions processed
+  long sliding_collisions = 0, sticking_collisions = 0;     // eqs 2.21-2.22, pairs and walls together
+  long elastic_collisions = 0;                              // normal impact velocity below MINCO (e = 1 used)
   double dissipated_normal = 0, dissipated_tangential = 0;  // J, eqs 2.27-2.29 (dissipated = their sum)
-  long step_collisions = 0;        // collisions (pairs + walls) in the last step DT
-  long step_max_per_particle = 0;  // most collisions of one particle in the last step DT
+  long step_collisions = 0;                                 // collisions (pairs + walls) in the last step DT
+  long step_max_per_particle = 0;                           // most collisions of one particle in the last step DT
   // parallel hard-sphere processor (0 with the serial one)
   // hard sphere, parallel processor (kernels/hard_sphere_regions.hpp), last step DT and cumulative:
   long step_segments = 0, step_border_events = 0, step_undone = 0;  // segments, serial border events, undone events
   long segments = 0, border_events = 0, undone = 0;
-  long rollbacks = 0;  // steps redone by the serial reference (collision limit), cumulative
-  int regions = 0, threads = 0;  // slabs and threads of the last step
+  long rollbacks = 0;               // steps redone by the serial reference (collision limit), cumulative
+  int regions = 0, threads = 0;     // slabs and threads of the last step
   std::vector<double> region_cuts;  // the last step's slab borders along x, m (empty: equal widths)
   // particle-gas coupling (0 in dry scenes)
-  double from_gas = 0;          // E_drag of eq 4.11: work of the gas forces on the particles since t = 0, J (total = eq 4.12)
-  long clipped_cells = 0;       // gas cells raised to gas.void_fraction_floor in the last deposit
-  double min_void_fraction = 1; // smallest deposited void fraction of a cell in the last deposit
-  std::vector<double> probe_values;  // [[probes]] in scene order (also in gas-only scenes): pressure, Pa, or bubble diameter, m
+  double from_gas = 0;  // E_drag of eq 4.11: work of the gas forces on the particles since t = 0, J (total = eq 4.12)
+  long clipped_cells = 0;        // gas cells raised to gas.void_fraction_floor in the last deposit
+  double min_void_fraction = 1;  // smallest deposited void fraction of a cell in the last deposit
+  std::vector<double>
+      probe_values;  // [[probes]] in scene order (also in gas-only scenes): pressure, Pa, or bubble diameter, m
 };
 
 // Hard sphere: how the run's collisions spread over the particles (the run
@@ -49,12 +50,12 @@ struct Ledger {
 // (a static zone, thesis ch. 4 §1) a few of them collide at very high rates
 // and take most of the event time.
 struct CollisionSpread {
-  long particles = 0;       // particles in the scene
-  long collided = 0;        // particles with at least one collision
-  long total = 0;           // collisions summed over the particles (a pair counts for both, a wall for one)
-  long top = 0;             // the busiest 1 % of the particles (at least 1) ...
-  double top_share = 0;     // ... and their share of `total`
-  long busiest_id = -1;     // the busiest particle (its id), its collisions, its position now
+  long particles = 0;    // particles in the scene
+  long collided = 0;     // particles with at least one collision
+  long total = 0;        // collisions summed over the particles (a pair counts for both, a wall for one)
+  long top = 0;          // the busiest 1 % of the particles (at least 1) ...
+  double top_share = 0;  // ... and their share of `total`
+  long busiest_id = -1;  // the busiest particle (its id), its collisions, its position now
   long busiest = 0;
   std::vector<double> busiest_position;
 };

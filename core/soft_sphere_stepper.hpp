@@ -182,8 +182,7 @@ class SoftSphereStepper final : public Simulation {
     timed("neighbor", [&] {
       bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
       build_neighbor_list<Space, D>(p_.x, p_.radius, p_.mass, p_.size(), skin_, box_, grid_, cl_, nl_);
-      if (dg_.x0.extent(0) > 0 && dg_.xi_new.extent(0) != nl_.xi.extent(0))
-      {
+      if (dg_.x0.extent(0) > 0 && dg_.xi_new.extent(0) != nl_.xi.extent(0)) {
         dg_.xi_new = decltype(dg_.xi_new)("dpm::dg::xi_new", nl_.xi.extent(0));
         dg_.f_t = decltype(dg_.f_t)("dpm::dg::f_t", nl_.xi.extent(0));
       }
@@ -212,8 +211,8 @@ class SoftSphereStepper final : public Simulation {
     std::ostringstream o;
     o.precision(4);
     o << "the discrete-gradient iteration did not converge in time.max_iterations = " << scene_.max_iterations
-      << " iterations at t = " << time_ << " s (last velocity change " << change << " m/s, tolerance "
-      << tol << " m/s). The contact sub-step is too long for the stiffness: raise "
+      << " iterations at t = " << time_ << " s (last velocity change " << change << " m/s, tolerance " << tol
+      << " m/s). The contact sub-step is too long for the stiffness: raise "
       << "time.contact_substeps (or time.max_iterations), or use integrator = \"verlet\".";
     if (!std::isfinite(change)) fail_nonfinite();
     throw NumericalError(o.str());
@@ -252,7 +251,11 @@ class SoftSphereStepper final : public Simulation {
       for (int k = 0; k < D; ++k) {
         double gap0 = hp.position[i * D + k], gap1 = box_.length[k] - hp.position[i * D + k];
         double o0 = (hp.radius[i] - std::min(gap0, gap1)) / (2 * hp.radius[i]);
-        if (o0 > worst) { worst = o0; a = i; b = -1 - k; }
+        if (o0 > worst) {
+          worst = o0;
+          a = i;
+          b = -1 - k;
+        }
       }
     }
     auto nlh_off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl_.offset);
@@ -267,12 +270,16 @@ class SoftSphereStepper final : public Simulation {
           d2 += d * d;
         }
         double o = (hp.radius[i] + hp.radius[j] - std::sqrt(d2)) / (2 * std::min(hp.radius[i], hp.radius[j]));
-        if (o > worst) { worst = o; a = i; b = j; }
+        if (o > worst) {
+          worst = o;
+          a = i;
+          b = j;
+        }
       }
     std::ostringstream o;
     o.precision(4);
-    o << "overlap of " << 100.0 * ov << " % of the diameter at t = " << time_ << " s exceeds soft_sphere.max_overlap = "
-      << 100.0 * scene_.max_overlap << " %";
+    o << "overlap of " << 100.0 * ov << " % of the diameter at t = " << time_
+      << " s exceeds soft_sphere.max_overlap = " << 100.0 * scene_.max_overlap << " %";
     if (a >= 0) {
       o << ": " << where(a, hp);
       if (b >= 0) o << " and " << where(b, hp);
@@ -294,7 +301,7 @@ class SoftSphereStepper final : public Simulation {
   double skin_ = 0, g_ = 0, dt_ = 0, dtc_ = 0, time_ = 0, elastic0_ = 0;
   DgState<Space, D> dg_;
   std::unique_ptr<GasCoupling<Space, D>> gas_;  // a coupled scene's gas and coupling stage, else null
-  double dg_floor_ = 0.0;  // round-off floor of the iteration's velocity change
+  double dg_floor_ = 0.0;                       // round-off floor of the iteration's velocity change
   long step_ = 0, substeps_ = 0, rebuilds_ = 0, iterations_ = 0;
   std::map<std::string, StageStat> stages_;
 };

@@ -14,8 +14,8 @@
 // cell's slice by particle index.
 #include <Kokkos_Core.hpp>
 
-#include <string>
 #include <algorithm>
+#include <string>
 #include <type_traits>
 
 #include "laws/vec.hpp"
@@ -79,9 +79,9 @@ BinChunks bin_chunks(long n) {
 template <class Space>
 struct CellList {
   using mem = typename Space::memory_space;
-  Kokkos::View<int*, mem> cell_of;     // cell of each particle
-  Kokkos::View<int*, mem> cell_start;  // [cells + 1]
-  Kokkos::View<int*, mem> sorted;      // particle indices by cell, ascending inside a cell
+  Kokkos::View<int*, mem> cell_of;                       // cell of each particle
+  Kokkos::View<int*, mem> cell_start;                    // [cells + 1]
+  Kokkos::View<int*, mem> sorted;                        // particle indices by cell, ascending inside a cell
   Kokkos::View<int**, Kokkos::LayoutRight, mem> counts;  // (row, cell): per-chunk counters, 0 between binnings
   std::size_t bytes() const {
     return (cell_of.span() + cell_start.span() + sorted.span() + counts.span()) * sizeof(int);
@@ -113,10 +113,8 @@ void size_cell_list(CellList<Space>& cl, long n, int nc) {
 // one particle of chunk t in cell c
 template <class Space, class Counts>
 KOKKOS_INLINE_FUNCTION void bin_count(const Counts& counts, long t, int c) {
-  if (bins_in_chunks<Space>())
-    ++counts(t, c);
-  else
-    Kokkos::atomic_increment(&counts(0, c));
+  if (bins_in_chunks<Space>()) ++counts(t, c);
+  else Kokkos::atomic_increment(&counts(0, c));
 }
 template <class Space>
 void bin_offsets(const CellList<Space>& cl, int nc) {
@@ -209,9 +207,9 @@ void bin_particles(const XView& x, long n, const Grid& grid, CellList<Space>& cl
 // rows when its size differs.
 template <class Space, int D, class XView, class RView>
 void copy_in_cell_order(const XView& x, const RView& r, long n, const CellList<Space>& cl,
-                        Kokkos::View<double* [D + 1], typename Space::memory_space>& xr) {
+                        Kokkos::View<double * [D + 1], typename Space::memory_space>& xr) {
   if (xr.extent(0) != static_cast<size_t>(n))
-    xr = Kokkos::View<double* [D + 1], typename Space::memory_space>(
+    xr = Kokkos::View<double * [D + 1], typename Space::memory_space>(
         Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string("dpm::binning::cell_xr")), n);
   auto out = xr;
   auto sorted = cl.sorted;

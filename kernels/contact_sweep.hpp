@@ -16,9 +16,9 @@
 //   (docs/performance.md); not yet measured on a GPU.
 #include <Kokkos_Core.hpp>
 
+#include "integrate.hpp"
 #include "laws/soft_sphere.hpp"
 #include "neighbor_list.hpp"
-#include "integrate.hpp"
 #include "particle_views.hpp"
 
 namespace dpm {
@@ -156,8 +156,8 @@ void contact_forces_reference(const ParticleViews<Space, D>& p, const NeighborLi
 // slot (zeros when the pair does not touch), and the owner's sums over its
 // owned entries, in list order, to own_force and own_torque.
 template <class Space, int D>
-void contact_pairs(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
-                   const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
+void contact_pairs(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl, const ContactTables<Space>& tab,
+                   const BoxGeometry& box, double dt) {
   constexpr int R = SpinDim<D>::value;
   const ContactGather<Space, D> gather(p, nl, tab, box);
   const Rows<double, D> x(p.x), v(p.v), hist(nl.xi), force(nl.force), own_force(nl.own_force);
@@ -207,8 +207,8 @@ struct SlotGather {
   Rows<double, D> force, own_force;
   Rows<double, R> arm, own_torque;
   explicit SlotGather(const NeighborList<Space, D>& nl)
-      : off(nl.offset), slot(nl.slot), first_slot(nl.first_slot), force(nl.force), own_force(nl.own_force),
-        arm(nl.arm), own_torque(nl.own_torque) {}
+      : off(nl.offset), slot(nl.slot), first_slot(nl.first_slot), force(nl.force), own_force(nl.own_force), arm(nl.arm),
+        own_torque(nl.own_torque) {}
   // The same after contact_pairs(), which left the owned part of the sum in
   // own_force and own_torque: only the mirrors are read from the slots.
   KOKKOS_FORCEINLINE_FUNCTION void after_pairs(const int i, const double ri, Vec<D>& F, Spin<D>& T) const {
@@ -240,8 +240,8 @@ struct SlotGather {
 // Contact force and torque of every particle into f, t (euler integrator,
 // the first forces of a run): contact_pairs() followed by this gather.
 template <class Space, int D>
-void contact_forces(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl,
-                    const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
+void contact_forces(const ParticleViews<Space, D>& p, const NeighborList<Space, D>& nl, const ContactTables<Space>& tab,
+                    const BoxGeometry& box, double dt) {
   constexpr int R = SpinDim<D>::value;
   contact_pairs<Space, D>(p, nl, tab, box, dt);
   const SlotGather<Space, D> gather(nl);

@@ -48,18 +48,26 @@ struct CouplingGrid {
   KOKKOS_INLINE_FUNCTION GridWeights cell_weights(double x, double y) const {
     return grid_weights(centre_x(x), centre_y(y));
   }
-  KOKKOS_INLINE_FUNCTION GridWeights u_weights(double x, double y) const { return grid_weights(face_x(x), centre_y(y)); }
-  KOKKOS_INLINE_FUNCTION GridWeights v_weights(double x, double y) const { return grid_weights(centre_x(x), face_y(y)); }
+  KOKKOS_INLINE_FUNCTION GridWeights u_weights(double x, double y) const {
+    return grid_weights(face_x(x), centre_y(y));
+  }
+  KOKKOS_INLINE_FUNCTION GridWeights v_weights(double x, double y) const {
+    return grid_weights(centre_x(x), face_y(y));
+  }
   // the cell (i 1..nx, j 1..ny) that holds a coordinate; outside the box the
   // edge cell
-  KOKKOS_INLINE_FUNCTION int cell_i(double x) const { return clamp_cell(static_cast<int>(::floor(x * inv_dx)) + 1, nx); }
-  KOKKOS_INLINE_FUNCTION int cell_j(double y) const { return clamp_cell(static_cast<int>(::floor(y * inv_dy)) + 1, ny); }
+  KOKKOS_INLINE_FUNCTION int cell_i(double x) const {
+    return clamp_cell(static_cast<int>(::floor(x * inv_dx)) + 1, nx);
+  }
+  KOKKOS_INLINE_FUNCTION int cell_j(double y) const {
+    return clamp_cell(static_cast<int>(::floor(y * inv_dy)) + 1, ny);
+  }
   KOKKOS_INLINE_FUNCTION static int clamp_cell(int c, int n) { return c < 1 ? 1 : (c > n ? n : c); }
   // flat indices of the device fields
   KOKKOS_INLINE_FUNCTION int cell(int i, int j) const { return (j - 1) * nx + (i - 1); }   // i 1..nx, j 1..ny
   KOKKOS_INLINE_FUNCTION int uface(int i, int j) const { return (j - 1) * (nx + 1) + i; }  // i 0..nx, j 1..ny
   KOKKOS_INLINE_FUNCTION int vface(int i, int j) const { return j * nx + (i - 1); }        // i 1..nx, j 0..ny
-  KOKKOS_INLINE_FUNCTION int node(int i, int j) const { return j * (nx + 1) + i; }           // i 0..nx, j 0..ny
+  KOKKOS_INLINE_FUNCTION int node(int i, int j) const { return j * (nx + 1) + i; }         // i 0..nx, j 0..ny
   KOKKOS_INLINE_FUNCTION GridWeights node_weights(double x, double y) const {
     return grid_weights(axis_weight(x, 0.0, inv_dx, 0, nx), axis_weight(y, 0.0, inv_dy, 0, ny));
   }
@@ -80,13 +88,14 @@ KOKKOS_INLINE_FUNCTION double interpolate(const GridWeights& g, const Field& q) 
 template <class Space>
 struct GasFields {
   using mem = typename Space::memory_space;
-  Kokkos::View<double*, mem> eps, rho;    // cells
-  Kokkos::View<double*, mem> u, dpdx;     // u faces
-  Kokkos::View<double*, mem> v, dpdy;     // v faces
-  Kokkos::View<double*, mem> bu, su;      // u faces: implicit exchange coefficient (kg/(m^3 s)) and explicit source (N/m^3)
-  Kokkos::View<double*, mem> bv, sv;      // v faces
-  Kokkos::View<double*, mem> curl;        // grid nodes (i, j), i = 0..nx, j = 0..ny: gas vorticity dv/dx - du/dy (lift effects only)
-  Kokkos::View<double*, mem> solid;       // cells: particle area (2-D) or volume (3-D) in the cell
+  Kokkos::View<double*, mem> eps, rho;  // cells
+  Kokkos::View<double*, mem> u, dpdx;   // u faces
+  Kokkos::View<double*, mem> v, dpdy;   // v faces
+  Kokkos::View<double*, mem> bu, su;  // u faces: implicit exchange coefficient (kg/(m^3 s)) and explicit source (N/m^3)
+  Kokkos::View<double*, mem> bv, sv;  // v faces
+  Kokkos::View<double*, mem>
+      curl;  // grid nodes (i, j), i = 0..nx, j = 0..ny: gas vorticity dv/dx - du/dy (lift effects only)
+  Kokkos::View<double*, mem> solid;  // cells: particle area (2-D) or volume (3-D) in the cell
   // (row, cell): the solid in units of 2^-50 of the cell, one row per chunk
   // of the binning (kernels/binning.hpp; bin_and_deposit); 0 between deposits
   Kokkos::View<unsigned long long**, Kokkos::LayoutRight, mem> solid_fixed;
@@ -158,11 +167,10 @@ long bin_and_deposit(const ParticleViews<Space, D>& p, const CouplingGrid& g, do
       "dpm::coupling::bin_and_shares", Kokkos::RangePolicy<Space>(0, ch.chunks), KOKKOS_LAMBDA(const long t) {
         // the row of sums of this chunk: a plain add on the host, an atomic on a GPU
         auto add = [&](int c, double share) {
-          const unsigned long long q = static_cast<unsigned long long>(share * to_fixed + 0.5);  // share > 0: to nearest
-          if (bins_in_chunks<Space>())
-            fixed(t, c) += q;
-          else
-            Kokkos::atomic_add(&fixed(0, c), q);
+          const unsigned long long q =
+              static_cast<unsigned long long>(share * to_fixed + 0.5);  // share > 0: to nearest
+          if (bins_in_chunks<Space>()) fixed(t, c) += q;
+          else Kokkos::atomic_add(&fixed(0, c), q);
         };
         for (long ii = ch.lo(t); ii < ch.hi(t); ++ii) {
           const int a = static_cast<int>(ii);
@@ -178,10 +186,8 @@ long bin_and_deposit(const ParticleViews<Space, D>& p, const CouplingGrid& g, do
             // particle smaller than the cells): the two or four shares at once
             const bool sx = i1 > i0, sy = j1 > j0;
             double sh[2][2];
-            if (D == 2)
-              disc_cross_areas(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
-            else
-              sphere_cross_volumes(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
+            if (D == 2) disc_cross_areas(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
+            else sphere_cross_volumes(r, i0 * G.dx - px, j0 * G.dy - py, sx, sy, sh);
             for (int q = 0; q <= (sy ? 1 : 0); ++q)
               for (int pp = 0; pp <= (sx ? 1 : 0); ++pp)
                 if (sh[pp][q] > 0.0) add(G.cell(i0 + pp, j0 + q), sh[pp][q]);
@@ -408,10 +414,10 @@ struct FusedKick {
 // for the same positions (the same bits as computing them again); with
 // kick.apply the kick of gas_kick follows in the same pass.
 template <class Space, int D>
-void gas_forces(const ParticleViews<Space, D>& p, const CellList<Space>& cl, const CouplingGrid& g,
-                const GasLaws& laws, const GasFields<Space>& f,
-                const Kokkos::View<double*, typename Space::memory_space>& K, const FaceWeights<Space>& fw,
-                const Kokkos::View<double* [D], typename Space::memory_space>& fext, const FusedKick<Space>& kick = {}) {
+void gas_forces(const ParticleViews<Space, D>& p, const CellList<Space>& cl, const CouplingGrid& g, const GasLaws& laws,
+                const GasFields<Space>& f, const Kokkos::View<double*, typename Space::memory_space>& K,
+                const FaceWeights<Space>& fw, const Kokkos::View<double* [D], typename Space::memory_space>& fext,
+                const FusedKick<Space>& kick = {}) {
   auto sorted = cl.sorted;
   auto x = p.x;
   auto vel = p.v;
@@ -484,7 +490,7 @@ struct LiftLaws {
 template <class Space, int D>
 void gas_lift(const ParticleViews<Space, D>& p, const CouplingGrid& g, const LiftLaws& laws, const GasFields<Space>& f,
               const Kokkos::View<double* [D], typename Space::memory_space>& fext,
-              const Kokkos::View<double* [SpinDim<D>::value], typename Space::memory_space>& text) {
+              const Kokkos::View<double * [SpinDim<D>::value], typename Space::memory_space>& text) {
   constexpr int R = SpinDim<D>::value;
   auto x = p.x;
   auto vel = p.v;
@@ -535,7 +541,7 @@ void gas_lift(const ParticleViews<Space, D>& p, const CouplingGrid& g, const Lif
 template <class Space, int D>
 void gas_kick(const ParticleViews<Space, D>& p, const Kokkos::View<double* [D], typename Space::memory_space>& fext,
               double h, double g, const Kokkos::View<double*, typename Space::memory_space>& gas_work,
-              const Kokkos::View<double* [SpinDim<D>::value], typename Space::memory_space>& text = {}) {
+              const Kokkos::View<double * [SpinDim<D>::value], typename Space::memory_space>& text = {}) {
   constexpr int R = SpinDim<D>::value;
   auto v = p.v;
   auto w = p.w;

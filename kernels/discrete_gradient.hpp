@@ -73,7 +73,7 @@ template <class Space, int D>
 struct DgState {
   static constexpr int R = SpinDim<D>::value;
   using mem = typename Space::memory_space;
-  Kokkos::View<double* [D], mem> x0, v0;
+  Kokkos::View<double*[D], mem> x0, v0;
   Kokkos::View<double* [R], mem> w0;
   Kokkos::View<double* [D], mem> xi_new;  // per slot: history after the sub-step
   Kokkos::View<double* [D], mem> f_t;     // per slot: tangential force of the sub-step
@@ -87,9 +87,8 @@ struct DgState {
 // owner into the slot. In the `first` iteration also the tangential force,
 // its arm and the advanced history; later iterations keep those.
 template <class Space, int D>
-void dg_contact_pairs(const ParticleViews<Space, D>& p, const DgState<Space, D>& s,
-                      const NeighborList<Space, D>& nl, const ContactTables<Space>& tab, const BoxGeometry& box,
-                      double h, bool first) {
+void dg_contact_pairs(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, const NeighborList<Space, D>& nl,
+                      const ContactTables<Space>& tab, const BoxGeometry& box, double h, bool first) {
   constexpr int R = SpinDim<D>::value;
   auto x = p.x;
   auto v = p.v;
@@ -190,8 +189,8 @@ template <class Space, int D>
 struct DgIterate {
   static constexpr int R = SpinDim<D>::value;
   using mem = typename Space::memory_space;
-  Kokkos::View<double* [D], mem> x, v, x0, v0;
-  Kokkos::View<double* [R], mem> w, w0;
+  Kokkos::View<double*[D], mem> x, v, x0, v0;
+  Kokkos::View<double*[R], mem> w, w0;
   Kokkos::View<double*, mem> rad, mass;
   DgIterate(const ParticleViews<Space, D>& p, const DgState<Space, D>& s)
       : x(p.x), v(p.v), x0(s.x0), v0(s.v0), w(p.w), w0(s.w0), rad(p.radius), mass(p.mass) {}

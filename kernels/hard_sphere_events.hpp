@@ -88,13 +88,13 @@ constexpr int kNoEvent = INT_MIN;
 template <class Space, int D>
 struct HardSphereList {
   using mem = typename Space::memory_space;
-  Kokkos::View<int*, mem> offset;          // [N + 1]
-  Kokkos::View<int*, mem> partner;         // particle indices, ascending per particle
-  Kokkos::View<double* [D], mem> x_build;  // positions at the build
-  Kokkos::View<int*, mem> counts;          // [N], entries per particle (scratch of the build)
-  Kokkos::View<int*, mem> scratch;         // [N * capacity], the build's entries before sorting
-  Kokkos::View<double* [D + 1], mem> cell_xr;  // [N], positions and radii in the cell list's order (build scratch)
-  int capacity = 16;                       // entries per particle in `scratch`; grows when a build needs more
+  Kokkos::View<int*, mem> offset;               // [N + 1]
+  Kokkos::View<int*, mem> partner;              // particle indices, ascending per particle
+  Kokkos::View<double* [D], mem> x_build;       // positions at the build
+  Kokkos::View<int*, mem> counts;               // [N], entries per particle (scratch of the build)
+  Kokkos::View<int*, mem> scratch;              // [N * capacity], the build's entries before sorting
+  Kokkos::View<double * [D + 1], mem> cell_xr;  // [N], positions and radii in the cell list's order (build scratch)
+  int capacity = 16;                            // entries per particle in `scratch`; grows when a build needs more
   std::size_t bytes() const {
     return (offset.span() + partner.span() + counts.span() + scratch.span()) * sizeof(int) +
            (x_build.span() + cell_xr.span()) * sizeof(double);
@@ -197,8 +197,8 @@ KOKKOS_INLINE_FUNCTION void for_each_in_square(const int i, const XView& x, cons
 // axis instead of the 3 H of the stencil of cells H wide.
 template <int D, class XView, class RView, class CellStart, class Sorted, class G>
 KOKKOS_INLINE_FUNCTION void for_each_candidate(const int i, const XView& x, const RView& r, const double half_side,
-                                               const double r_max, const CellGrid<D>& grid,
-                                               const CellStart& cell_start, const Sorted& sorted, G&& g) {
+                                               const double r_max, const CellGrid<D>& grid, const CellStart& cell_start,
+                                               const Sorted& sorted, G&& g) {
   const double reach = half_side * (r(i) + r_max) * (1.0 + 1e-9);
   int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   for (int k = 0; k < D; ++k) {
@@ -335,8 +335,7 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
             for (int u = 0; u < cnt; ++u) rank += row[u] < j ? 1 : 0;
             partner(lo + rank) = j;
           }
-        } else
-          for_each_near<D>(i, x, r, half_side, r_max, grid, cell_start, sorted, insert);
+        } else for_each_near<D>(i, x, r, half_side, r_max, grid, cell_start, sorted, insert);
         for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
       });
   // the next build keeps all in its scratch, unless a few particles have
@@ -487,11 +486,11 @@ void predict_all(const DevicePredictInputs<Space, D>& in) {
 
 // Counters of the collisions processed (cumulative over the run).
 struct CollisionTally {
-  long pair = 0, wall = 0;      // collisions processed
+  long pair = 0, wall = 0;         // collisions processed
   long sliding = 0, sticking = 0;  // by eqs 2.21-2.22 (a collision with no impulse counts as neither)
-  long elastic = 0;             // normal impact below MINCO: e = 1 used
+  long elastic = 0;                // normal impact below MINCO: e = 1 used
   double dissipated_normal = 0, dissipated_tangential = 0;  // J, eqs 2.27-2.29
-  long step_collisions = 0;     // collisions of the last step (pairs + walls)
+  long step_collisions = 0;                                 // collisions of the last step (pairs + walls)
   long step_max_per_particle = 0;
 };
 
@@ -676,8 +675,8 @@ class KeyCalendar {
   std::vector<int> bucket_, next_, prev_;
   int buckets_ = 16;
   double inv_width_ = 0.0;
-  mutable int low_ = 16;     // no bucket below holds a key
-  mutable int least_ = -1;   // the least leaf of bucket low_, or -1: not known
+  mutable int low_ = 16;    // no bucket below holds a key
+  mutable int least_ = -1;  // the least leaf of bucket low_, or -1: not known
   mutable bool tree_mode_ = false;
   mutable KeyTree tree_;
 };
@@ -922,8 +921,8 @@ class SerialEventWorkspace {
     for (int i : touched) count[i] = 0;
     touched.clear();
   }
-  KeyTree tree;  // one leaf per particle
-  KeyCalendar calendar;  // the same leaves
+  KeyTree tree;                 // one leaf per particle
+  KeyCalendar calendar;         // the same leaves
   std::vector<HeapEntry> heap;  // a binary heap (std::push_heap / pop_heap)
   std::vector<long> count, stamp;
   std::vector<int> touched;  // particles with count > 0
@@ -950,9 +949,8 @@ class SerialEventProcessor {
   SerialEventProcessor(Inputs in, WV w, SV mass, IV species, const std::vector<HardSphereParams>& pair,
                        const std::vector<HardSphereParams>& wall, int species_count, EventSearch search, DV diss,
                        SerialEventWorkspace* workspace = nullptr)
-      : core_(in, w, mass, species, pair, wall, species_count, diss), n_(in.n),
-        heap_mode_(search == EventSearch::Heap), calendar_mode_(search == EventSearch::Calendar),
-        ws_(workspace ? *workspace : own_) {}
+      : core_(in, w, mass, species, pair, wall, species_count, diss), n_(in.n), heap_mode_(search == EventSearch::Heap),
+        calendar_mode_(search == EventSearch::Calendar), ws_(workspace ? *workspace : own_) {}
 
   // Processes every event of the step [0, horizon]; the records hold the
   // first predictions. Stops early, with `limit` set, when a particle
@@ -1090,7 +1088,7 @@ StepEnd drift_to_end(const HardSphereRecords<Space, D>& records,
           v(i, k) = r.v[k];
           const double dk = xk - x_build(i, k);
           const double ad = dk < 0 ? -dk : dk;
-          if (!(ad <= d)) d = ad;  // NaN propagates
+          if (!(ad <= d)) d = ad;                             // NaN propagates
           if (!(r.v[k] - r.v[k] == 0.0)) d = HUGE_VAL * 0.0;  // NaN or inf velocity: NaN
         }
         if (!(d <= m)) m = d;
@@ -1152,7 +1150,7 @@ KOKKOS_INLINE_FUNCTION double wall_overlap(const XV& x, const RV& r, int i, int 
 }
 
 struct OverlapScan {
-  double max_overlap = 0;  // largest overlap / smaller diameter (walls: / diameter); 0 when none
+  double max_overlap = 0;                         // largest overlap / smaller diameter (walls: / diameter); 0 when none
   double touching_pairs = 0, touching_walls = 0;  // gaps below the tolerance
 };
 

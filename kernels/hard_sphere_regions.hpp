@@ -265,57 +265,56 @@ class RegionEventProcessor {
     const bool by_cuts = K > 1 && cuts.size() == static_cast<size_t>(K - 1);
 
     SpinBarrier barrier(T);
-    Kokkos::parallel_for(
-        "dpm::hard_sphere::regions::run", Policy(1, T), [&](const Member& m) {
-          const int rank = m.team_rank(), size = m.team_size();
-          const long chunk = (n + size - 1) / size, i0 = rank * chunk, i1 = i0 + chunk < n ? i0 + chunk : n;
-          if (by_cuts)
-            for (long i = i0; i < i1; ++i) {
-              const double xi = in_.rec[i].x[0];
-              int r = 0;
-              while (r < K - 1 && !(xi < cuts[static_cast<size_t>(r)])) ++r;
-              region_[i] = r;
-            }
-          else
-            for (long i = i0; i < i1; ++i) {
-              const int r = static_cast<int>(std::floor(in_.rec[i].x[0] / width * K));
-              region_[i] = r < 0 ? 0 : r >= K ? K - 1 : r;
-            }
-          barrier.wait();
-          for (long i = i0; i < i1; ++i) {
-            char b = 0;
-            for (int e = in_.offset(i); e < in_.offset(i + 1) && !b; ++e)
-              if (region_[in_.partner(e)] != region_[i]) b = 1;
-            border_[i] = b;
-          }
-          barrier.wait();
-          for (int r = rank; r < K; r += size) {
-            Slab& s = slabs_[r];
-            for (long i = 0; i < n; ++i)
-              if (region_[i] == r && !border_[i]) s.members.push_back(static_cast<int>(i));
-            build(s);
-          }
-          if (rank == 0) {
-            for (long i = 0; i < n; ++i)
-              if (border_[i]) border_slab_.members.push_back(static_cast<int>(i));
-            build(border_slab_);
-            start_segment();
-          }
-          barrier.wait();
-          // two barriers per segment: the slabs run concurrently, then one
-          // thread undoes, processes the border events and sets up the next
-          for (;;) {
-            for (int r = rank; r < K; r += size) run_slab(slabs_[r]);
-            barrier.wait();
-            if (rank == 0) {
-              for (Slab& s : slabs_) undo_beyond(s, stop_key_);
-              serial_phase();
-              if (!done_) start_segment();
-            }
-            barrier.wait();
-            if (done_) break;
-          }
-        });
+    Kokkos::parallel_for("dpm::hard_sphere::regions::run", Policy(1, T), [&](const Member& m) {
+      const int rank = m.team_rank(), size = m.team_size();
+      const long chunk = (n + size - 1) / size, i0 = rank * chunk, i1 = i0 + chunk < n ? i0 + chunk : n;
+      if (by_cuts)
+        for (long i = i0; i < i1; ++i) {
+          const double xi = in_.rec[i].x[0];
+          int r = 0;
+          while (r < K - 1 && !(xi < cuts[static_cast<size_t>(r)])) ++r;
+          region_[i] = r;
+        }
+      else
+        for (long i = i0; i < i1; ++i) {
+          const int r = static_cast<int>(std::floor(in_.rec[i].x[0] / width * K));
+          region_[i] = r < 0 ? 0 : r >= K ? K - 1 : r;
+        }
+      barrier.wait();
+      for (long i = i0; i < i1; ++i) {
+        char b = 0;
+        for (int e = in_.offset(i); e < in_.offset(i + 1) && !b; ++e)
+          if (region_[in_.partner(e)] != region_[i]) b = 1;
+        border_[i] = b;
+      }
+      barrier.wait();
+      for (int r = rank; r < K; r += size) {
+        Slab& s = slabs_[r];
+        for (long i = 0; i < n; ++i)
+          if (region_[i] == r && !border_[i]) s.members.push_back(static_cast<int>(i));
+        build(s);
+      }
+      if (rank == 0) {
+        for (long i = 0; i < n; ++i)
+          if (border_[i]) border_slab_.members.push_back(static_cast<int>(i));
+        build(border_slab_);
+        start_segment();
+      }
+      barrier.wait();
+      // two barriers per segment: the slabs run concurrently, then one
+      // thread undoes, processes the border events and sets up the next
+      for (;;) {
+        for (int r = rank; r < K; r += size) run_slab(slabs_[r]);
+        barrier.wait();
+        if (rank == 0) {
+          for (Slab& s : slabs_) undo_beyond(s, stop_key_);
+          serial_phase();
+          if (!done_) start_segment();
+        }
+        barrier.wait();
+        if (done_) break;
+      }
+    });
     Kokkos::fence();
 
     long events = 0, mx = 0;
@@ -366,7 +365,7 @@ class RegionEventProcessor {
   struct Slab {
     RegionEventProcessor* owner = nullptr;
     std::vector<int> members;  // ascending particle indices (the tree's leaves)
-    KeyCalendar search;  // the slab's search structure (the serial reference's default; "tree" in the comments)
+    KeyCalendar search;        // the slab's search structure (the serial reference's default; "tree" in the comments)
     std::vector<Snap> snaps;
     std::vector<Entry> log;
     std::vector<int> dirty;  // border particles whose stored event the slab changed
@@ -392,7 +391,7 @@ class RegionEventProcessor {
   void build(Slab& s) {
     for (size_t k = 0; k < s.members.size(); ++k) leaf_[s.members[k]] = static_cast<int>(k);
     s.search.build(static_cast<long>(s.members.size()), in_.horizon,
-                 [&](long k) { return core_.key_of(s.members[k]); });
+                   [&](long k) { return core_.key_of(s.members[k]); });
   }
   void set_leaf(Slab& s, int i, const EventKey& key) { s.search.set(leaf_[i], key); }
   bool is_border_event(const EventKey& k) const {

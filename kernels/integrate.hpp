@@ -41,8 +41,8 @@ KOKKOS_FORCEINLINE_FUNCTION double power(const Vec<D>& F, const Spin<D>& T, cons
 // along -y (gravity); it does no booked work (its work is the change of
 // potential energy).
 template <int D>
-KOKKOS_FORCEINLINE_FUNCTION double kick_one(const Vec<D>& F, const Spin<D>& T, double inv_m, double inv_i,
-                                            double g, double h, bool midpoint, Vec<D>& v, Spin<D>& w) {
+KOKKOS_FORCEINLINE_FUNCTION double kick_one(const Vec<D>& F, const Spin<D>& T, double inv_m, double inv_i, double g,
+                                            double h, bool midpoint, Vec<D>& v, Spin<D>& w) {
   double pw = 0.0;
   for (int k = 0; k < D; ++k) {
     const double v0 = v[k];
@@ -67,8 +67,8 @@ KOKKOS_FORCEINLINE_FUNCTION double kick_one(const Vec<D>& F, const Spin<D>& T, d
 // (verlet: the half-step velocity that drives the drift; euler, with
 // `midpoint`: then the kick's kinetic-energy change equals the booked work).
 template <class Space, int D, class XB>
-double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h, double dt_drift,
-                  double work_weight, bool midpoint, double g) {
+double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h, double dt_drift, double work_weight,
+                  bool midpoint, double g) {
   constexpr int R = SpinDim<D>::value;
   auto x = p.x;
   auto v = p.v;
@@ -84,8 +84,8 @@ double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h,
       KOKKOS_LAMBDA(const long i, double& m) {
         Vec<D> vi = load<D>(v, i);
         Spin<D> wi = load<R>(w, i);
-        const double pw = kick_one<D>(load<D>(f, i), load<R>(t, i), 1.0 / mass(i), inverse_inertia(mass(i), rad(i)),
-                                      g, h, midpoint, vi, wi);
+        const double pw = kick_one<D>(load<D>(f, i), load<R>(t, i), 1.0 / mass(i), inverse_inertia(mass(i), rad(i)), g,
+                                      h, midpoint, vi, wi);
         store<D>(v, i, vi);
         store<R>(w, i, wi);
         work(i) += work_weight * pw * dt_drift;

@@ -40,14 +40,14 @@ template <class Space, int D>
 struct NeighborList {
   using mem = typename Space::memory_space;
   static constexpr int R = SpinDim<D>::value;
-  Kokkos::View<int*, mem> offset;   // [N + 1]
-  Kokkos::View<int*, mem> partner;  // per entry: particle index, or -1 - wall
-  Kokkos::View<int*, mem> slot;     // per entry: slot of the contact
-  Kokkos::View<int*, mem> first_slot;  // [N + 1]: slot of particle i's first owned entry
-  Kokkos::View<double* [D], mem> xi;     // per slot: tangential displacement (eq 2.46)
-  Kokkos::View<double*, mem> sqrt_meff;  // per slot: sqrt(1/B2) of the pair (eq 2.16)
-  Kokkos::View<double* [D], mem> force;  // per slot: force on the owner, last evaluation
-  Kokkos::View<double* [R], mem> arm;    // per slot: n x F_t of the last evaluation
+  Kokkos::View<int*, mem> offset;          // [N + 1]
+  Kokkos::View<int*, mem> partner;         // per entry: particle index, or -1 - wall
+  Kokkos::View<int*, mem> slot;            // per entry: slot of the contact
+  Kokkos::View<int*, mem> first_slot;      // [N + 1]: slot of particle i's first owned entry
+  Kokkos::View<double* [D], mem> xi;       // per slot: tangential displacement (eq 2.46)
+  Kokkos::View<double*, mem> sqrt_meff;    // per slot: sqrt(1/B2) of the pair (eq 2.16)
+  Kokkos::View<double* [D], mem> force;    // per slot: force on the owner, last evaluation
+  Kokkos::View<double* [R], mem> arm;      // per slot: n x F_t of the last evaluation
   Kokkos::View<double* [D], mem> x_build;  // positions at the last build
   // per particle: sum of its owned entries' forces and torques of the last
   // contact pass, in list order (the gather adds the mirrors to it)
@@ -58,9 +58,9 @@ struct NeighborList {
   // the build's working buffers, kept from build to build: the positions
   // and radii in cell order, and each particle's candidates (a row of
   // `capacity` entries) found by the counting search for the fill pass
-  Kokkos::View<double* [D + 1], mem> cell_xr;
+  Kokkos::View<double * [D + 1], mem> cell_xr;
   Kokkos::View<int*, mem> scratch;
-  int capacity = 16;  // grows when a build needs more
+  int capacity = 16;                             // grows when a build needs more
   Kokkos::View<int*, mem> counts, owned_counts;  // [N], the build's counts
   // The arrays of the list before this one, which the next build fills
   // (it reads this list's offsets, partners, slots and histories while it
@@ -95,9 +95,8 @@ struct BoxGeometry {
 // cell is one run of memory.
 template <int D, class XView, class XR, class CellStart, class Sorted, class F>
 KOKKOS_INLINE_FUNCTION void for_each_candidate_flagged(const int i, const XView& x, const double ri, const XR& xr,
-                                                       const double skin, const BoxGeometry& b,
-                                                       const CellGrid<D>& grid, const CellStart& cell_start,
-                                                       const Sorted& sorted, F&& f) {
+                                                       const double skin, const BoxGeometry& b, const CellGrid<D>& grid,
+                                                       const CellStart& cell_start, const Sorted& sorted, F&& f) {
   double xi[D];
   for (int k = 0; k < D; ++k) xi[k] = x(i, k);
   const int cx = grid.coord(xi[0], 0), cy = grid.coord(xi[1], 1), cz = D == 3 ? grid.coord(xi[D - 1], 2) : 0;
@@ -148,7 +147,9 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
                          const CellGrid<D>& grid, const CellList<Space>& cl, NeighborList<Space, D>& nl) {
   using mem = typename Space::memory_space;
   constexpr int R = SpinDim<D>::value;
-  const auto no_init = [](const char* label) { return Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)); };
+  const auto no_init = [](const char* label) {
+    return Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label));
+  };
   const NeighborList<Space, D> old = nl;
   NeighborList<Space, D> fresh;
   // an array of at least `need` entries: `keep` when it is long enough (the
@@ -282,8 +283,7 @@ void build_neighbor_list(const XView& x, const RView& r, const RView& mass, long
         const int cnt = offset(i + 1) - offset(i);
         if (cnt < cap)  // (a full row may have been overwritten by later candidates)
           for (int m = 0; m < cnt; ++m) put(scratch(ii * cap + m));
-        else
-          for_each_candidate<D>(i, x, r(i), xr, skin, b, grid, cell_start, sorted, put);
+        else for_each_candidate<D>(i, x, r(i), xr, skin, b, grid, cell_start, sorted, put);
         for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
       });
   // each mirror entry (j -> i, j > i) takes the slot of its owner's entry

@@ -17,9 +17,9 @@ struct ParticleViews {
   Kokkos::View<double* [D], mem> f;  // contact force of the last evaluation, N
   Kokkos::View<double* [R], mem> t;  // contact torque of the last evaluation, N m
   Kokkos::View<double*, mem> radius, mass;
-  Kokkos::View<double*, mem> work;   // accumulated work of contact forces, J (energy ledger)
+  Kokkos::View<double*, mem> work;  // accumulated work of contact forces, J (energy ledger)
   Kokkos::View<int*, mem> species;
-  Kokkos::View<int*, mem> id;        // stable id
+  Kokkos::View<int*, mem> id;  // stable id
   long size() const { return static_cast<long>(radius.extent(0)); }
 
   void allocate(long n) {

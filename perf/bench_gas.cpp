@@ -18,8 +18,8 @@
 #endif
 #include <unistd.h>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -142,7 +142,8 @@ int main(int argc, char** argv) {
            << "\",\"host\":\"" << host << "\",\"solver\":\"" << solver << "\",\"scheme\":\"" << scheme
            << "\",\"steps\":" << steps << ",\"seconds_per_step\":" << per_step
            << ",\"cell_updates_per_second\":" << cells / per_step << ",\"linear_share\":" << lin_share
-           << ",\"corrections_per_step\":" << its << ",\"linear_iterations_per_step\":" << lits << ",\"factorizations\":" << facts << ",\"bytes\":" << gas.bytes() << "}\n";
+           << ",\"corrections_per_step\":" << its << ",\"linear_iterations_per_step\":" << lits
+           << ",\"factorizations\":" << facts << ",\"bytes\":" << gas.bytes() << "}\n";
     }
   }
   Kokkos::finalize();

@@ -35,13 +35,13 @@
 //        3-D bed always has 14,000 spheres; systems: all, 2d or 3d;
 //        configs: both (tree and heap), tree, heap, calendar, parallel
 //        (the cell-parallel processor with `regions` slabs) or all)
-#include <Kokkos_Core.hpp>
 #include <sys/resource.h>
+#include <Kokkos_Core.hpp>
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -123,12 +123,13 @@ System bed_3d(const char* search) {
   t.precision(17);
   t << "[scene]\nname = \"bench_hs3\"\ndimension = 3\nduration = 1.0\n[domain]\nwidth = " << width
     << "\nheight = " << height << "\ndepth = " << depth << "\n[time]\ndt = 1.0e-4\n[particles]\n"
-    << "model = \"hard-sphere\"\n[[particles.species]]\nname = \"aluminium\"\ndensity = " << rho
-    << "\ndiameter = " << d << "\ncount = 1\nplacement = { kind = \"lattice\", region = [0.0, " << width
-    << ", 0.0, " << height << ", 0.0, " << depth << "] }\n"
+    << "model = \"hard-sphere\"\n[[particles.species]]\nname = \"aluminium\"\ndensity = " << rho << "\ndiameter = " << d
+    << "\ncount = 1\nplacement = { kind = \"lattice\", region = [0.0, " << width << ", 0.0, " << height << ", 0.0, "
+    << depth << "] }\n"
     << "[collisions]\nrestitution = 1.0\nfriction = 0.0\ntangential_restitution = 0.0\n"
     << "wall = { restitution = 1.0, friction = 0.0, tangential_restitution = 0.0 }\n"
-    << "[effects]\ngravity = true\n" << search_toml(search);
+    << "[effects]\ngravity = true\n"
+    << search_toml(search);
   System sys{"hard_sphere_flat_bed_3d", dpm::parse_scene_text(t.str(), "bench_hard_sphere"), {}, phi};
   dpm::HostParticles& p = sys.particles;
   p.dimension = 3;
@@ -184,19 +185,22 @@ void run(const System& sys, const char* search, long steps, const std::string& b
   const double coll = static_cast<double>(l1.collisions + l1.wall_collisions - l0.collisions - l0.wall_collisions);
   const long n = sys.particles.size();
   const int threads = dpm::backend_concurrency(backend);
-  std::printf("%-24s search %-4s  N %ld  steps %ld  collisions %.0f  wall %.3f s  %.3e collisions/s  backend %s "
-              "threads %d\n    process CPU time %.3f s (%.3e collisions per CPU second: less sensitive to a shared "
-              "machine's load with one thread)\n",
-              sys.name.c_str(), search, n, steps, coll, wall, coll / wall, backend.c_str(), threads, cpu, coll / cpu);
+  std::printf(
+      "%-24s search %-4s  N %ld  steps %ld  collisions %.0f  wall %.3f s  %.3e collisions/s  backend %s "
+      "threads %d\n    process CPU time %.3f s (%.3e collisions per CPU second: less sensitive to a shared "
+      "machine's load with one thread)\n",
+      sys.name.c_str(), search, n, steps, coll, wall, coll / wall, backend.c_str(), threads, cpu, coll / cpu);
   if (std::string(search) == "parallel")
-    std::printf("    parallel: %d slabs on %d threads, %ld border events (%.2f %% of the events, serial), %ld segments, "
-                "%ld events undone\n",
-                l1.regions, l1.threads, l1.border_events - l0.border_events,
-                100.0 * (l1.border_events - l0.border_events) / coll, l1.segments - l0.segments, l1.undone - l0.undone);
-  std::printf("    collisions per particle and step: %.3f over the timed part, %.3f in its last step; list rebuilds "
-              "%ld\n    stages (s, share of the timed wall time):",
-              coll / (n * static_cast<double>(steps)), l1.step_collisions / static_cast<double>(n),
-              l1.list_rebuilds - l0.list_rebuilds);
+    std::printf(
+        "    parallel: %d slabs on %d threads, %ld border events (%.2f %% of the events, serial), %ld segments, "
+        "%ld events undone\n",
+        l1.regions, l1.threads, l1.border_events - l0.border_events,
+        100.0 * (l1.border_events - l0.border_events) / coll, l1.segments - l0.segments, l1.undone - l0.undone);
+  std::printf(
+      "    collisions per particle and step: %.3f over the timed part, %.3f in its last step; list rebuilds "
+      "%ld\n    stages (s, share of the timed wall time):",
+      coll / (n * static_cast<double>(steps)), l1.step_collisions / static_cast<double>(n),
+      l1.list_rebuilds - l0.list_rebuilds);
   std::ostringstream js;
   for (const auto& [name, s1] : sim->stages()) {
     const auto it = st0.find(name);
@@ -210,8 +214,8 @@ void run(const System& sys, const char* search, long steps, const std::string& b
   std::ofstream(std::string(DPM_SOURCE_DIR) + "/perf/results/hard_sphere.jsonl", std::ios::app)
       << "{\"bench\":\"" << sys.name << "\",\"search\":\"" << search << "\",\"n\":" << n << ",\"phi\":" << sys.phi
       << ",\"steps\":" << steps << ",\"collisions\":" << coll << ",\"wall_s\":" << wall
-      << ",\"collisions_per_s\":" << coll / wall << ",\"cpu_s\":" << cpu << ",\"backend\":\"" << backend << "\",\"threads\":" << threads
-      << ",\"stages_s\":{" << js.str() << "}}\n";
+      << ",\"collisions_per_s\":" << coll / wall << ",\"cpu_s\":" << cpu << ",\"backend\":\"" << backend
+      << "\",\"threads\":" << threads << ",\"stages_s\":{" << js.str() << "}}\n";
 }
 
 }  // namespace
@@ -224,8 +228,9 @@ int main(int argc, char** argv) {
   const std::string searches = argc > 5 ? argv[5] : "both";
   if (argc > 6) g_regions = std::atoi(argv[6]);
   if ((systems != "all" && systems != "2d" && systems != "3d") ||
-      (searches != "both" && searches != "all" && searches != "tree" && searches != "heap" &&
-       searches != "calendar" && searches != "parallel") || g_regions < 1) {
+      (searches != "both" && searches != "all" && searches != "tree" && searches != "heap" && searches != "calendar" &&
+       searches != "parallel") ||
+      g_regions < 1) {
     std::fprintf(stderr,
                  "usage: bench_hard_sphere [N] [steps] [backend] [all|2d|3d] [both|all|tree|heap|calendar|parallel] "
                  "[regions]\n");

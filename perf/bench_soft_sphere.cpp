@@ -19,8 +19,8 @@
 // Threads: see main() (OMP_PROC_BIND / OMP_NUM_THREADS handling).
 //
 // Exit codes: 0 ok, 2 bad arguments, 3 the run became numerically invalid.
-#include <Kokkos_Core.hpp>
 #include <malloc.h>
+#include <Kokkos_Core.hpp>
 #if defined(KOKKOS_ENABLE_OPENMP)
 #include <omp.h>
 #endif
@@ -54,13 +54,13 @@
 namespace {
 
 // ---- the bed ---------------------------------------------------------------
-constexpr double kDiameter = 850e-6;   // m
-constexpr double kDensity = 2930.0;    // kg/m^3 (glass)
-constexpr double kWidth = 0.195;       // m
+constexpr double kDiameter = 850e-6;        // m
+constexpr double kDensity = 2930.0;         // kg/m^3 (glass)
+constexpr double kWidth = 0.195;            // m
 constexpr double kDepth3 = 10 * kDiameter;  // m, 3-D bed depth (z)
-constexpr double kHeight2 = 0.25;      // m, box height (the 2-D bed is ~0.145 m high)
-constexpr double kHeight3 = 0.03;      // m, box height (the 3-D bed is ~0.014 m high)
-constexpr double kStiffness = 100.0;   // N/m
+constexpr double kHeight2 = 0.25;           // m, box height (the 2-D bed is ~0.145 m high)
+constexpr double kHeight3 = 0.03;           // m, box height (the 3-D bed is ~0.014 m high)
+constexpr double kStiffness = 100.0;        // N/m
 constexpr double kFriction = 0.15;
 constexpr double kRestitution = 0.96;        // timed run
 constexpr double kSettleRestitution = 0.05;  // preparation only: damps the settling
@@ -129,9 +129,8 @@ double box_height(int dim) { return dim == 2 ? kHeight2 : kHeight3; }
 std::string scene_text(const Options& o, double restitution, int substeps, double duration) {
   std::ostringstream s;
   s.precision(17);
-  s << "[scene]\nname = \"bench_soft_sphere_" << o.dim << "d\"\ndimension = " << o.dim
-    << "\nduration = " << duration << "\nseed = 1\n\n[domain]\nwidth = " << kWidth
-    << "\nheight = " << box_height(o.dim) << "\n";
+  s << "[scene]\nname = \"bench_soft_sphere_" << o.dim << "d\"\ndimension = " << o.dim << "\nduration = " << duration
+    << "\nseed = 1\n\n[domain]\nwidth = " << kWidth << "\nheight = " << box_height(o.dim) << "\n";
   if (o.dim == 3) s << "depth = " << kDepth3 << "\n";
   s << "\n[time]\ndt = " << kContactDt * substeps << "\ncontact_substeps = " << substeps
     << "\nintegrator = \"verlet\"\n\n[particles]\nmodel = \"soft-sphere\"\n\n[[particles.species]]\n"
@@ -408,9 +407,9 @@ int main(int argc, char** argv) {
     const std::string load0 = loadavg();
     if (o.threads > 0 && threads != o.threads)
       std::cerr << "bench_soft_sphere: warning: asked for " << o.threads << " threads, Kokkos runs " << threads << "\n";
-    std::cout << "machine: " << std::thread::hardware_concurrency() << " cores (" << cpu_model() << "), "
-              << threads << " threads, Kokkos " << backend << ", OMP_PROC_BIND=" << getenv("OMP_PROC_BIND")
-              << ", load average " << load0 << "\n";
+    std::cout << "machine: " << std::thread::hardware_concurrency() << " cores (" << cpu_model() << "), " << threads
+              << " threads, Kokkos " << backend << ", OMP_PROC_BIND=" << getenv("OMP_PROC_BIND") << ", load average "
+              << load0 << "\n";
 
     // 1. the settled bed (cached)
     dpm::HostParticles bed;
@@ -421,8 +420,7 @@ int main(int argc, char** argv) {
     } else {
       bed = settle(o, settle_seconds, settle_time, ke_ratio);
       std::cout << "bed: " << bed.size() << " particles settled for " << settle_time << " s simulated in "
-                << settle_seconds << " s wall; kinetic energy " << ke_ratio
-                << " m g d per particle\n";
+                << settle_seconds << " s wall; kinetic energy " << ke_ratio << " m g d per particle\n";
       if (o.use_cache) save_bed(o, bed);
     }
     double top = 0;
@@ -436,7 +434,10 @@ int main(int argc, char** argv) {
     // 2. the timed run: DT = cs * DT_contact; advance() * calls = substeps
     int cs = 1;
     for (int c = 100; c >= 1; --c)
-      if (o.substeps % c == 0 && (o.warmup == 0 || o.warmup % c == 0)) { cs = c; break; }
+      if (o.substeps % c == 0 && (o.warmup == 0 || o.warmup % c == 0)) {
+        cs = c;
+        break;
+      }
     const dpm::Scene scene = dpm::parse_scene_text(scene_text(o, kRestitution, cs, 1e3), "bench-timed");
     const long rss0 = rss_kib("VmRSS:");
     auto sim = dpm::make_simulation(scene, bed, "default");
@@ -466,8 +467,8 @@ int main(int argc, char** argv) {
 
     std::cout.precision(4);
     std::cout << "particles: " << n << " (" << o.dim << "-D), contact sub-steps timed: " << done
-              << " (DT_contact = " << scene.contact_dt() << " s, " << cs << " per advance), warm-up "
-              << o.warmup << "\n";
+              << " (DT_contact = " << scene.contact_dt() << " s, " << cs << " per advance), warm-up " << o.warmup
+              << "\n";
     std::cout << "wall time: " << wall << " s\n";
     std::cout << "particle-substeps/s: " << rate << "\n";
     std::cout << "bytes/particle: " << bpp << " (Simulation::bytes), RSS delta " << rss_bpp << "\n";
@@ -501,10 +502,10 @@ int main(int argc, char** argv) {
          << "\", \"cores\": " << std::thread::hardware_concurrency() << ", \"cpu\": \"" << json_escape(cpu_model())
          << "\", \"threads\": " << threads << ", \"backend\": \"" << backend << "\", \"load_average\": \"" << load0
          << "\", \"particles\": " << n << ", \"substeps\": " << done << ", \"dt_contact\": " << scene.contact_dt()
-         << ", \"wall_s\": " << wall << ", \"particle_substeps_per_s\": " << rate
-         << ", \"bytes_per_particle\": " << bpp << ", \"rss_delta_bytes_per_particle\": " << rss_bpp
-         << ", \"list_rebuilds\": " << rebuilds << ", \"bed_cached\": " << (cached ? "true" : "false")
-         << ", \"valid\": " << (valid ? "true" : "false") << ", \"stages_s\": {" << st.str() << "}, \"time\": "
+         << ", \"wall_s\": " << wall << ", \"particle_substeps_per_s\": " << rate << ", \"bytes_per_particle\": " << bpp
+         << ", \"rss_delta_bytes_per_particle\": " << rss_bpp << ", \"list_rebuilds\": " << rebuilds
+         << ", \"bed_cached\": " << (cached ? "true" : "false") << ", \"valid\": " << (valid ? "true" : "false")
+         << ", \"stages_s\": {" << st.str() << "}, \"time\": "
          << std::chrono::duration_cast<std::chrono::seconds>(std::chrono::system_clock::now().time_since_epoch())
                 .count()
          << "}\n";

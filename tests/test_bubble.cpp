@@ -68,8 +68,8 @@ std::vector<int> region_of(const std::vector<double>& eps, int nx, int ny, int i
       for (int i = 0; i < nx; ++i) {
         const size_t c = static_cast<size_t>(j) * nx + i;
         if (in[c] || !(eps[c] > threshold)) continue;
-        const bool touches = (i > 0 && in[c - 1]) || (i + 1 < nx && in[c + 1]) || (j > 0 && in[c - nx]) ||
-                             (j + 1 < ny && in[c + nx]);
+        const bool touches =
+            (i > 0 && in[c - 1]) || (i + 1 < nx && in[c + 1]) || (j > 0 && in[c - nx]) || (j + 1 < ny && in[c + nx]);
         if (touches) {
           in[c] = 1;
           changed = true;
@@ -129,7 +129,8 @@ TEST_CASE("bubble diameter: only the region that holds the seed counts", "[bubbl
   auto in_a = [](int i, int j) { return i >= 3 && i <= 7 && j >= 4 && j <= 7; };
   auto in_b = [](int i, int j) { return (i >= 25 && i <= 30 && j >= 1 && j <= 3) || (i >= 29 && j >= 4 && j <= 6); };
   auto in_c = [](int i, int j) { return i >= 8 && i <= 18 && j >= 8 && j <= 11; };
-  set_field(g, [&](int i, int j) { return in_a(i, j) || in_b(i, j) || in_c(i, j); }, 0.85, 0.5);
+  set_field(
+      g, [&](int i, int j) { return in_a(i, j) || in_b(i, j) || in_c(i, j); }, 0.85, 0.5);
   const double dx = g.dx(), dy = g.dy();
   auto at = [&](int i, int j) { return bubble_equivalent_diameter(g, centre_x(g, i), centre_y(g, j), 0.8); };
   CHECK(at(5, 5) == Approx(diameter_of_cells(5 * 4, dx, dy)).epsilon(1e-12));
@@ -147,7 +148,8 @@ TEST_CASE("bubble diameter: cells that meet only at corners are not connected", 
   const int nx = 12, ny = 12;
   GasSolver g(closed_box(nx, ny), 0.06, 0.06, 1e-4, 9.81, false);  // 5 mm cells
   // a diagonal staircase of 10 cells, (1, 1), (2, 2), ... (10, 10)
-  set_field(g, [](int i, int j) { return i == j && i <= 10; }, 0.99, 0.45);
+  set_field(
+      g, [](int i, int j) { return i == j && i <= 10; }, 0.99, 0.45);
   const double one = diameter_of_cells(1, g.dx(), g.dy());
   for (int k = 1; k <= 10; ++k) {
     INFO("cell " << k);
@@ -166,8 +168,7 @@ TEST_CASE("bubble diameter: cells that meet only at corners are not connected", 
   CHECK(bubble_equivalent_diameter(g, centre_x(g, 3), centre_y(g, 2), 0.8) == 0.0);
 }
 
-TEST_CASE("bubbles in the bed: the freeboard is what reaches the top row, every other region is a bubble",
-          "[bubble]") {
+TEST_CASE("bubbles in the bed: the freeboard is what reaches the top row, every other region is a bubble", "[bubble]") {
   // 30 x 24 cells of 1 x 1.5 mm. Freeboard: the top four rows (j = 21..24)
   // with a dent of 3 x 2 cells (i = 5..7, j = 19..20), and a region of 4 x 7
   // cells (24..27 x 10..16) that has broken through to it along a channel of
@@ -186,7 +187,8 @@ TEST_CASE("bubbles in the bed: the freeboard is what reaches the top row, every 
     return box(i, j, 12, 17, 8, 12) || box(i, j, 14, 16, 1, 2) || box(i, j, 1, 2, 10, 13) || (i == 30 && j == 5) ||
            (i == 8 && j == 18);
   };
-  set_field(g, [&](int i, int j) { return freeboard(i, j) || bubble(i, j); }, 0.97, 0.41);
+  set_field(
+      g, [&](int i, int j) { return freeboard(i, j) || bubble(i, j); }, 0.97, 0.41);
   const double dx = g.dx(), dy = g.dy();
   const BedBubbles b = find_bubbles(g, 0.8);
   CHECK(b.freeboard.cells == 4 * 30 + 3 * 2 + 4 * 7 + 4);
@@ -208,7 +210,7 @@ TEST_CASE("bubbles in the bed: the freeboard is what reaches the top row, every 
   // the region the point probe sees from inside it is the same
   CHECK(bubble_equivalent_diameter(g, a.x, a.y, 0.8) == a.equivalent_diameter);
   CHECK(b.bubbles[1].x == Approx(1.0 * dx).epsilon(1e-12));  // C at the left wall
-  CHECK(b.bubbles[2].bottom == 0.0);                        // B sits on the distributor
+  CHECK(b.bubbles[2].bottom == 0.0);                         // B sits on the distributor
   CHECK(b.bubbles[2].top == Approx(2 * dy).epsilon(1e-12));
   CHECK(b.bubbles[3].x == Approx(29.5 * dx).epsilon(1e-12));  // F (row 5) before E (row 18)
   CHECK(b.bubbles[3].y == Approx(4.5 * dy).epsilon(1e-12));
@@ -229,13 +231,15 @@ TEST_CASE("bubbles in the bed: the freeboard is what reaches the top row, every 
 
 TEST_CASE("bubbles in the bed: a bed without voids, a box without particles", "[bubble]") {
   GasSolver g(closed_box(10, 8), 0.05, 0.04, 1e-4, 9.81, false);
-  set_field(g, [](int, int) { return false; }, 0.9, 0.4);
+  set_field(
+      g, [](int, int) { return false; }, 0.9, 0.4);
   BedBubbles b = find_bubbles(g, 0.8);
   CHECK(b.freeboard.cells == 0);
   CHECK(b.freeboard.equivalent_diameter == 0.0);
   CHECK(b.bubbles.empty());
   // all gas: one freeboard from the distributor to the top, no bubble
-  set_field(g, [](int, int) { return true; }, 0.9, 0.4);
+  set_field(
+      g, [](int, int) { return true; }, 0.9, 0.4);
   b = find_bubbles(g, 0.8);
   CHECK(b.freeboard.cells == 80);
   CHECK(b.freeboard.bottom == 0.0);
@@ -441,7 +445,7 @@ TEST_CASE("[[probes]] kind = \"bubble\", at = \"largest\": keys, defaults and va
   CHECK(e.find("unknown key") != std::string::npos);
   // names stay unique across both kinds of bubble probe
   e = expect_error(bubble_scene(largest + "name = \"b\"\n[[probes]]\nkind = \"bubble\"\nname = \"b\"\n"
-                                "position = [0.02, 0.0075]\n"));
+                                          "position = [0.02, 0.0075]\n"));
   CHECK(e.find("probes[1].name") != std::string::npos);
   CHECK(e.find("duplicate") != std::string::npos);
   // through --set, on a probe of the file
@@ -455,17 +459,17 @@ TEST_CASE("bubble probes through dpm run: series column d_<name> and the summary
   ScratchDir dir("bubble");
   // a jet into a small bed: one probe above the orifice, one in the
   // freeboard above the bed; report times on the snapshots
-  const std::string scene = dir.write(
-      "bub.toml", bubble_scene("[[probes]]\nkind = \"bubble\"\nname = \"jet\"\nposition = [0.02, 0.0075]\n"
-                               "report_times = [0.03, 0.04, 0.05]\n"
-                               "[[probes]]\nkind = \"bubble\"\nname = \"free\"\nposition = [0.02, 0.075]\n"
-                               "threshold = 0.9\nreport_times = [0.0, 0.01]\n"));
+  const std::string scene =
+      dir.write("bub.toml", bubble_scene("[[probes]]\nkind = \"bubble\"\nname = \"jet\"\nposition = [0.02, 0.0075]\n"
+                                         "report_times = [0.03, 0.04, 0.05]\n"
+                                         "[[probes]]\nkind = \"bubble\"\nname = \"free\"\nposition = [0.02, 0.075]\n"
+                                         "threshold = 0.9\nreport_times = [0.0, 0.01]\n"));
   auto r = run_dpm("run '" + scene + "' --threads 1 --out '" + dir.file("out") + "'");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string h5 = dir.file("out/bub.h5");
   const long ns = read_count(h5, "snapshots/count");
-  REQUIRE(ns == 5);  // t = 0, 0.01, ..., 0.04
+  REQUIRE(ns == 5);                                        // t = 0, 0.01, ..., 0.04
   const auto eps = read_doubles(h5, "gas/void_fraction");  // [C, ny, nx]
   const auto snap_t = read_doubles(h5, "snapshots/time");
   const int nx = 8, ny = 16;
@@ -477,9 +481,9 @@ TEST_CASE("bubble probes through dpm run: series column d_<name> and the summary
   // probe cells (from 0): jet (4, 1), free (4, 15)
   const double jet3 = expected(3, 4, 1, 0.8), jet4 = expected(4, 4, 1, 0.8);
   const double free0 = expected(0, 4, 15, 0.9), free1 = expected(1, 4, 15, 0.9);
-  CHECK(free0 > 0.0);  // the freeboard above the bed holds no particles
+  CHECK(free0 > 0.0);                    // the freeboard above the bed holds no particles
   CHECK(expected(0, 4, 1, 0.8) == 0.0);  // the packed bed at the start
-  CHECK(jet3 > 0.0);   // the jet has opened a void above the orifice
+  CHECK(jet3 > 0.0);                     // the jet has opened a void above the orifice
 
   // series: the rows at the snapshot times carry the same values
   const long nt = read_count(h5, "series/count");
@@ -498,7 +502,10 @@ TEST_CASE("bubble probes through dpm run: series column d_<name> and the summary
 
   // summary: one line per probe with report times, the values at those times
   auto number_after = [&](const std::string& probe, const std::string& time) {
-    const std::regex re("bubble " + probe + " \\(void fraction > [0-9.]+ at \\([^)]*\\) m\\), equivalent diameter:.*?([0-9.eE+-]+) m at t = " + time + " s");
+    const std::regex re(
+        "bubble " + probe +
+        " \\(void fraction > [0-9.]+ at \\([^)]*\\) m\\), equivalent diameter:.*?([0-9.eE+-]+) m at t = " + time +
+        " s");
     std::smatch m;
     REQUIRE(std::regex_search(r.output, m, re));
     return std::stod(m[1]);
@@ -513,12 +520,13 @@ TEST_CASE("bubble probes through dpm run: series column d_<name> and the summary
 TEST_CASE("bubble probe in a gas-only scene: the whole box is one bubble", "[bubble][gas]") {
   using namespace dpm::test;
   ScratchDir dir("bubble-gas");
-  const std::string scene = dir.write(
-      "g.toml",
-      "[scene]\nname = \"g\"\ndimension = 2\nduration = 0.005\n[domain]\nwidth = 0.05\nheight = 0.03\n"
-      "[time]\ndt = 1.0e-4\n[gas]\ncells = [10, 6]\n"
-      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = \"pressure\" } ]\n"
-      "[[probes]]\nkind = \"bubble\"\nname = \"all\"\nposition = [0.01, 0.02]\nreport_times = [0.005]\n");
+  const std::string scene =
+      dir.write("g.toml",
+                "[scene]\nname = \"g\"\ndimension = 2\nduration = 0.005\n[domain]\nwidth = 0.05\nheight = 0.03\n"
+                "[time]\ndt = 1.0e-4\n[gas]\ncells = [10, 6]\n"
+                "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = "
+                "\"pressure\" } ]\n"
+                "[[probes]]\nkind = \"bubble\"\nname = \"all\"\nposition = [0.01, 0.02]\nreport_times = [0.005]\n");
   // dpm check lists the probe of a gas-only scene too
   auto c = run_dpm("check '" + scene + "'");
   INFO(c.output);
@@ -553,8 +561,8 @@ std::string voided_bed_scene(const std::string& probes) {
   struct Block {
     double x0, x1, y0, y1;
   };
-  const Block blocks[] = {{0.0, 0.04, 0.0, 0.005},   {0.0, 0.03, 0.005, 0.01},  {0.035, 0.04, 0.005, 0.01},
-                          {0.0, 0.04, 0.01, 0.02},   {0.0, 0.01, 0.02, 0.035},  {0.025, 0.04, 0.02, 0.035},
+  const Block blocks[] = {{0.0, 0.04, 0.0, 0.005}, {0.0, 0.03, 0.005, 0.01}, {0.035, 0.04, 0.005, 0.01},
+                          {0.0, 0.04, 0.01, 0.02}, {0.0, 0.01, 0.02, 0.035}, {0.025, 0.04, 0.02, 0.035},
                           {0.0, 0.04, 0.035, 0.05}};
   const double pitch = 1.1e-3;
   std::ostringstream o;
@@ -600,7 +608,7 @@ TEST_CASE("bubble probe at = \"largest\" through dpm run: the larger of two hand
   // two voids and of the freeboard
   const std::string h5 = dir.file("out/voids.h5");
   const long ns = read_count(h5, "snapshots/count");
-  REQUIRE(ns == 3);  // t = 0, 0.001, 0.002
+  REQUIRE(ns == 3);                                        // t = 0, 0.001, 0.002
   const auto eps = read_doubles(h5, "gas/void_fraction");  // [C, ny, nx]
   const int nx = 8, ny = 16;
   for (long k = 0; k < ns; ++k)
@@ -651,12 +659,13 @@ TEST_CASE("bubble probe at = \"largest\" through dpm run: the larger of two hand
 TEST_CASE("bubble probe at = \"largest\" in a gas-only scene: all freeboard, no bubble in the bed", "[bubble][gas]") {
   using namespace dpm::test;
   ScratchDir dir("bubble-largest-gas");
-  const std::string scene = dir.write(
-      "g.toml",
-      "[scene]\nname = \"g\"\ndimension = 2\nduration = 0.002\n[domain]\nwidth = 0.05\nheight = 0.03\n"
-      "[time]\ndt = 1.0e-4\n[gas]\ncells = [10, 6]\n"
-      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = \"pressure\" } ]\n"
-      "[[probes]]\nkind = \"bubble\"\nname = \"bed\"\nat = \"largest\"\nreport_times = [0.0, 0.002]\n");
+  const std::string scene =
+      dir.write("g.toml",
+                "[scene]\nname = \"g\"\ndimension = 2\nduration = 0.002\n[domain]\nwidth = 0.05\nheight = 0.03\n"
+                "[time]\ndt = 1.0e-4\n[gas]\ncells = [10, 6]\n"
+                "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = "
+                "\"pressure\" } ]\n"
+                "[[probes]]\nkind = \"bubble\"\nname = \"bed\"\nat = \"largest\"\nreport_times = [0.0, 0.002]\n");
   auto r = run_dpm("run '" + scene + "' --threads 1 --out '" + dir.file("out") + "'");
   INFO(r.output);
   REQUIRE(r.exit_code == 0);

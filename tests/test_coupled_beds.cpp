@@ -26,8 +26,7 @@ namespace {
 const double kUmf = 1.78;  // m/s, Wen & Yu for 4 mm aluminium in air (thesis ch. 4)
 
 Scene bed(const std::string& model, double duration, const std::vector<std::string>& more = {}) {
-  std::vector<std::string> o = {"scene.duration=" + std::to_string(duration),
-                                "particles.model=\"" + model + "\""};
+  std::vector<std::string> o = {"scene.duration=" + std::to_string(duration), "particles.model=\"" + model + "\""};
   o.insert(o.end(), more.begin(), more.end());
   return parse_scene(dpm::test::source_file("cases/homogeneous_bed.toml"), o);
 }
@@ -83,7 +82,8 @@ void check_pressure_drop(const std::string& model) {
   // the bed weight per cross-section: each particle's weight over the
   // virtual depth of its cells (eq 3.12), over the bed width
   double weight = 0.0;
-  for (long i = 0; i < p.size(); ++i) weight += p.mass[i] * s.gravity_acceleration / (2.0 * std::pow(3.0, -0.75) * 2.0 * p.radius[i]);
+  for (long i = 0; i < p.size(); ++i)
+    weight += p.mass[i] * s.gravity_acceleration / (2.0 * std::pow(3.0, -0.75) * 2.0 * p.radius[i]);
   weight /= s.width;
   INFO(model << ": time-averaged pressure drop " << dp << " Pa over " << n << " samples, bed weight " << weight
              << " Pa, ratio " << dp / weight);
@@ -108,8 +108,9 @@ void check_ledger(const std::string& model, const std::vector<std::string>& more
   const Ledger l1 = sim->ledger();
   worst = std::max(worst, std::fabs(l1.total - l0.total));
   INFO(model << ": total " << l0.total << " J, largest change " << worst << " J (" << worst / std::fabs(l0.total)
-             << " relative); over the 0.1 s the gas gave " << l1.from_gas - l0.from_gas << " J and collisions dissipated "
-             << l1.dissipated - l0.dissipated << " J (" << l1.collisions - l0.collisions << " collisions)");
+             << " relative); over the 0.1 s the gas gave " << l1.from_gas - l0.from_gas
+             << " J and collisions dissipated " << l1.dissipated - l0.dissipated << " J ("
+             << l1.collisions - l0.collisions << " collisions)");
   // the gas did work and collisions dissipated it: the ledger is not trivially constant
   CHECK(std::fabs(l1.from_gas - l0.from_gas) > 1e-3 * std::fabs(l0.total));
   CHECK(l1.dissipated - l0.dissipated > 1e-4 * std::fabs(l0.total));

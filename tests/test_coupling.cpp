@@ -90,7 +90,8 @@ std::vector<Disc> random_discs(int n, double w, double h, double rmin, double rm
   std::vector<Disc> ds;
   for (int i = 0; i < n; ++i) {
     const double r = rmin + (rmax - rmin) * u(gen);
-    ds.push_back({r + (w - 2 * r) * u(gen), r + (h - 2 * r) * u(gen), depth > 0 ? r + (depth - 2 * r) * u(gen) : 0.0, r});
+    ds.push_back(
+        {r + (w - 2 * r) * u(gen), r + (h - 2 * r) * u(gen), depth > 0 ? r + (depth - 2 * r) * u(gen) : 0.0, r});
   }
   return ds;
 }
@@ -120,7 +121,8 @@ TEST_CASE("void fraction: the gather over gas cells equals the sum over all part
           total += s;
           // eps of the cell from its own definition (eq 3.8 in 2-D)
           const double frac = s / (g.dx * g.dy * (D == 2 ? 1.0 : depth));
-          const double e = std::max(0.0, D == 2 ? 1.0 - 2.0 / std::sqrt(kPi * std::sqrt(3.0)) * std::pow(frac, 1.5) : 1.0 - frac);  // floor 0 (the random discs overlap each other)
+          const double e = std::max(0.0, D == 2 ? 1.0 - 2.0 / std::sqrt(kPi * std::sqrt(3.0)) * std::pow(frac, 1.5)
+                                                : 1.0 - frac);  // floor 0 (the random discs overlap each other)
           CHECK(eps[g.cell(i, j)] == Approx(e).epsilon(1e-13));
         }
       for (const Disc& d : ds) particles += D == 2 ? kPi * d.r * d.r : 4.0 / 3.0 * kPi * d.r * d.r * d.r;
@@ -181,17 +183,16 @@ TEST_CASE("void fraction: repeated deposits with one cell list and one set of fi
       const auto ds = random_discs(400, W, H, 4e-4, 2.6e-3, 100 + round, depth);
       auto p = views_of<2>(ds);
       auto p3 = views_of<3>(ds);
-      if (D == 2)
-        bin_and_deposit<Space, 2>(p, g, 0.0, f, cl);
-      else
-        bin_and_deposit<Space, 3>(p3, g, 0.0, f, cl);
+      if (D == 2) bin_and_deposit<Space, 2>(p, g, 0.0, f, cl);
+      else bin_and_deposit<Space, 3>(p3, g, 0.0, f, cl);
       auto got = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f.solid);
       const auto fresh = D == 2 ? deposit<2>(ds, g) : deposit<3>(ds, g);
       for (int c = 0; c < g.cells(); ++c) CHECK(got(c) == fresh[c]);
       auto start = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cl.cell_start);
       auto sorted = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cl.sorted);
       std::vector<std::vector<int>> want(g.cells());
-      for (size_t i = 0; i < ds.size(); ++i) want[g.cell(g.cell_i(ds[i].x), g.cell_j(ds[i].y))].push_back(static_cast<int>(i));
+      for (size_t i = 0; i < ds.size(); ++i)
+        want[g.cell(g.cell_i(ds[i].x), g.cell_j(ds[i].y))].push_back(static_cast<int>(i));
       for (int c = 0; c < g.cells(); ++c) {
         const std::vector<int> have(&sorted(start(c)), &sorted(start(c)) + (start(c + 1) - start(c)));
         INFO("D = " << D << ", round " << round << ", cell " << c);
@@ -207,8 +208,8 @@ namespace {
 
 // A coupled 2-D scene: `gas` is the [gas] body after `cells`.
 std::string coupled_scene(const std::string& name, const std::string& model, double width, double height,
-                          const std::string& cells, const std::string& gas, const std::string& species,
-                          double duration, const std::string& extra = "", double depth = 0.0) {
+                          const std::string& cells, const std::string& gas, const std::string& species, double duration,
+                          const std::string& extra = "", double depth = 0.0) {
   std::ostringstream o;
   o << "[scene]\nname = \"" << name << "\"\ndimension = " << (depth > 0 ? 3 : 2) << "\nduration = " << duration << "\n"
     << "[domain]\nwidth = " << width << "\nheight = " << height << "\n"
@@ -292,14 +293,15 @@ TEST_CASE("coupling: the reaction on the gas faces equals the drag on the partic
   // a random bed of discs, touching the walls and the distributor, with
   // random velocities in a gas that flows; the pressure term off, so that
   // the particles' force is the drag alone
-  const std::string text = coupled_scene(
-      "third_law", "soft-sphere", 0.05, 0.08, "[10, 16]",
-      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.6 }, { side = \"top\", kind = \"pressure\" } ]\n",
-      "[[particles.species]]\nname = \"p\"\ndensity = 2500.0\ndiameter = 1.5e-3\n"
-      "size_distribution = { kind = \"lognormal\", geometric_std = 3e-4 }\n"
-      "count = 400\nplacement = { kind = \"random\", region = [0.0, 0.05, 0.0, 0.04] }\n"
-      "initial_velocity = [0.1, -0.2]\n",
-      0.01, "[effects]\npressure_gradient = false\n");
+  const std::string text =
+      coupled_scene("third_law", "soft-sphere", 0.05, 0.08, "[10, 16]",
+                    "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.6 }, { side = \"top\", kind = "
+                    "\"pressure\" } ]\n",
+                    "[[particles.species]]\nname = \"p\"\ndensity = 2500.0\ndiameter = 1.5e-3\n"
+                    "size_distribution = { kind = \"lognormal\", geometric_std = 3e-4 }\n"
+                    "count = 400\nplacement = { kind = \"random\", region = [0.0, 0.05, 0.0, 0.04] }\n"
+                    "initial_velocity = [0.1, -0.2]\n",
+                    0.01, "[effects]\npressure_gradient = false\n");
   const Scene s = parse_scene_text(text, "third_law.toml");
   const HostParticles hp = place_particles(s);
   ParticleViews<Space, 2> p;
@@ -340,26 +342,28 @@ TEST_CASE("coupling: the reaction on the gas faces equals the drag on the partic
 TEST_CASE("coupling: a single particle reaches the terminal velocity of the drag law", "[coupling]") {
   const double d = 1e-4, rho_p = 2500.0, mu = 1.8e-5, g = 9.81;
   for (const bool riser : {false, true}) {
-  DYNAMIC_SECTION("in still gas (one-way coupling: the gas stays at rest), drag " << (riser ? "eq 7.2" : "Ergun/Wen-Yu")) {
-    const std::string law = riser ? "drag = \"richardson-zaki\"\n" : "";
-    const std::string text = coupled_scene("still", "hard-sphere", 0.02, 0.3, "[4, 30]",
-                                           law + "coupling = \"one-way\"\nboundaries = [ { side = \"top\", kind = \"pressure\" } ]\n",
-                                           one_particle(d, rho_p, 0.0101, 0.28), 0.4);
-    const LoneParticle p = run_lone_particle(text, "still.toml", 4000);
-    const double vt = terminal_slip(d, rho_p, p.rho, p.eps, mu, g, riser);
-    INFO("v = " << p.vy << " m/s, terminal " << -vt << " m/s at eps " << p.eps << ", gas v " << p.gas_v);
-    CHECK(std::fabs(p.gas_v) < 1e-4 * vt);  // still gas
-    CHECK(p.vy == Approx(-vt).epsilon(0.01));
-    CHECK(std::fabs(p.vx) < 1e-6 * vt);
-  }
+    DYNAMIC_SECTION("in still gas (one-way coupling: the gas stays at rest), drag "
+                    << (riser ? "eq 7.2" : "Ergun/Wen-Yu")) {
+      const std::string law = riser ? "drag = \"richardson-zaki\"\n" : "";
+      const std::string text =
+          coupled_scene("still", "hard-sphere", 0.02, 0.3, "[4, 30]",
+                        law + "coupling = \"one-way\"\nboundaries = [ { side = \"top\", kind = \"pressure\" } ]\n",
+                        one_particle(d, rho_p, 0.0101, 0.28), 0.4);
+      const LoneParticle p = run_lone_particle(text, "still.toml", 4000);
+      const double vt = terminal_slip(d, rho_p, p.rho, p.eps, mu, g, riser);
+      INFO("v = " << p.vy << " m/s, terminal " << -vt << " m/s at eps " << p.eps << ", gas v " << p.gas_v);
+      CHECK(std::fabs(p.gas_v) < 1e-4 * vt);  // still gas
+      CHECK(p.vy == Approx(-vt).epsilon(0.01));
+      CHECK(std::fabs(p.vx) < 1e-6 * vt);
+    }
   }
   SECTION("in a rising gas (two-way coupling): the slip velocity") {
-    const std::string text = coupled_scene(
-        "rising", "hard-sphere", 0.02, 0.15, "[4, 15]",
-        "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.8, void_fraction = 1.0 }, "
-        "{ side = \"top\", kind = \"pressure\" }, { side = \"left\", kind = \"free-slip\" }, "
-        "{ side = \"right\", kind = \"free-slip\" } ]\n",
-        one_particle(d, rho_p, 0.0101, 0.02), 0.3);
+    const std::string text =
+        coupled_scene("rising", "hard-sphere", 0.02, 0.15, "[4, 15]",
+                      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.8, void_fraction = 1.0 }, "
+                      "{ side = \"top\", kind = \"pressure\" }, { side = \"left\", kind = \"free-slip\" }, "
+                      "{ side = \"right\", kind = \"free-slip\" } ]\n",
+                      one_particle(d, rho_p, 0.0101, 0.02), 0.3);
     const LoneParticle p = run_lone_particle(text, "rising.toml", 3000);
     const double slip = p.gas_v - p.vy;
     const double vt = terminal_slip(d, rho_p, p.rho, p.eps, mu, g);
@@ -369,23 +373,24 @@ TEST_CASE("coupling: a single particle reaches the terminal velocity of the drag
   }
 }
 
-TEST_CASE("coupled scenes: same bits on 1 and 2 threads and on Serial, both particle models", "[coupling][determinism]") {
+TEST_CASE("coupled scenes: same bits on 1 and 2 threads and on Serial, both particle models",
+          "[coupling][determinism]") {
   for (const std::string model : {"hard-sphere", "soft-sphere"}) {
     const std::string name = model == "hard-sphere" ? "cpl_hs" : "cpl_ss";
-    const std::string text = coupled_scene(
-        name, model, 0.06, 0.12, "[12, 24]",
-        "boundaries = [ { side = \"bottom\", kind = \"influx\", x = [0.0, 0.025], velocity = 0.8 },\n"
-        "  { side = \"bottom\", kind = \"influx\", x = [0.025, 0.035], velocity = 4.0 },\n"
-        "  { side = \"bottom\", kind = \"influx\", x = [0.035, 0.06], velocity = 0.8 },\n"
-        "  { side = \"top\", kind = \"pressure\" } ]\n",
-        "[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 1.5e-3\n"
-        "count = 600\nplacement = { kind = \"lattice\", region = [0.0, 0.06, 0.0, 0.05] }\n",
-        0.02, "[[probes]]\nkind = \"pressure\"\nposition = [0.03, 0.02]\n");
+    const std::string text =
+        coupled_scene(name, model, 0.06, 0.12, "[12, 24]",
+                      "boundaries = [ { side = \"bottom\", kind = \"influx\", x = [0.0, 0.025], velocity = 0.8 },\n"
+                      "  { side = \"bottom\", kind = \"influx\", x = [0.025, 0.035], velocity = 4.0 },\n"
+                      "  { side = \"bottom\", kind = \"influx\", x = [0.035, 0.06], velocity = 0.8 },\n"
+                      "  { side = \"top\", kind = \"pressure\" } ]\n",
+                      "[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 1.5e-3\n"
+                      "count = 600\nplacement = { kind = \"lattice\", region = [0.0, 0.06, 0.0, 0.05] }\n",
+                      0.02, "[[probes]]\nkind = \"pressure\"\nposition = [0.03, 0.02]\n");
     dpm::test::ScratchDir dir("cpl-det");
-    const std::string h5 = dpm::test::check_determinism(
-        dir, text, name,
-        {"particles/position", "particles/velocity", "gas/pressure", "gas/void_fraction", "gas/u", "gas/v",
-         "series/from_gas", "series/total", "series/p_probe1"});
+    const std::string h5 =
+        dpm::test::check_determinism(dir, text, name,
+                                     {"particles/position", "particles/velocity", "gas/pressure", "gas/void_fraction",
+                                      "gas/u", "gas/v", "series/from_gas", "series/total", "series/p_probe1"});
     // the jet has lifted the particles: the gas did work on them
     const auto from_gas = dpm::test::read_doubles(h5, "series/from_gas");
     double last = std::nan("");
@@ -401,15 +406,17 @@ TEST_CASE("coupled 3-D flat bed: same bits on 1 and 2 threads and on Serial, bot
   // caps and the product approximation over cells of the bed depth
   for (const std::string model : {"hard-sphere", "soft-sphere"}) {
     const std::string name = model == "hard-sphere" ? "cpl3_hs" : "cpl3_ss";
-    const std::string text = coupled_scene(
-        name, model, 0.04, 0.08, "[8, 16]",
-        "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 1.2 }, { side = \"top\", kind = \"pressure\" } ]\n",
-        "[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 2e-3\n"
-        "count = 500\nplacement = { kind = \"lattice\", region = [0.0, 0.04, 0.0, 0.05, 0.0, 0.011] }\n",
-        0.01, "", 0.011);
+    const std::string text =
+        coupled_scene(name, model, 0.04, 0.08, "[8, 16]",
+                      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 1.2 }, { side = \"top\", kind "
+                      "= \"pressure\" } ]\n",
+                      "[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 2e-3\n"
+                      "count = 500\nplacement = { kind = \"lattice\", region = [0.0, 0.04, 0.0, 0.05, 0.0, 0.011] }\n",
+                      0.01, "", 0.011);
     dpm::test::ScratchDir dir("cpl3-det");
-    const std::string h5 = dpm::test::check_determinism(
-        dir, text, name, {"particles/position", "particles/velocity", "gas/pressure", "gas/void_fraction", "series/from_gas", "series/total"});
+    const std::string h5 = dpm::test::check_determinism(dir, text, name,
+                                                        {"particles/position", "particles/velocity", "gas/pressure",
+                                                         "gas/void_fraction", "series/from_gas", "series/total"});
     // the void fraction holds the spheres' volume: Σ (1 - eps) V_cell = Σ V_p in the first snapshot
     const auto eps = dpm::test::read_doubles(h5, "gas/void_fraction");
     double solid = 0.0;
@@ -422,13 +429,14 @@ TEST_CASE("coupled 3-D flat bed: same bits on 1 and 2 threads and on Serial, bot
 TEST_CASE("lift effects: the Magnus force and the rotational-drag torque follow their laws", "[coupling][lift]") {
   // a spinning 2 mm particle held in a uniform rising gas (free-slip walls),
   // drag and pressure force off so that the gas force is the lift alone
-  const std::string text = coupled_scene(
-      "lift", "hard-sphere", 0.03, 0.06, "[6, 12]",
-      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 1.0, void_fraction = 1.0 }, "
-      "{ side = \"top\", kind = \"pressure\" }, { side = \"left\", kind = \"free-slip\" }, "
-      "{ side = \"right\", kind = \"free-slip\" } ]\n",
-      one_particle(2e-3, 2500.0, 0.0151, 0.03), 0.01,
-      "[effects]\ndrag = false\npressure_gradient = false\nlift_magnus = true\nrotational_drag = true\ngravity = false\n");
+  const std::string text =
+      coupled_scene("lift", "hard-sphere", 0.03, 0.06, "[6, 12]",
+                    "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 1.0, void_fraction = 1.0 }, "
+                    "{ side = \"top\", kind = \"pressure\" }, { side = \"left\", kind = \"free-slip\" }, "
+                    "{ side = \"right\", kind = \"free-slip\" } ]\n",
+                    one_particle(2e-3, 2500.0, 0.0151, 0.03), 0.01,
+                    "[effects]\ndrag = false\npressure_gradient = false\nlift_magnus = true\nrotational_drag = "
+                    "true\ngravity = false\n");
   const Scene s = parse_scene_text(text, "lift.toml");
   HostParticles hp = place_particles(s);
   hp.angular_velocity[0] = 300.0;  // 1/s, about z
@@ -448,7 +456,8 @@ TEST_CASE("lift effects: the Magnus force and the rotational-drag torque follow 
   w[0] = 300.0;  // the vorticity of the uniform flow is ~0: relative spin = spin (checked below)
   const Vec<2> F = magnus_lift_force<2>(slip, w, d, rho, 1.8e-5);
   auto f = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.force());
-  INFO("slip " << slip[0] << ", " << slip[1] << "; force " << f(0, 0) << ", " << f(0, 1) << "; law " << F[0] << ", " << F[1]);
+  INFO("slip " << slip[0] << ", " << slip[1] << "; force " << f(0, 0) << ", " << f(0, 1) << "; law " << F[0] << ", "
+               << F[1]);
   REQUIRE(slip[1] > 0.9);
   // V x w with V ~ (0, 1), w along z: the force points along +x
   CHECK(f(0, 0) > 0.0);
@@ -468,7 +477,8 @@ TEST_CASE("coupling: a stage that is off is never run", "[coupling]") {
       "[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 2e-3\n"
       "count = 50\nplacement = { kind = \"lattice\", region = [0.0, 0.04, 0.0, 0.02] }\n";
   const std::string gas =
-      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = \"pressure\" } ]\n";
+      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = \"pressure\" "
+      "} ]\n";
   for (const std::string model : {"hard-sphere", "soft-sphere"}) {
     const Scene wet = parse_scene_text(coupled_scene("wet", model, 0.04, 0.06, "[8, 12]", gas, species, 0.002), "w");
     auto sim = make_simulation(wet, place_particles(wet));
@@ -479,15 +489,16 @@ TEST_CASE("coupling: a stage that is off is never run", "[coupling]") {
     REQUIRE(sim->gas() != nullptr);
     CHECK(sim->stages().count("lift") == 0);  // no lift effect in the scene: never launched
     const Scene lifted = parse_scene_text(
-        coupled_scene("wet", model, 0.04, 0.06, "[8, 12]", gas, species, 0.002, "[effects]\nlift_saffman = true\n"), "l");
+        coupled_scene("wet", model, 0.04, 0.06, "[8, 12]", gas, species, 0.002, "[effects]\nlift_saffman = true\n"),
+        "l");
     auto lsim = make_simulation(lifted, place_particles(lifted));
     for (int k = 0; k < 5; ++k) lsim->advance();
     REQUIRE(lsim->stages().count("lift") == 1);
     CHECK(lsim->stages().at("lift").calls == 5);
     CHECK(lsim->stages().at("coupling").calls == 15);  // the kick after the lift: a pass of its own
     // a dry scene builds no gas solver and runs no coupling stage
-    const Scene dry =
-        parse_scene_text(coupled_scene("dry", model, 0.04, 0.06, "[8, 12]", "enabled = false\n" + gas, species, 0.002), "d");
+    const Scene dry = parse_scene_text(
+        coupled_scene("dry", model, 0.04, 0.06, "[8, 12]", "enabled = false\n" + gas, species, 0.002), "d");
     auto drysim = make_simulation(dry, place_particles(dry));
     for (int k = 0; k < 5; ++k) drysim->advance();
     CHECK(drysim->gas() == nullptr);

@@ -214,7 +214,7 @@ TEST_CASE("disc-cell area of a disc larger than the cells, and cells it does not
   std::uniform_real_distribution<double> u(0.0, 1.0);
   double worst = 0.0;
   for (int n = 0; n < 40; ++n) {
-    const double h = 0.2 + 0.3 * u(rng);       // cell size
+    const double h = 0.2 + 0.3 * u(rng);        // cell size
     const double r = h * (0.6 + 2.4 * u(rng));  // up to 3 cells in radius: 3x3 to 7x7 cells
     const double cx = 10 * h * u(rng), cy = 10 * h * u(rng);
     for (int i = -2; i < 14; ++i)
@@ -252,7 +252,8 @@ TEST_CASE("disc areas over the cells of a grid sum to pi r^2 to round-off", "[co
     const int i0 = static_cast<int>(std::floor((cx - r) / h)), i1 = static_cast<int>(std::floor((cx + r) / h));
     const int j0 = static_cast<int>(std::floor((cy - r) / h)), j1 = static_cast<int>(std::floor((cy + r) / h));
     for (int i = i0 - 1; i <= i1 + 1; ++i)
-      for (int j = j0 - 1; j <= j1 + 1; ++j) sum += disc_rectangle_area(r, cx, cy, i * h, (i + 1) * h, j * h, (j + 1) * h);
+      for (int j = j0 - 1; j <= j1 + 1; ++j)
+        sum += disc_rectangle_area(r, cx, cy, i * h, (i + 1) * h, j * h, (j + 1) * h);
     worst = std::max(worst, rel(sum, pi * r * r));
   }
   report("sum of disc-cell areas vs pi r^2, max relative error", worst);
@@ -275,14 +276,16 @@ TEST_CASE("disc corner area for every sign combination; eq 3.5 as printed", "[co
     for (double d2 : {0.03, 0.25, 0.5}) {
       if (d1 * d1 + d2 * d2 >= r * r) continue;
       const double R = r;
-      const double eq35 = d1 * d2 - 0.5 * R *
-                                        (d1 * std::sqrt(1.0 - (d1 / R) * (d1 / R)) +
-                                         d2 * std::sqrt(1.0 - (d2 / R) * (d2 / R)) -
-                                         R * (std::acos(d1 / R) - std::asin(d2 / R)));
+      const double eq35 =
+          d1 * d2 - 0.5 * R *
+                        (d1 * std::sqrt(1.0 - (d1 / R) * (d1 / R)) + d2 * std::sqrt(1.0 - (d2 / R) * (d2 / R)) -
+                         R * (std::acos(d1 / R) - std::asin(d2 / R)));
       CHECK(disc_corner_area(r, d1, d2) == Approx(eq35).epsilon(1e-14));
       // eq 3.7: the four areas of a disc across a grid corner add up to pi R^2
-      const double a_ii_jj = disc_rectangle_area(r, 0, 0, d1, 5, d2, 5), a_i_jj = disc_rectangle_area(r, 0, 0, -5, d1, d2, 5);
-      const double a_ii_j = disc_rectangle_area(r, 0, 0, d1, 5, -5, d2), a_i_j = disc_rectangle_area(r, 0, 0, -5, d1, -5, d2);
+      const double a_ii_jj = disc_rectangle_area(r, 0, 0, d1, 5, d2, 5),
+                   a_i_jj = disc_rectangle_area(r, 0, 0, -5, d1, d2, 5);
+      const double a_ii_j = disc_rectangle_area(r, 0, 0, d1, 5, -5, d2),
+                   a_i_j = disc_rectangle_area(r, 0, 0, -5, d1, -5, d2);
       CHECK(a_ii_jj == Approx(eq35).epsilon(1e-14));
       CHECK(a_i_j + a_ii_j + a_ii_jj + a_i_jj == Approx(pi * R * R).epsilon(1e-15));
       // eq 3.6: the upper two cells together are the segment beyond d2
@@ -291,7 +294,8 @@ TEST_CASE("disc corner area for every sign combination; eq 3.5 as printed", "[co
     }
 }
 
-TEST_CASE("disc and sphere across at most one line per axis: the shares at once equal the cell-by-cell ones", "[coupling][laws]") {
+TEST_CASE("disc and sphere across at most one line per axis: the shares at once equal the cell-by-cell ones",
+          "[coupling][laws]") {
   // the fast path of bin_and_deposit: cells of size 1 x 1.5, the
   // lines x = 1, y = 1.5; centres anywhere within r of them (both signs of
   // a and b, tangents and lines through the centre included)
@@ -332,9 +336,10 @@ TEST_CASE("disc and sphere across at most one line per axis: the shares at once 
   };
   for (int n = 0; n < 4000; ++n) {
     const double r = 0.05 + 0.45 * u(rng);
-    check(r, X + r * (2.0 * u(rng) - 1.0), Y + r * (2.0 * u(rng) - 1.0));  // across both lines or the corner's near side
-    check(r, X + r * (2.0 * u(rng) - 1.0), 0.6);                          // across x = 1 only
-    check(r, 0.5, Y + r * (2.0 * u(rng) - 1.0));                          // across y = 1.5 only
+    check(r, X + r * (2.0 * u(rng) - 1.0),
+          Y + r * (2.0 * u(rng) - 1.0));          // across both lines or the corner's near side
+    check(r, X + r * (2.0 * u(rng) - 1.0), 0.6);  // across x = 1 only
+    check(r, 0.5, Y + r * (2.0 * u(rng) - 1.0));  // across y = 1.5 only
   }
   const double r = 0.3;
   for (double a : {0.0, 1e-12, r * (1 - 1e-12), r})  // through the centre, slivers, tangents
@@ -438,7 +443,8 @@ TEST_CASE("sphere-cell volume is exact across one face, approximate across a cor
   CHECK(sphere_cell_volume(r, cx, cy, 0, 1, 1, 2) == 0.0);
   // a sphere centred on a grid corner: a quarter in each cell by symmetry
   for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) CHECK(sphere_cell_volume(r, 1.0, 1.0, i, i + 1, j, j + 1) == Approx(vp / 4).epsilon(1e-15));
+    for (int j = 0; j < 2; ++j)
+      CHECK(sphere_cell_volume(r, 1.0, 1.0, i, i + 1, j, j + 1) == Approx(vp / 4).epsilon(1e-15));
   // off-centre across a corner eq 3.10 is an approximation: its error
   // against the exact quadrant volume, relative to V_p
   double worst = 0.0;
@@ -598,7 +604,8 @@ TEST_CASE("particle drag factor beta / (1 - eps) (eq 2.66)", "[coupling][laws]")
   // continuity towards eps -> 1 and slip -> 0
   CHECK(ergun_wen_yu_drag_factor(1.0 - 1e-12, 1.0, d, rho, mu) ==
         Approx(ergun_wen_yu_drag_factor(1.0, 1.0, d, rho, mu)).epsilon(1e-10));
-  CHECK(ergun_wen_yu_drag_factor(0.9, 1e-12, d, rho, mu) == Approx(ergun_wen_yu_drag_factor(0.9, 0.0, d, rho, mu)).epsilon(1e-6));
+  CHECK(ergun_wen_yu_drag_factor(0.9, 1e-12, d, rho, mu) ==
+        Approx(ergun_wen_yu_drag_factor(0.9, 0.0, d, rho, mu)).epsilon(1e-6));
   CHECK(ergun_wen_yu_drag_factor(0.5, 0.0, d, rho, mu) == Approx(150.0 * 0.5 / 0.5 * mu / (d * d)).epsilon(1e-14));
 }
 
@@ -657,7 +664,8 @@ double len(const Vec<3>& a) { return std::sqrt(dot(a, a)); }
 // Mei (1992) as published: F / F_Saffman = (1 - 0.3314 b^1/2) exp(-Re/10) +
 // 0.3314 b^1/2 for Re <= 40, 0.0524 (b Re)^1/2 above; b = D |w| / (2 |V|)
 double mei_published(double re, double b) {
-  return re <= 40 ? (1 - 0.3314 * std::sqrt(b)) * std::exp(-re / 10) + 0.3314 * std::sqrt(b) : 0.0524 * std::sqrt(b * re);
+  return re <= 40 ? (1 - 0.3314 * std::sqrt(b)) * std::exp(-re / 10) + 0.3314 * std::sqrt(b)
+                  : 0.0524 * std::sqrt(b * re);
 }
 }  // namespace
 
@@ -677,8 +685,8 @@ TEST_CASE("Saffman-Mei shear lift against the published forms (eq 7.5, table 7.1
       // 1.615 mu D^2 (rho/mu)^1/2 |w|^-1/2 (V x w); Mei's ratio on top
       const Vec<3> vxw = cross(slip, w);
       const double re = rho * len(slip) * d / mu, b = d * len(w) / (2 * len(slip));
-      const double ref = 6.46 * mu * (d / 2) * (d / 2) * std::sqrt(rho / mu) / std::sqrt(len(w)) * len(vxw) *
-                         mei_published(re, b);
+      const double ref =
+          6.46 * mu * (d / 2) * (d / 2) * std::sqrt(rho / mu) / std::sqrt(len(w)) * len(vxw) * mei_published(re, b);
       for (int i = 0; i < 3; ++i) CHECK(f[i] == Approx(ref * vxw[i] / len(vxw)).epsilon(2e-4).margin(1e-4 * ref));
       worst_pub = std::max(worst_pub, std::abs(len(f) - ref) / ref);
       // perpendicular to the slip and to the vorticity
@@ -689,7 +697,8 @@ TEST_CASE("Saffman-Mei shear lift against the published forms (eq 7.5, table 7.1
       const double ratio = re <= 40 ? (1 - 0.3314 * std::sqrt(b)) * std::exp(-re / 10) + 0.3314 * std::sqrt(b)
                                     : 0.0741 * std::sqrt(re_e);
       const double clg = 8.225 * std::sqrt(re_e) / re * ratio;
-      CHECK(len(f) == Approx(pi / 8 * d * d * clg * rho * dot(slip, slip) * len(vxw) / (len(slip) * len(w))).epsilon(1e-13));
+      CHECK(len(f) ==
+            Approx(pi / 8 * d * d * clg * rho * dot(slip, slip) * len(vxw) / (len(slip) * len(w))).epsilon(1e-13));
       CHECK(shear_lift_coefficient(re, b) == Approx(clg).epsilon(1e-13));
     }
   report("Saffman-Mei lift vs Saffman 6.46 and Mei 0.0524, max rel diff", worst_pub);
@@ -704,7 +713,8 @@ TEST_CASE("Saffman lift: eq 7.5 in 2-D, direction and limits", "[coupling][laws]
   for (double vy : {0.2, 1.0, 3.0, 8.0})
     for (double chi : {-300.0, -20.0, 5.0, 150.0}) {
       const Vec<2> f = saffman_lift_force<2>(v2(0.0, vy), s1(chi), d, rho, mu);
-      const double re = rho * vy * d / mu, xi = d * std::abs(chi) / (2 * vy), re_e = rho * std::abs(chi) * d * d / (4 * mu);
+      const double re = rho * vy * d / mu, xi = d * std::abs(chi) / (2 * vy),
+                   re_e = rho * std::abs(chi) * d * d / (4 * mu);
       const double ratio = re <= 40 ? (1 - 0.3314 * std::sqrt(xi)) * std::exp(-re / 10) + 0.3314 * std::sqrt(xi)
                                     : 0.0741 * std::sqrt(re_e);
       const double clg = 8.225 * std::sqrt(re_e) / re * ratio;
@@ -739,7 +749,8 @@ TEST_CASE("Mei's two rows meet at Re_p = 40 up to exp(-4) (table 7.1)", "[coupli
   for (double xi : {0.005, 0.05, 0.2, 0.4}) {
     const double below = mei_lift_ratio(40.0, xi), above = mei_lift_ratio(std::nextafter(40.0, 100.0), xi);
     // the published rows at 40: the jump is exp(-4) (1 - 0.3314 xi^1/2) + (0.3314 - 0.0524 sqrt 40) xi^1/2
-    const double jump = std::exp(-4.0) * (1 - 0.3314 * std::sqrt(xi)) + (0.3314 - 0.0524 * std::sqrt(40.0)) * std::sqrt(xi);
+    const double jump =
+        std::exp(-4.0) * (1 - 0.3314 * std::sqrt(xi)) + (0.3314 - 0.0524 * std::sqrt(40.0)) * std::sqrt(xi);
     CHECK(below - above == Approx(jump).margin(2e-5));
     CHECK(std::abs(below - above) < std::exp(-4.0) + 1e-4);
   }
@@ -761,12 +772,14 @@ TEST_CASE("Magnus lift against Rubinow & Keller and table 7.1 (eqs 7.6-7.7)", "[
       const double clm = re < 10 ? 2 * gamma : re < 500 ? 3.8 * gamma / std::sqrt(re) : 0.40 * gamma;
       const Vec<3> vxw = cross(slip, wr);
       for (int i = 0; i < 3; ++i)
-        CHECK(f[i] == Approx(pi / 8 * d * d * clm * rho * len(slip) * vxw[i] / len(wr)).epsilon(1e-12).margin(1e-14 * len(f)));
+        CHECK(f[i] ==
+              Approx(pi / 8 * d * d * clm * rho * len(slip) * vxw[i] / len(wr)).epsilon(1e-12).margin(1e-14 * len(f)));
       CHECK(magnus_lift_coefficient(re, gamma) == Approx(clm).epsilon(1e-14));
       // Rubinow & Keller (1961): F = pi a^3 rho (V x w_r) at low Re
       if (re < 10) {
         const double a = d / 2;
-        for (int i = 0; i < 3; ++i) CHECK(f[i] == Approx(pi * a * a * a * rho * vxw[i]).epsilon(1e-13).margin(1e-14 * len(f)));
+        for (int i = 0; i < 3; ++i)
+          CHECK(f[i] == Approx(pi * a * a * a * rho * vxw[i]).epsilon(1e-13).margin(1e-14 * len(f)));
         worst = std::max(worst, len(f - pi * a * a * a * rho * vxw) / len(f));
       }
       CHECK(std::abs(dot(f, slip)) <= 1e-12 * len(f) * len(slip));
@@ -823,7 +836,8 @@ TEST_CASE("rotational drag against Stokes and Dennis et al. (eq 7.8, table 7.1)"
         const double al = re <= 20 ? 5.32 : re <= 50 ? 6.44 : 6.45, be = re <= 20 ? 37.2 : re <= 50 ? 32.2 : 32.1;
         ref = 0.5 * rho * w * w * a * a * a * a * a * (al / std::sqrt(re) + be / re);
         // and the thesis' form -pi/64 D^5 C_m rho |w| w
-        CHECK(len(t) == Approx(pi / 64 * std::pow(d, 5) * rotational_drag_coefficient(re) * rho * w * w).epsilon(1e-13));
+        CHECK(len(t) ==
+              Approx(pi / 64 * std::pow(d, 5) * rotational_drag_coefficient(re) * rho * w * w).epsilon(1e-13));
       }
       CHECK(len(t) == Approx(ref).epsilon(1e-13));
       worst = std::max(worst, rel(len(t), ref));
@@ -846,7 +860,8 @@ TEST_CASE("rotational drag against Stokes and Dennis et al. (eq 7.8, table 7.1)"
   };
   CHECK(std::abs(jump(20.0)) < 2e-4);
   CHECK(std::abs(jump(50.0)) < 4e-4);
-  CHECK(jump(20.0) == Approx((6.44 / std::sqrt(20.0) + 32.2 / 20) / (5.32 / std::sqrt(20.0) + 37.2 / 20) - 1).epsilon(1e-9));
+  CHECK(jump(20.0) ==
+        Approx((6.44 / std::sqrt(20.0) + 32.2 / 20) / (5.32 / std::sqrt(20.0) + 37.2 / 20) - 1).epsilon(1e-9));
   CHECK(jump(10.0) == Approx((5.32 / std::sqrt(10.0) + 3.72) / (16 * pi / 10) - 1).epsilon(1e-9));
   report("rotational drag coefficient: jump at Re_w = 10", jump(10.0));
   report("rotational drag coefficient: jump at Re_w = 20", jump(20.0));

@@ -138,7 +138,8 @@ TEST_CASE("free slip vs no slip side walls: Brinkman flow with implicit exchange
     GasSpec s = base_spec(nx, ny);
     s.tolerance = 1e-10;
     s.boundaries = {segment(GasSide::Left, wall, 0, L), segment(GasSide::Right, wall, 0, L),
-                    segment(GasSide::Bottom, CellFlag::Pressure, 0, W), segment(GasSide::Top, CellFlag::Pressure, 0, W)};
+                    segment(GasSide::Bottom, CellFlag::Pressure, 0, W),
+                    segment(GasSide::Top, CellFlag::Pressure, 0, W)};
     GasSolver gas(s, W, L, 0.01, 0.0);
     for (int j = 1; j <= ny; ++j)
       for (int i = 1; i <= nx; ++i) {
@@ -262,7 +263,8 @@ TEST_CASE("void fraction from the particle side: a layered bed and gas displaced
     }
     const double flux = gas.last_step().inflow / W;
     // eps rho v is the same mass flux on every face; v jumps by 1/0.4 at the layer's top
-    for (int j = 1; j < ny; ++j) CHECK(gas.void_fraction_at(2, j) * gas.density(2, j) * gas.v(2, j) == Approx(flux).epsilon(1e-9));
+    for (int j = 1; j < ny; ++j)
+      CHECK(gas.void_fraction_at(2, j) * gas.density(2, j) * gas.v(2, j) == Approx(flux).epsilon(1e-9));
     CHECK(gas.v(2, ny / 2 + 4) / gas.v(2, ny / 2 - 4) == Approx(0.4).epsilon(1e-3));
     // frictional gradient in the layer (Ergun), none above it (hydrostatic only)
     const double e3 = 0.064, U = flux / gas.density(2, 5);
@@ -309,7 +311,8 @@ TEST_CASE("hydrostatics: dp/dy = -rho_g g at rest", "[gas]") {
     GasSpec s = base_spec(nx, ny);
     s.tolerance = 1e-12;
     s.boundaries = {segment(GasSide::Top, open_top ? CellFlag::Pressure : CellFlag::NoSlip, 0, W),
-                    segment(GasSide::Left, CellFlag::FreeSlip, 0, H), segment(GasSide::Right, CellFlag::FreeSlip, 0, H)};
+                    segment(GasSide::Left, CellFlag::FreeSlip, 0, H),
+                    segment(GasSide::Right, CellFlag::FreeSlip, 0, H)};
     GasSolver gas(s, W, H, 1e-4, g);
     // start from a uniform pressure: the column must settle into hydrostatic balance
     for (int j = 1; j <= ny; ++j)
@@ -323,8 +326,9 @@ TEST_CASE("hydrostatics: dp/dy = -rho_g g at rest", "[gas]") {
         worst = std::max(worst, std::fabs(gas.dpdy(i, j) / (-rho_f * g) - 1.0));
         speed = std::max(speed, std::fabs(gas.v(i, j)));
       }
-    report(open_top ? "hydrostatics (open top): |dp/dy / (-rho g) - 1|" : "hydrostatics (closed): |dp/dy / (-rho g) - 1|",
-           worst, 1e-6);
+    report(
+        open_top ? "hydrostatics (open top): |dp/dy / (-rho g) - 1|" : "hydrostatics (closed): |dp/dy / (-rho g) - 1|",
+        worst, 1e-6);
     CHECK(worst < 1e-6);
     CHECK(speed < 1e-8);
     // rho g = 11.75 Pa/m for air
@@ -388,7 +392,8 @@ TEST_CASE("global mass balance over 1000 steps of a transient with a jet, and th
       for (int i = 1; i <= 20; ++i) {
         net += gas.density(i, 1) * 0.4 * gas.v(i, 0) * 0.005;
         const double vt = gas.v(i, 30);
-        net -= (vt >= 0 ? gas.density(i, 30) * gas.void_fraction_at(i, 30) : gas.density(i, 31) * gas.void_fraction_at(i, 31)) *
+        net -= (vt >= 0 ? gas.density(i, 30) * gas.void_fraction_at(i, 30)
+                        : gas.density(i, 31) * gas.void_fraction_at(i, 31)) *
                vt * 0.005;
       }
       CHECK(gas.last_step().inflow - gas.last_step().outflow == Approx(net).margin(1e-12 * gas.last_step().inflow));
@@ -453,7 +458,8 @@ double advection_error(GasConvection scheme, int ny) {
 
 TEST_CASE("convection: upwind converges at first order, van Leer with a fraction of its error", "[gas]") {
   const double up128 = advection_error(GasConvection::Upwind, 128), up256 = advection_error(GasConvection::Upwind, 256);
-  const double vl128 = advection_error(GasConvection::VanLeer, 128), vl256 = advection_error(GasConvection::VanLeer, 256);
+  const double vl128 = advection_error(GasConvection::VanLeer, 128),
+               vl256 = advection_error(GasConvection::VanLeer, 256);
   report("advection, upwind, 128 cells: rms error of u", up128, 1.0);
   report("advection, upwind, error ratio 128 / 256 cells (first order: 2)", up128 / up256, 2.0);
   report("advection, van Leer, 128 cells: rms error of u", vl128, 0.35 * up128);
@@ -609,8 +615,9 @@ TEST_CASE("coupling interface: node values for the area-weighted interpolation",
   // a uniform upward flow through free-slip walls: node velocities equal the
   // face velocities, and eps at the nodes is the mean of the four cells
   GasSpec s = base_spec(4, 10);
-  s.boundaries = {segment(GasSide::Left, CellFlag::FreeSlip, 0, 0.05), segment(GasSide::Right, CellFlag::FreeSlip, 0, 0.05),
-                  influx(GasSide::Bottom, 0, 0.02, 0.2, 1.0), segment(GasSide::Top, CellFlag::Pressure, 0, 0.02)};
+  s.boundaries = {segment(GasSide::Left, CellFlag::FreeSlip, 0, 0.05),
+                  segment(GasSide::Right, CellFlag::FreeSlip, 0, 0.05), influx(GasSide::Bottom, 0, 0.02, 0.2, 1.0),
+                  segment(GasSide::Top, CellFlag::Pressure, 0, 0.02)};
   GasSolver gas(s, 0.02, 0.05, 1e-4, 0.0);
   for (int n = 0; n < 50; ++n) gas.step();
   CHECK(std::fabs(gas.node_u(1, 1)) < 1e-12);

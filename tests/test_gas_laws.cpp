@@ -72,7 +72,8 @@ TEST_CASE("Ergun momentum-exchange coefficient (eq 2.67)", "[gas][laws]") {
   // with U = eps u, beta u / eps is Ergun's pressure drop per length:
   // 150 (1-e)^2/e^3 mu U/d^2 + 1.75 (1-e)/e^3 rho U^2/d
   const double U = eps * slip;
-  const double ergun_dp = 150.0 * 0.36 / (eps * eps * eps) * mu * U / (d * d) + 1.75 * 0.6 / (eps * eps * eps) * rho * U * U / d;
+  const double ergun_dp =
+      150.0 * 0.36 / (eps * eps * eps) * mu * U / (d * d) + 1.75 * 0.6 / (eps * eps * eps) * rho * U * U / d;
   CHECK(ergun_beta(eps, slip, d, rho, mu) * slip / eps == Approx(ergun_dp).epsilon(1e-13));
 }
 

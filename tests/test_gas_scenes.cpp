@@ -57,10 +57,10 @@ const char* kJet = R"(boundaries = [
 
 struct Bad {
   const char* what;
-  std::string gas;      // [gas] body after cells
-  const char* key;      // the key the message must name
-  const char* needle;   // the text on the line the message must give ("" : no line check)
-  const char* detail;   // a further part of the message
+  std::string gas;     // [gas] body after cells
+  const char* key;     // the key the message must name
+  const char* needle;  // the text on the line the message must give ("" : no line check)
+  const char* detail;  // a further part of the message
 };
 
 }  // namespace
@@ -85,19 +85,17 @@ TEST_CASE("invalid gas boundary specifications give exit code 2 naming the key",
        "  { side = \"top\", kind = \"pressure\" },\n]\n",
        "gas.boundaries[0].x", "x = [0.05, 0.12]", "lies outside the bottom side, which runs from 0 to 0.1 m"},
       {"a segment with a negative end",
-       "boundaries = [\n  { side = \"left\", kind = \"pressure\", y = [-0.01, 0.05] },\n]\n",
-       "gas.boundaries[0].y", "y = [-0.01", "lies outside the left side"},
+       "boundaries = [\n  { side = \"left\", kind = \"pressure\", y = [-0.01, 0.05] },\n]\n", "gas.boundaries[0].y",
+       "y = [-0.01", "lies outside the left side"},
       {"a segment end between cell faces",
-       "boundaries = [\n  { side = \"top\", kind = \"pressure\", x = [0.0, 0.0525] },\n]\n",
-       "gas.boundaries[0].x", "x = [0.0, 0.0525]", "is not on a cell face: the gas cells are 0.005 m wide"},
+       "boundaries = [\n  { side = \"top\", kind = \"pressure\", x = [0.0, 0.0525] },\n]\n", "gas.boundaries[0].x",
+       "x = [0.0, 0.0525]", "is not on a cell face: the gas cells are 0.005 m wide"},
       {"the wrong axis for the side",
-       "boundaries = [\n  { side = \"bottom\", kind = \"no-slip\", y = [0.0, 0.05] },\n]\n",
-       "gas.boundaries[0].y", "y = [0.0, 0.05]", "a bottom segment is given by its x range"},
-      {"a reversed segment",
-       "boundaries = [\n  { side = \"top\", kind = \"pressure\", x = [0.05, 0.0] },\n]\n",
+       "boundaries = [\n  { side = \"bottom\", kind = \"no-slip\", y = [0.0, 0.05] },\n]\n", "gas.boundaries[0].y",
+       "y = [0.0, 0.05]", "a bottom segment is given by its x range"},
+      {"a reversed segment", "boundaries = [\n  { side = \"top\", kind = \"pressure\", x = [0.05, 0.0] },\n]\n",
        "gas.boundaries[0].x", "x = [0.05, 0.0]", "the lower end must be below the upper end"},
-      {"an influx key on a wall",
-       "boundaries = [\n  { side = \"left\", kind = \"no-slip\", velocity = 1.0 },\n]\n",
+      {"an influx key on a wall", "boundaries = [\n  { side = \"left\", kind = \"no-slip\", velocity = 1.0 },\n]\n",
        "gas.boundaries[0].velocity", "velocity = 1.0", "applies only to segments of kind \"influx\""},
       {"an influx without velocity",
        "boundaries = [\n  { side = \"bottom\", kind = \"influx\" },\n  { side = \"top\", kind = \"pressure\" },\n]\n",
@@ -106,24 +104,21 @@ TEST_CASE("invalid gas boundary specifications give exit code 2 naming the key",
        "boundaries = [\n  { side = \"bottom\", kind = \"influx\", velocity = 1.0, from = 0.2, until = 0.1 },\n"
        "  { side = \"top\", kind = \"pressure\" },\n]\n",
        "gas.boundaries[0].until", "until = 0.1", "must be later than from"},
-      {"an unknown kind",
-       "boundaries = [\n  { side = \"top\", kind = \"open\" },\n]\n",
-       "gas.boundaries[0].kind", "kind = \"open\"", "must be one of \"no-slip\", \"free-slip\", \"influx\", \"pressure\", \"outflow\""},
-      {"an unknown side",
-       "boundaries = [\n  { side = \"front\", kind = \"no-slip\" },\n]\n",
-       "gas.boundaries[0].side", "side = \"front\"", "must be one of \"left\", \"right\", \"bottom\", \"top\""},
-      {"an unknown key in a segment",
-       "boundaries = [\n  { side = \"top\", kind = \"pressure\", pressur = 1e5 },\n]\n",
+      {"an unknown kind", "boundaries = [\n  { side = \"top\", kind = \"open\" },\n]\n", "gas.boundaries[0].kind",
+       "kind = \"open\"", "must be one of \"no-slip\", \"free-slip\", \"influx\", \"pressure\", \"outflow\""},
+      {"an unknown side", "boundaries = [\n  { side = \"front\", kind = \"no-slip\" },\n]\n", "gas.boundaries[0].side",
+       "side = \"front\"", "must be one of \"left\", \"right\", \"bottom\", \"top\""},
+      {"an unknown key in a segment", "boundaries = [\n  { side = \"top\", kind = \"pressure\", pressur = 1e5 },\n]\n",
        "gas.boundaries[0].pressur", "pressur = 1e5", "unknown key"},
       {"a void fraction of 0",
        "boundaries = [\n  { side = \"bottom\", kind = \"influx\", velocity = 1.0, void_fraction = 0.0 },\n"
        "  { side = \"top\", kind = \"pressure\" },\n]\n",
        "gas.boundaries[0].void_fraction", "void_fraction = 0.0", "must lie in (0, 1]"},
-      {"boundaries not an array of tables", "boundaries = \"walls\"\n", "gas.boundaries", "boundaries = ",
-       "must be an array of tables"},
+      {"boundaries not an array of tables", "boundaries = \"walls\"\n", "gas.boundaries",
+       "boundaries = ", "must be an array of tables"},
       {"cells of the wrong length", "", "", "", ""},  // replaced below
-      {"an unknown convection scheme", "convection = \"quick\"\n", "gas.convection", "convection = ",
-       "must be one of \"upwind\", \"van-leer\""},
+      {"an unknown convection scheme", "convection = \"quick\"\n", "gas.convection",
+       "convection = ", "must be one of \"upwind\", \"van-leer\""},
       {"a tolerance out of range", "tolerance = 0.5\n", "gas.tolerance", "tolerance = ", "must lie in [1e-13, 0.01]"},
       {"an unknown key in [gas]", "viscosty = 1e-5\n", "gas.viscosty", "viscosty = ", "unknown key"},
   };
@@ -191,8 +186,8 @@ TEST_CASE("gas scene rules: time step, particles, defaults", "[gas][scenes]") {
     CHECK(contains(r.output, "key 'particles': is required"));
   }
   SECTION("defaults") {
-    const dpm::Scene s = dpm::parse_scene_text(gas_scene("boundaries = [ { side = \"top\", kind = \"pressure\" } ]\n"),
-                                               "defaults.toml");
+    const dpm::Scene s =
+        dpm::parse_scene_text(gas_scene("boundaries = [ { side = \"top\", kind = \"pressure\" } ]\n"), "defaults.toml");
     CHECK(s.gas.enabled);
     CHECK(!s.has_particles());
     CHECK(s.gas.nx == 20);
@@ -225,7 +220,8 @@ TEST_CASE("a gas-only scene runs through the CLI and writes the gas fields", "[g
   ScratchDir dir("gas-run");
   const std::string text = gas_scene(kJet, "gas_run", 0.02);
   const std::string h5 = check_determinism(
-      dir, text, "gas_run", {"gas/pressure", "gas/void_fraction", "gas/u", "gas/v", "gas/cell_velocity", "series/gas_mass"});
+      dir, text, "gas_run",
+      {"gas/pressure", "gas/void_fraction", "gas/u", "gas/v", "gas/cell_velocity", "series/gas_mass"});
   // 0.02 s at 5 ms intervals: t = 0, 0.005, ..., 0.02
   CHECK(read_count(h5, "snapshots/count") == 5);
   const auto p = read_doubles(h5, "gas/pressure"), u = read_doubles(h5, "gas/u"), v = read_doubles(h5, "gas/v");
@@ -311,21 +307,23 @@ TEST_CASE("a gas run that fails numerically exits with code 3", "[gas][run]") {
 
 TEST_CASE("tools/plot_fields.py draws void fraction, pressure and speed maps", "[gas][tools]") {
   ScratchDir dir("gas-plot");
-  auto run = run_dpm("run " + dir.write("plot.toml", gas_scene(kJet, "gas_plot", 0.01)) + " -q --out " + dir.file("out"));
+  auto run =
+      run_dpm("run " + dir.write("plot.toml", gas_scene(kJet, "gas_plot", 0.01)) + " -q --out " + dir.file("out"));
   INFO(run.output);
   REQUIRE(run.exit_code == 0);
   const std::string h5 = dir.file("out/gas_plot.h5");
   for (const char* field : {"void_fraction", "pressure", "speed"}) {
     const std::string png = dir.file(std::string(field) + ".png");
-    auto r = run_command(std::string(DPM_PYTHON) + " " + source_file("tools/plot_fields.py") + " " + h5 +
-                         " --field " + field + " --time 0.01 -o " + png);
+    auto r = run_command(std::string(DPM_PYTHON) + " " + source_file("tools/plot_fields.py") + " " + h5 + " --field " +
+                         field + " --time 0.01 -o " + png);
     INFO(field << ": " << r.output);
     CHECK(r.exit_code == 0);
     CHECK(fs::exists(png));
     CHECK(fs::file_size(png) > 8000);
   }
   // a file without gas fields is refused with exit code 2
-  auto dry = run_command(std::string(DPM_PYTHON) + " " + source_file("tools/plot_fields.py") + " " + dir.file("nope.h5"));
+  auto dry =
+      run_command(std::string(DPM_PYTHON) + " " + source_file("tools/plot_fields.py") + " " + dir.file("nope.h5"));
   CHECK(dry.exit_code == 2);
   CHECK(contains(dry.output, "no such file"));
 }

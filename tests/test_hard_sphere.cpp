@@ -39,7 +39,7 @@ struct HsScene {
   double e_wall = -1, mu_wall = -1, beta0_wall = -1;
   bool gravity = false;
   std::string integrator = "verlet";  // external forces: "euler" one impulse per DT, else two halves
-  std::string extra;  // appended TOML ([hard_sphere] ...)
+  std::string extra;                  // appended TOML ([hard_sphere] ...)
 
   std::string toml() const {
     std::ostringstream o;
@@ -75,7 +75,8 @@ HostParticles bodies(const Scene& s, const std::vector<Body>& list) {
     for (int k = 0; k < D; ++k) hp.position.push_back(b.x[k]);
     for (int k = 0; k < D; ++k) hp.velocity.push_back(b.v[k]);
     if (D == 2) hp.angular_velocity.push_back(b.w[2]);
-    else for (int k = 0; k < 3; ++k) hp.angular_velocity.push_back(b.w[k]);
+    else
+      for (int k = 0; k < 3; ++k) hp.angular_velocity.push_back(b.w[k]);
     hp.radius.push_back(0.5 * sp.diameter);
     hp.mass.push_back(sp.density * kPi / 6.0 * std::pow(sp.diameter, 3));
     hp.species.push_back(0);
@@ -192,8 +193,8 @@ FloorHit floor_hit(double e, double mu, double beta0, double u, double w0) {
   const HostParticles p = sim->snapshot();
   const Ledger l = sim->ledger();
   REQUIRE(l.wall_collisions == 1);
-  return {p.velocity[0], p.velocity[1], p.angular_velocity[0], l.dissipated_tangential, l.dissipated_normal,
-          l.sliding_collisions, l.sticking_collisions};
+  return {p.velocity[0],       p.velocity[1],        p.angular_velocity[0], l.dissipated_tangential,
+          l.dissipated_normal, l.sliding_collisions, l.sticking_collisions};
 }
 }  // namespace
 
@@ -251,12 +252,11 @@ TEST_CASE("hard sphere: the three-body case of Fig 2.15 is a sequence of two bin
   const double R = std::ldexp(1.0, -9), X = 0.0625, Y = 0.03125, gap = std::ldexp(1.0, -20), u = 1.0;
   const double dx = R + gap, dy = std::sqrt(4 * R * R - dx * dx);
   const double h = 1e-4;  // a's surface gap along its path, covered within the step
-  auto sim = make_simulation(
-      s,
-      bodies(s, {{{X, Y + dy + h, 0}, {0, -u, 0}, {0, 0, 0}},
-                 {{X - dx, Y, 0}, {0, 0, 0}, {0, 0, 0}},
-                 {{X + dx, Y, 0}, {0, 0, 0}, {0, 0, 0}}}),
-      "serial");
+  auto sim = make_simulation(s,
+                             bodies(s, {{{X, Y + dy + h, 0}, {0, -u, 0}, {0, 0, 0}},
+                                        {{X - dx, Y, 0}, {0, 0, 0}, {0, 0, 0}},
+                                        {{X + dx, Y, 0}, {0, 0, 0}, {0, 0, 0}}}),
+                             "serial");
   sim->advance();
   const HostParticles p = sim->snapshot();
   CHECK(sim->ledger().collisions == 2);
@@ -431,13 +431,16 @@ void compare_with_reference(int dim, const std::string& search) {
 
 }  // namespace
 
-TEST_CASE("hard sphere: the event processor agrees with an O(N^2) all-pairs reference (2-D)", "[hard-sphere][reference]") {
+TEST_CASE("hard sphere: the event processor agrees with an O(N^2) all-pairs reference (2-D)",
+          "[hard-sphere][reference]") {
   compare_with_reference(2, "tree");
 }
-TEST_CASE("hard sphere: the event processor agrees with an O(N^2) all-pairs reference (3-D)", "[hard-sphere][reference]") {
+TEST_CASE("hard sphere: the event processor agrees with an O(N^2) all-pairs reference (3-D)",
+          "[hard-sphere][reference]") {
   compare_with_reference(3, "tree");
 }
-TEST_CASE("hard sphere: heap, calendar and tournament-tree event search give the same bits", "[hard-sphere][reference]") {
+TEST_CASE("hard sphere: heap, calendar and tournament-tree event search give the same bits",
+          "[hard-sphere][reference]") {
   compare_with_reference(2, "heap");
   compare_with_reference(2, "calendar");
   compare_with_reference(3, "calendar");
@@ -573,8 +576,9 @@ TEST_CASE("hard sphere: with gravity as an impulse per DT the ledger drifts only
   CHECK(worst < mass * 9.81 * 1.5 * d.dt * 2);
 }
 
-TEST_CASE("hard sphere: with gravity in two half impulses per DT the ledger closes to round-off away from floor and ceiling",
-          "[hard-sphere][ledger]") {
+TEST_CASE(
+    "hard sphere: with gravity in two half impulses per DT the ledger closes to round-off away from floor and ceiling",
+    "[hard-sphere][ledger]") {
   // The split scheme (time.integrator "verlet"): v_y -= g DT/2, the events
   // of the step, v_y -= g DT/2. A free flight is then the exact parabola at
   // the step ends, and the error a collision at time tau makes, m g dv_y
@@ -609,7 +613,8 @@ TEST_CASE("hard sphere: with gravity in two half impulses per DT the ledger clos
   CHECK(worst < 1e-13 * l0.total);
 }
 
-TEST_CASE("hard sphere: an initial state that overlaps is refused with a message about the start", "[hard-sphere][failure]") {
+TEST_CASE("hard sphere: an initial state that overlaps is refused with a message about the start",
+          "[hard-sphere][failure]") {
   // two particles overlapping by 2 % of D, as a soft-sphere restart holds them
   HsScene d;
   d.count = 2;
@@ -665,10 +670,12 @@ diameter = 2.0e-3
 count = 60
 placement = { kind = "random", region = [0.0, 0.02, 0.0, 0.03] }
 [collisions]
-restitution = )" + std::to_string(e) + R"(
+restitution = )" +
+         std::to_string(e) + R"(
 friction = 0.2
 [hard_sphere]
-max_collisions_per_particle = )" + std::to_string(max_coll) + "\n";
+max_collisions_per_particle = )" +
+         std::to_string(max_coll) + "\n";
 }
 
 }  // namespace
@@ -683,8 +690,8 @@ TEST_CASE("hard sphere: a bed coming to rest (inelastic collapse) ends with exit
   {
     // the parallel processor hands the step to the serial reference, which
     // stops with the same message (particle, time) on 2 threads
-    auto rp = run_dpm("run " + scene + " -q --threads 2 --set 'hard_sphere.processor=\"parallel\"' --out " +
-                      dir.file("p"));
+    auto rp =
+        run_dpm("run " + scene + " -q --threads 2 --set 'hard_sphere.processor=\"parallel\"' --out " + dir.file("p"));
     INFO(rp.output);
     CHECK(rp.exit_code == 3);
     const auto msg = [](const std::string& out) {
@@ -756,7 +763,8 @@ neighbor_list_size = 2.05
   CHECK(ok.exit_code == 0);
 }
 
-TEST_CASE("hard sphere: a 3-D bed thinner than 5 diameters ends with exit 3 (thesis ch. 4 §6)", "[hard-sphere][failure]") {
+TEST_CASE("hard sphere: a 3-D bed thinner than 5 diameters ends with exit 3 (thesis ch. 4 §6)",
+          "[hard-sphere][failure]") {
   ScratchDir dir("hs-thin");
   const std::string text = R"([scene]
 name = "thin"
@@ -786,8 +794,9 @@ placement = { kind = "random", region = [0.0, 0.04, 0.0, 0.04, 0.0, 0.016] }
   auto c = run_dpm("check " + scene);
   CHECK(c.exit_code == 0);
   CHECK(c.output.find("below 5") != std::string::npos);
-  auto ok = run_dpm("run " + scene + " -q --set domain.depth=0.022 --set particles.species.0.placement.region.5=0.022 --out " +
-                    dir.file("p"));
+  auto ok =
+      run_dpm("run " + scene +
+              " -q --set domain.depth=0.022 --set particles.species.0.placement.region.5=0.022 --out " + dir.file("p"));
   INFO(ok.output);
   CHECK(ok.exit_code == 0);
 }
@@ -891,17 +900,17 @@ void hs_schedule_independent(int dim) {
   ScratchDir dir("hs-sched");
   const std::string name = "hssched" + std::to_string(dim);
   const std::string scene = dir.write(name + ".toml", hs_pour(name, dim));
-  auto every = run_dpm("run " + scene + " -q --threads 1 --set hard_sphere.neighbor_list_interval=1 --out " +
-                       dir.file("every"));
+  auto every =
+      run_dpm("run " + scene + " -q --threads 1 --set hard_sphere.neighbor_list_interval=1 --out " + dir.file("every"));
   auto lazy = run_dpm("run " + scene + " -q --threads 1 --out " + dir.file("lazy"));
   INFO(every.output + lazy.output);
   REQUIRE(every.exit_code == 0);
   REQUIRE(lazy.exit_code == 0);
   const std::string a = dir.file("every") + "/" + name + ".h5", b = dir.file("lazy") + "/" + name + ".h5";
-  require_bitwise_equal(a, b,
-                        {"particles/position", "particles/velocity", "particles/angular_velocity", "series/total",
-                         "series/collisions", "series/wall_collisions", "series/dissipated_normal",
-                         "series/dissipated_tangential"});
+  require_bitwise_equal(
+      a, b,
+      {"particles/position", "particles/velocity", "particles/angular_velocity", "series/total", "series/collisions",
+       "series/wall_collisions", "series/dissipated_normal", "series/dissipated_tangential"});
   const long rows = read_count(a, "series/count");
   const double steps = read_doubles(a, "series/time")[rows - 1] / 1.0e-4;
   const double r_every = read_doubles(a, "series/list_rebuilds")[rows - 1];
@@ -984,8 +993,8 @@ gravity = false
   INFO(refused.output);
   CHECK(refused.exit_code == 3);
   CHECK(refused.output.find("The initial state already overlaps") != std::string::npos);
-  auto ok = run_dpm("run " + hs + " --threads 1 --set 'particles.species.0.placement.separate=true' --out " +
-                    dir.file("b"));
+  auto ok =
+      run_dpm("run " + hs + " --threads 1 --set 'particles.species.0.placement.separate=true' --out " + dir.file("b"));
   INFO(ok.output);
   REQUIRE(ok.exit_code == 0);
   CHECK(ok.output.find("placement.separate: ") != std::string::npos);

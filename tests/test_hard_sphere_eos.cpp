@@ -164,8 +164,9 @@ Prediction predict(int dim, long n_particles, double Lp, double kT_m) {
   const double eta = nb * v1;
   Prediction p;
   p.eta_bulk = eta;
-  p.rate = 0.5 * nb * V * enskog_frequency(dim, nb, kT_m) -
-           dim * std::sqrt(kT_m / kPi) * (spt_adsorption(dim, eta) + (dim - 1.0) / dim * spt_wall_tension(dim, eta)) * S;
+  p.rate =
+      0.5 * nb * V * enskog_frequency(dim, nb, kT_m) -
+      dim * std::sqrt(kT_m / kPi) * (spt_adsorption(dim, eta) + (dim - 1.0) / dim * spt_wall_tension(dim, eta)) * S;
   p.rate_bulk = 0.5 * n_particles * enskog_frequency(dim, n_particles / V, kT_m);
   // force on a wall = force across a parallel plane in the middle, P_b L'^(d-1) - gamma times the
   // perimeter 2 (d-1) L'^(d-2) of the plane's section of the box; per wall area:
@@ -208,8 +209,8 @@ GasRun run_gas(const GasCase& g) {
   const double L = (Lp + 1.0) * sigma, pitch = Lp / g.side * sigma;
   std::ostringstream t;
   t.precision(17);
-  t << "[scene]\nname = \"eos\"\ndimension = " << D << "\nduration = 1.0\n[domain]\nwidth = " << L
-    << "\nheight = " << L << "\n";
+  t << "[scene]\nname = \"eos\"\ndimension = " << D << "\nduration = 1.0\n[domain]\nwidth = " << L << "\nheight = " << L
+    << "\n";
   if (D == 3) t << "depth = " << L << "\n";
   t << "[time]\ndt = " << g.dt * sigma / v0 << "\n[particles]\nmodel = \"hard-sphere\"\n"
     << "[[particles.species]]\nname = \"a\"\ndensity = " << rho << "\ndiameter = " << sigma
@@ -342,19 +343,24 @@ TEST_CASE("hard-sphere EOS: the formulas are consistent (virial route, low-densi
 // density) to ~140 (high density) collisions per particle discarded, then
 // >= 6.5e4 pair collisions counted. DT and D_nblist: see run_gas.
 
-TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.1, collision rate = Enskog-Henderson", "[hard-sphere][eos]") {
+TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.1, collision rate = Enskog-Henderson",
+          "[hard-sphere][eos]") {
   check_equation_of_state({2, 0.1, 50, 8.0, 0.15, 20.0, 100.0, 1});
 }
-TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.2, collision rate = Enskog-Henderson", "[hard-sphere][eos]") {
+TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.2, collision rate = Enskog-Henderson",
+          "[hard-sphere][eos]") {
   check_equation_of_state({2, 0.2, 50, 6.0, 0.1, 20.0, 50.0, 2});
 }
-TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.3, collision rate = Enskog-Henderson", "[hard-sphere][eos]") {
+TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.3, collision rate = Enskog-Henderson",
+          "[hard-sphere][eos]") {
   check_equation_of_state({2, 0.3, 50, 5.0, 0.07, 20.0, 30.0, 3});
 }
-TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.4, collision rate = Enskog-Henderson", "[hard-sphere][eos]") {
+TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.4, collision rate = Enskog-Henderson",
+          "[hard-sphere][eos]") {
   check_equation_of_state({2, 0.4, 50, 5.0, 0.06, 20.0, 20.0, 4});
 }
-TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.5, collision rate = Enskog-Henderson", "[hard-sphere][eos]") {
+TEST_CASE("hard-sphere EOS: 2-D elastic discs, area fraction 0.5, collision rate = Enskog-Henderson",
+          "[hard-sphere][eos]") {
   check_equation_of_state({2, 0.5, 50, 5.0, 0.06, 20.0, 15.0, 5});
 }
 TEST_CASE("hard-sphere EOS: 3-D elastic spheres, volume fraction 0.1, collision rate = Enskog-Carnahan-Starling",

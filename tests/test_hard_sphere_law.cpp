@@ -175,9 +175,7 @@ void random_wall(Rng& g, Body<D>& a, Vec<D>& into) {
   a.v = a.v + (g.u(0.05, 2.0) - un) * into;
 }
 
-HardSphereParams random_params(Rng& g) {
-  return params(g.u(0.0, 1.0), g.u(0.0, 0.6), g.u(0.0, 1.0));
-}
+HardSphereParams random_params(Rng& g) { return params(g.u(0.0, 1.0), g.u(0.0, 0.6), g.u(0.0, 1.0)); }
 
 template <int D>
 Spin<D> angular_momentum(const Body<D>& a) {  // about the origin
@@ -237,13 +235,13 @@ TEST_CASE("oblique wall impact: sliding and sticking against closed forms", "[ha
     double vx, w0, e, mu, beta0;
   };
   const Case cases[] = {
-      {0.5, 0.0, 0.9, 10.0, 0.0},      // sticking, rolling afterwards
-      {0.5, 0.0, 0.9, 10.0, 1.0},      // sticking, slip reversed
-      {0.5, 0.0, 0.9, 10.0, 0.35},     // sticking
-      {0.5, -200.0, 0.7, 10.0, 0.2},   // sticking with spin
-      {2.0, 0.0, 0.9, 0.1, 0.35},      // sliding
-      {-2.0, 300.0, 0.8, 0.15, 0.0},   // sliding, spin and slip of opposite sign
-      {0.1, -900.0, 0.6, 0.05, 0.5},   // sliding driven by back spin
+      {0.5, 0.0, 0.9, 10.0, 0.0},     // sticking, rolling afterwards
+      {0.5, 0.0, 0.9, 10.0, 1.0},     // sticking, slip reversed
+      {0.5, 0.0, 0.9, 10.0, 0.35},    // sticking
+      {0.5, -200.0, 0.7, 10.0, 0.2},  // sticking with spin
+      {2.0, 0.0, 0.9, 0.1, 0.35},     // sliding
+      {-2.0, 300.0, 0.8, 0.15, 0.0},  // sliding, spin and slip of opposite sign
+      {0.1, -900.0, 0.6, 0.05, 0.5},  // sliding driven by back spin
   };
   for (const Case& c : cases) {
     Body<2> a = body<2>(m, R, make<2>({0.0, R}), make<2>({c.vx, -vn}), make<1>({c.w0}));
@@ -336,8 +334,7 @@ TEST_CASE("sticking pair collisions reverse the contact slip by -beta0 (unequal 
   sticking_reversal<3>(12);
 }
 
-TEST_CASE("3-D wall impact: spin about the normal is untouched, slip reversed in its own direction",
-          "[hard_sphere]") {
+TEST_CASE("3-D wall impact: spin about the normal is untouched, slip reversed in its own direction", "[hard_sphere]") {
   const Vec<3> into = unit(make<3>({0.2, -1.0, 0.3}));
   const double R = 1e-3, m = 1e-5;
   // spin with a component along the normal and one that makes the slip
@@ -368,7 +365,8 @@ void psi_sweep(bool wall, const Vec<D>& n, const Vec<D>& t, unsigned long seed) 
     const double psi = 2.0 * i / 200.0;
     const double un = 1.0;
     const Vec<D> vab0 = un * n + (psi * un) * t;  // n from a to b (into the wall)
-    Body<D> a = body<D>(2e-5, 1.2e-3, make<D>({0.01, 0.02, 0.03}), Vec<D>::zero(), (1.0 / 1.2e-3) * g.vec<SpinDim<D>::value>(1.0));
+    Body<D> a = body<D>(2e-5, 1.2e-3, make<D>({0.01, 0.02, 0.03}), Vec<D>::zero(),
+                        (1.0 / 1.2e-3) * g.vec<SpinDim<D>::value>(1.0));
     Body<D> b = body<D>(7e-5, 1.9e-3, a.x + (1.2e-3 + 1.9e-3) * n, g.vec<D>(1.0),
                         (1.0 / 1.9e-3) * g.vec<SpinDim<D>::value>(1.0));
     HardSphereImpulse<D> r;
@@ -414,8 +412,8 @@ void conservation(unsigned long seed) {
     const Spin<D> L0 = angular_momentum(a) + angular_momentum(b);
     const double ke0 = a.kinetic() + b.kinetic();
     const double pscale = a.m * norm(a.v) + b.m * norm(b.v);
-    const double lscale = norm(a.x) * a.m * norm(a.v) + norm(b.x) * b.m * norm(b.v) + a.inertia() * norm(a.w) +
-                          b.inertia() * norm(b.w);
+    const double lscale =
+        norm(a.x) * a.m * norm(a.v) + norm(b.x) * b.m * norm(b.v) + a.inertia() * norm(a.w) + b.inertia() * norm(b.w);
     const HardSphereImpulse<D> r = collide(p, a, b);
     INFO("D=" << D << " case " << i);
     CHECK(dist(a.m * a.v + b.m * b.v, P0) <= 1e-14 * pscale);
@@ -478,7 +476,7 @@ TEST_CASE("below MINCO the normal restitution is 1; friction still acts", "[hard
   const Vec<2> into = make<2>({0.0, -1.0});
   HardSphereParams p = params(0.5, 0.5, 0.0);
   REQUIRE(p.elastic_below == 1e-4);  // thesis default (§2.1)
-  const double vt = 2e-8;  // sticking for every vn below: (1+beta0) vt <= 7/2 mu (1+1) vn
+  const double vt = 2e-8;            // sticking for every vn below: (1+beta0) vt <= 7/2 mu (1+1) vn
   for (double vn : {1e-7, 5e-5, 0.99e-4}) {
     Body<2> a = body<2>(m, R, make<2>({0.0, R}), make<2>({vt, -vn}), make<1>({0.0}));
     const HardSphereImpulse<2> r = collide_wall(p, a, into);
@@ -616,7 +614,7 @@ void against_brute_force(unsigned long seed) {
     const Vec<D> va = vb + g.u(0.1, 2.0) * (unit(xb - xa) + g.vec<D>(0.8));
     const double ta = g.u(0.0, 1e-3), tb = g.u(0.0, 1e-3), t0 = std::max(ta, tb);
     const Vec<D> r0 = (xa + (t0 - ta) * va) - (xb + (t0 - tb) * vb);
-    if (norm(r0) <= s) continue;  // overlapping starts are tested separately
+    if (norm(r0) <= s) continue;                            // overlapping starts are tested separately
     const double T = 2.0 * (norm(r0) + s) / norm(va - vb);  // beyond the closest approach
     const double tbf = brute_force<D>(xa, va, ta, xb, vb, tb, s, t0, t0 + T);
     const double tp = predict_pair<D>(3, xa, va, ta, 8, xb, vb, tb, s);
@@ -651,26 +649,26 @@ template <int D>
 void grazing(const Rotation* Q) {
   const double sigma = 2e-3, V = 0.7, ta = 0.25, tb = 0.1;
   for (double L : {5e-3, 2.0})
-  for (double delta : {1e-2, 1e-6, 1e-8, 1e-10, -1e-10, -1e-6}) {
-    const double d = sigma * (1.0 - delta);
-    Vec<D> xa = make<D>({-L, d, 0.0}), va = make<D>({V, 0.0, 0.0}), xb = Vec<D>::zero(), vb = Vec<D>::zero();
-    if constexpr (D == 3) {
-      xa = (*Q)(xa);
-      va = (*Q)(va);
+    for (double delta : {1e-2, 1e-6, 1e-8, 1e-10, -1e-10, -1e-6}) {
+      const double d = sigma * (1.0 - delta);
+      Vec<D> xa = make<D>({-L, d, 0.0}), va = make<D>({V, 0.0, 0.0}), xb = Vec<D>::zero(), vb = Vec<D>::zero();
+      if constexpr (D == 3) {
+        xa = (*Q)(xa);
+        va = (*Q)(va);
+      }
+      const double t = predict_pair<D>(1, xa, va, ta, 2, xb, vb, tb, sigma);
+      INFO("D=" << D << " L=" << L << " delta=" << delta);
+      if (delta > 0) {
+        const double h = std::sqrt((sigma - d) * (sigma + d));
+        const double expect = ta + (L - h) / V;
+        // a graze is ill-conditioned: ds/dd = d / (V h); allow a few ulps of
+        // the inputs (eps L) through it
+        const double tol = 1e-14 * (L / V) + 4e-16 * ta + 4.0 * 2.2e-16 * L * d / (V * h);
+        CHECK(std::abs(t - expect) <= tol);
+      } else {
+        CHECK(t == no_event());
+      }
     }
-    const double t = predict_pair<D>(1, xa, va, ta, 2, xb, vb, tb, sigma);
-    INFO("D=" << D << " L=" << L << " delta=" << delta);
-    if (delta > 0) {
-      const double h = std::sqrt((sigma - d) * (sigma + d));
-      const double expect = ta + (L - h) / V;
-      // a graze is ill-conditioned: ds/dd = d / (V h); allow a few ulps of
-      // the inputs (eps L) through it
-      const double tol = 1e-14 * (L / V) + 4e-16 * ta + 4.0 * 2.2e-16 * L * d / (V * h);
-      CHECK(std::abs(t - expect) <= tol);
-    } else {
-      CHECK(t == no_event());
-    }
-  }
 }
 
 TEST_CASE("pair prediction: grazing hits and misses", "[hard_sphere][predict]") {
@@ -741,8 +739,8 @@ TEST_CASE("pair prediction: overlapping, receding, parallel and tangential pairs
   // parallel motion: no relative velocity
   CHECK(predict_pair<3>(0, 3 * s * d, make<3>({1.0, 2.0, 3.0}), tb, 1, Vec<3>::zero(), make<3>({1.0, 2.0, 3.0}), tb,
                         s) == no_event());
-  CHECK(predict_pair<3>(0, 0.9 * s * d, make<3>({1.0, 2.0, 3.0}), tb, 1, Vec<3>::zero(), make<3>({1.0, 2.0, 3.0}),
-                        tb, s) == no_event());
+  CHECK(predict_pair<3>(0, 0.9 * s * d, make<3>({1.0, 2.0, 3.0}), tb, 1, Vec<3>::zero(), make<3>({1.0, 2.0, 3.0}), tb,
+                        s) == no_event());
   // separated, moving tangentially
   const Vec<3> tan = unit(kQ(make<3>({0.0, 1.0, 0.0})));
   CHECK(predict_pair<3>(0, 1.5 * s * d, 0.4 * tan, tb, 1, Vec<3>::zero(), Vec<3>::zero(), tb, s) == no_event());
@@ -781,8 +779,7 @@ void symmetry(unsigned long seed) {
   CHECK(events > 500);
 }
 
-TEST_CASE("pair prediction: operand order does not change a bit; never before max(ta, tb)",
-          "[hard_sphere][predict]") {
+TEST_CASE("pair prediction: operand order does not change a bit; never before max(ta, tb)", "[hard_sphere][predict]") {
   symmetry<2>(91);
   symmetry<3>(92);
 }
@@ -811,14 +808,14 @@ void lanes_against_scalar(unsigned long seed) {
       t = t - dot(t, n) * n;  // tangential to n
       const double ttb = (q + batch) % 5 == 0 ? ta : g.u(0.0, 1e-3);
       switch ((q + 3 * batch) % 8) {
-        case 0: x[q] = xa + g.u(1.0, 4.0) * s * n, v[q] = va + g.vec<D>(1.0); break;                  // anything
-        case 1: x[q] = xa + g.u(1.01, 3.0) * s * n, v[q] = va + g.u(0.1, 2.0) * n; break;            // a hits b: b recedes
+        case 0: x[q] = xa + g.u(1.0, 4.0) * s * n, v[q] = va + g.vec<D>(1.0); break;       // anything
+        case 1: x[q] = xa + g.u(1.01, 3.0) * s * n, v[q] = va + g.u(0.1, 2.0) * n; break;  // a hits b: b recedes
         case 2: x[q] = xa + g.u(1.01, 3.0) * s * n, v[q] = va - g.u(0.1, 2.0) * n + 0.3 * t; break;  // approach
         case 3: x[q] = xa + 0.9 * s * n, v[q] = va + g.vec<D>(1.0); break;                           // overlapping
         case 4: x[q] = xa + (s * (1.0 + std::pow(10.0, -g.u(9.0, 16.0)))) * n, v[q] = va - 0.5 * n; break;
-        case 5: x[q] = xa + g.u(0.99, 1.5) * s * n, v[q] = va + t; break;                           // tangential
-        case 6: x[q] = xa + g.u(1.0, 3.0) * s * n, v[q] = va; break;                                // parallel
-        default: x[q] = xa + g.u(1.5, 3.0) * s * n, v[q] = va - 1.0 * n + g.u(1.0, 20.0) * t; break; // grazing
+        case 5: x[q] = xa + g.u(0.99, 1.5) * s * n, v[q] = va + t; break;                             // tangential
+        case 6: x[q] = xa + g.u(1.0, 3.0) * s * n, v[q] = va; break;                                  // parallel
+        default: x[q] = xa + g.u(1.5, 3.0) * s * n, v[q] = va - 1.0 * n + g.u(1.0, 20.0) * t; break;  // grazing
       }
       ib[q] = (q % 2 == 0) ? ia - 1 - q : ia + 1 + q;  // both operand orders
       for (int k = 0; k < D; ++k) {
@@ -904,8 +901,7 @@ TEST_CASE("pair prediction: huge and tiny velocities, large reference times", "[
   for (double V : {1e8, 1e3, 1.0, 1e-6, 1e-12}) {
     for (double t_ref : {0.0, 1e-3, 1e3}) {
       // head-on, closing speed V, centre distance L
-      const double t3 =
-          predict_pair<3>(4, L * d, -0.25 * V * d, t_ref, 2, Vec<3>::zero(), 0.75 * V * d, t_ref, s);
+      const double t3 = predict_pair<3>(4, L * d, -0.25 * V * d, t_ref, 2, Vec<3>::zero(), 0.75 * V * d, t_ref, s);
       const double t2 = predict_pair<2>(4, make<2>({0.0, L}), make<2>({0.0, -V}), t_ref, 2, make<2>({0.0, 0.0}),
                                         make<2>({0.0, 0.0}), t_ref, s);
       const double expect = (L - s) / V;
@@ -917,8 +913,7 @@ TEST_CASE("pair prediction: huge and tiny velocities, large reference times", "[
   }
 }
 
-TEST_CASE("pair prediction depends only on the stored states, not on their reference times",
-          "[hard_sphere][predict]") {
+TEST_CASE("pair prediction depends only on the stored states, not on their reference times", "[hard_sphere][predict]") {
   Rng g(93);
   for (int i = 0; i < 1000; ++i) {
     const double s = 2e-3;

@@ -56,8 +56,8 @@ struct ParScene {
     if (dim == 3) o << "depth = " << depth << "\n";
     o << "[time]\ndt = " << dt << "\n[particles]\nmodel = \"hard-sphere\"\n";
     for (const Species& s : species)
-      o << "[[particles.species]]\nname = \"" << s.name << "\"\ndensity = " << s.density << "\ndiameter = " << s.diameter
-        << "\ncount = " << s.count << "\nplacement = " << s.placement << "\n";
+      o << "[[particles.species]]\nname = \"" << s.name << "\"\ndensity = " << s.density
+        << "\ndiameter = " << s.diameter << "\ncount = " << s.count << "\nplacement = " << s.placement << "\n";
     o << "[collisions]\nrestitution = " << e << "\nfriction = " << mu << "\ntangential_restitution = " << beta0
       << "\nwall = { restitution = " << e_wall << ", friction = " << mu_wall << " }\n";
     o << "[effects]\ngravity = " << (gravity ? "true" : "false") << "\n";
@@ -116,8 +116,9 @@ Outcome compare(ParScene d, const HostParticles& p0, long steps, int regions, co
     const HostParticles a = ref->snapshot(), b = p1->snapshot(), c = p2->snapshot();
     const Ledger la = ref->ledger(), lb = p1->ledger(), lc = p2->ledger();
     INFO("after step " << k + 1);
-    const bool same = a.position == b.position && a.velocity == b.velocity && a.angular_velocity == b.angular_velocity &&
-                      a.position == c.position && a.velocity == c.velocity && a.angular_velocity == c.angular_velocity;
+    const bool same = a.position == b.position && a.velocity == b.velocity &&
+                      a.angular_velocity == b.angular_velocity && a.position == c.position &&
+                      a.velocity == c.velocity && a.angular_velocity == c.angular_velocity;
     REQUIRE(same);
     for (const Ledger* l : {&lb, &lc}) {
       REQUIRE(l->collisions == la.collisions);
@@ -184,8 +185,8 @@ HostParticles hex_gas(ParScene& d, long n, double diam, double phi, double speed
 void report(const char* what, int regions, const std::string& cuts, const Outcome& o) {
   WARN(what << ", " << regions << " slabs (" << cuts << " cuts): " << o.collisions << " pair and " << o.wall_collisions
             << " wall collisions, " << o.border_events << " border events, " << o.segments << " segments, "
-            << o.undone_serial << " (Serial) and " << o.undone_threads << " (2 threads) events undone, "
-            << o.rollbacks << " steps redone serially");
+            << o.undone_serial << " (Serial) and " << o.undone_threads << " (2 threads) events undone, " << o.rollbacks
+            << " steps redone serially");
 }
 
 // Both phases did work and nothing fell back to the serial reference.
@@ -204,13 +205,13 @@ TEST_CASE("parallel hard sphere: dense elastic disc gas (area fraction 0.6) equa
   const HostParticles p = hex_gas(d, 400, 850e-6, 0.6, 0.5, 11);
   long undone_serial = 0;
   for (const char* cuts : {"equal", "balanced"})
-  for (int k : {2, 3, 7}) {
-    const Outcome o = compare(d, p, 40, k, cuts);
-    report("dense gas", k, cuts, o);
-    CHECK(o.collisions > 2000);
-    check_both_phases(o);
-    undone_serial += o.undone_serial;
-  }
+    for (int k : {2, 3, 7}) {
+      const Outcome o = compare(d, p, 40, k, cuts);
+      report("dense gas", k, cuts, o);
+      CHECK(o.collisions > 2000);
+      check_both_phases(o);
+      undone_serial += o.undone_serial;
+    }
   // the undo path runs, and deterministically: on Kokkos::Serial one thread
   // takes the slabs in index order, and a later slab that publishes an
   // earlier border event makes the earlier slabs undo (seen: 7, 5 and 0
@@ -230,13 +231,13 @@ TEST_CASE("parallel hard sphere: inelastic rough gas under gravity equals the se
   const Scene s = d.scene("serial");
   const HostParticles p = random_gas(s, 0.5, 50.0, 5);
   for (const char* cuts : {"equal", "balanced"})
-  for (int k : {2, 4}) {
-    const Outcome o = compare(d, p, 120, k, cuts);
-    report("inelastic gas", k, cuts, o);
-    CHECK(o.collisions > 200);
-    CHECK(o.wall_collisions > 20);
-    check_both_phases(o);
-  }
+    for (int k : {2, 4}) {
+      const Outcome o = compare(d, p, 120, k, cuts);
+      report("inelastic gas", k, cuts, o);
+      CHECK(o.collisions > 200);
+      CHECK(o.wall_collisions > 20);
+      check_both_phases(o);
+    }
 }
 
 TEST_CASE("parallel hard sphere: a lattice with exactly simultaneous collisions and wall events",
@@ -259,13 +260,13 @@ TEST_CASE("parallel hard sphere: a lattice with exactly simultaneous collisions 
       b.push_back({{(i + 1) * s, (j + 1) * s, 0}, {u, (i % 3 == 0) ? w : 0.0, 0}});
     }
   for (const char* cuts : {"equal", "balanced"})
-  for (int k : {2, 3, 8}) {
-    const Outcome o = compare(d, bodies(sc, b), 120, k, cuts);
-    report("lattice", k, cuts, o);
-    CHECK(o.collisions > 200);
-    CHECK(o.wall_collisions > 20);
-    check_both_phases(o);
-  }
+    for (int k : {2, 3, 8}) {
+      const Outcome o = compare(d, bodies(sc, b), 120, k, cuts);
+      report("lattice", k, cuts, o);
+      CHECK(o.collisions > 200);
+      CHECK(o.wall_collisions > 20);
+      check_both_phases(o);
+    }
 }
 
 TEST_CASE("parallel hard sphere: Newton's cradle across slab borders and the three-body case of Fig 2.15",
@@ -290,12 +291,12 @@ TEST_CASE("parallel hard sphere: Newton's cradle across slab borders and the thr
   b.push_back({{X - dx, Y, 0}, {0, 0, 0}});
   b.push_back({{X + dx, Y, 0}, {0, 0, 0}});
   for (const char* cuts : {"equal", "balanced"})
-  for (int k : {2, 3}) {
-    const Outcome o = compare(d, bodies(sc, b), 40, k, cuts);
-    report("cradle", k, cuts, o);
-    CHECK(o.collisions >= chain + 2);
-    check_both_phases(o);
-  }
+    for (int k : {2, 3}) {
+      const Outcome o = compare(d, bodies(sc, b), 40, k, cuts);
+      report("cradle", k, cuts, o);
+      CHECK(o.collisions >= chain + 2);
+      check_both_phases(o);
+    }
 }
 
 TEST_CASE("parallel hard sphere: a polydisperse 3-D flat bed with friction equals the serial reference",
@@ -322,12 +323,12 @@ TEST_CASE("parallel hard sphere: a polydisperse 3-D flat bed with friction equal
   const Scene s = d.scene("serial");
   const HostParticles p = random_gas(s, 1.0, 30.0, 9);
   for (const char* cuts : {"equal", "balanced"})
-  for (int k : {2, 5}) {
-    const Outcome o = compare(d, p, 100, k, cuts);
-    report("3-D flat bed", k, cuts, o);
-    CHECK(o.collisions > 300);
-    check_both_phases(o);
-  }
+    for (int k : {2, 5}) {
+      const Outcome o = compare(d, p, 100, k, cuts);
+      report("3-D flat bed", k, cuts, o);
+      CHECK(o.collisions > 300);
+      check_both_phases(o);
+    }
 }
 
 TEST_CASE("parallel hard sphere: a dense inelastic cluster up to the step where the serial reference refuses it",
@@ -421,7 +422,8 @@ restitution = 0.9
 friction = 0.3
 tangential_restitution = 0.2
 [hard_sphere]
-processor = ")") + processor + "\"\n";
+processor = ")") +
+           processor + "\"\n";
   };
   const std::string sp = dir.write("hspar.toml", scene("parallel"));
   const std::string ss = dir.write("hsser.toml", scene("serial"));
@@ -476,11 +478,12 @@ TEST_CASE("parallel hard sphere: balanced slab cuts split the weights evenly, by
     const double hot = rng.uniform() * W, hot_w = 0.02 * W;
     for (long i = 0; i < n; ++i) {
       x[i] = rng.uniform() * W;
-      c[i] = std::fabs(x[i] - hot) < hot_w ? static_cast<long>(rng.uniform() * 1000) : static_cast<long>(rng.uniform() * 3);
+      c[i] = std::fabs(x[i] - hot) < hot_w ? static_cast<long>(rng.uniform() * 1000)
+                                           : static_cast<long>(rng.uniform() * 3);
     }
     if (round % 7 == 0) std::fill(c.begin(), c.end(), 0L);  // a first step: by particle numbers
-    const auto cuts =
-        balanced_slab_cuts(n, [&](long i) { return x[i]; }, [&](long i) { return c[i]; }, W, K);
+    const auto cuts = balanced_slab_cuts(
+        n, [&](long i) { return x[i]; }, [&](long i) { return c[i]; }, W, K);
     INFO("round " << round << ", K = " << K << ", n = " << n);
     REQUIRE(cuts.size() == static_cast<size_t>(K - 1));
     // each slab at least W / (2K) wide
@@ -529,9 +532,10 @@ TEST_CASE("parallel hard sphere: balanced slab cuts split the weights evenly, by
   CHECK(cuts3[1] == Approx(2 * W / 3).margin(W / 1024));
 }
 
-TEST_CASE("hard sphere: processor \"auto\" takes the parallel processor from 10,000 particles on 2 threads, "
-          "with the same output bits as the serial one on 1 thread",
-          "[hard-sphere][parallel][determinism]") {
+TEST_CASE(
+    "hard sphere: processor \"auto\" takes the parallel processor from 10,000 particles on 2 threads, "
+    "with the same output bits as the serial one on 1 thread",
+    "[hard-sphere][parallel][determinism]") {
   using namespace dpm::test;
   ScratchDir dir("hs-auto");
   auto scene = [](long count, const std::string& processor) {
@@ -553,7 +557,8 @@ model = "hard-sphere"
 name = "glass"
 density = 2500.0
 diameter = 850e-6
-count = )" << count << R"(
+count = )"
+      << count << R"(
 placement = { kind = "random", region = [0.0, 0.12, 0.0, 0.12] }
 initial_velocity = [0.2, -0.3]
 [collisions]
@@ -592,10 +597,11 @@ friction = 0.2
   CHECK(cm.output.find("serial here") != std::string::npos);
   CHECK(cm.output.find("slabs along x") == std::string::npos);
   const std::string f = "/hsauto.h5";
-  const std::vector<std::string> cols = {"particles/position", "particles/velocity", "particles/angular_velocity",
-                                         "series/total", "series/collisions", "series/wall_collisions",
-                                         "series/step_collisions", "series/dissipated_normal",
-                                         "series/dissipated_tangential", "series/list_rebuilds"};
+  const std::vector<std::string> cols = {
+      "particles/position",     "particles/velocity",       "particles/angular_velocity",
+      "series/total",           "series/collisions",        "series/wall_collisions",
+      "series/step_collisions", "series/dissipated_normal", "series/dissipated_tangential",
+      "series/list_rebuilds"};
   require_bitwise_equal(dir.file("t1") + f, dir.file("t2") + f, cols);
   require_bitwise_equal(dir.file("t1") + f, dir.file("bs") + f, cols);
   require_bitwise_equal(dir.file("t1") + f, dir.file("s") + f, cols);

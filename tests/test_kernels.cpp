@@ -3,8 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
-#include <random>
 #include <map>
+#include <random>
 #include <set>
 #include <vector>
 
@@ -193,14 +193,14 @@ void check_binning_and_list() {
   INFO("most entries of a particle: " << most);
   CHECK(most >= 3);  // the short rows were exercised
   // a rebuild with the grown capacity, the same positions: the same list
-  build_neighbor_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid,
-                                small.cl, small.nl);
+  build_neighbor_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid, small.cl,
+                                small.nl);
   CHECK(same_ints(small.nl.partner, b.nl.partner, entries));
   CHECK(same_ints(small.nl.slot, b.nl.slot, entries));
   // and a third build, into the first build's arrays (a list keeps the
   // arrays of the one before it for the next build), the same again
-  build_neighbor_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid,
-                                small.cl, small.nl);
+  build_neighbor_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid, small.cl,
+                                small.nl);
   CHECK(same_ints(small.nl.offset, b.nl.offset, c.n() + 1));
   CHECK(same_ints(small.nl.partner, b.nl.partner, entries));
   CHECK(same_ints(small.nl.slot, b.nl.slot, entries));
@@ -302,7 +302,8 @@ void check_forces() {
 
 TEMPLATE_TEST_CASE("binning and neighbour list match brute force (2-D)", "[kernels]", Kokkos::DefaultExecutionSpace
 #if defined(DPM_HAVE_SERIAL_BACKEND)
-                   , Kokkos::Serial
+                   ,
+                   Kokkos::Serial
 #endif
 ) {
   check_binning_and_list<TestType, 2>();
@@ -310,7 +311,8 @@ TEMPLATE_TEST_CASE("binning and neighbour list match brute force (2-D)", "[kerne
 
 TEMPLATE_TEST_CASE("binning and neighbour list match brute force (3-D)", "[kernels]", Kokkos::DefaultExecutionSpace
 #if defined(DPM_HAVE_SERIAL_BACKEND)
-                   , Kokkos::Serial
+                   ,
+                   Kokkos::Serial
 #endif
 ) {
   check_binning_and_list<TestType, 3>();
@@ -351,8 +353,7 @@ void check_hard_sphere_list() {
     for (int build = 0; build < 3; ++build) {
       if (build > 0)  // move everything a little
         for (long i = 0; i < c.n(); ++i)
-          for (int k = 0; k < D; ++k)
-            xh(i, k) = std::min(c.L[k], std::max(0.0, xh(i, k) + 0.3e-3 * u(g)));
+          for (int k = 0; k < D; ++k) xh(i, k) = std::min(c.L[k], std::max(0.0, xh(i, k) + 0.3e-3 * u(g)));
       Kokkos::deep_copy(x, xh);
       bin_particles<Space, D>(x, c.n(), grid, cl);
       build_hard_sphere_list<Space, D>(x, r, c.n(), half, rmax, grid, cl, nl);
@@ -378,8 +379,8 @@ void check_hard_sphere_list() {
         for (int k = 0; k < D; ++k)
           if (!(xb(i, k) == xh(i, k))) ++mismatches;
       }
-      INFO("cell width " << width << " of the reach, build " << build << ", most entries " << most
-                         << ", scratch row " << nl.capacity);
+      INFO("cell width " << width << " of the reach, build " << build << ", most entries " << most << ", scratch row "
+                         << nl.capacity);
       CHECK(mismatches == 0);
       CHECK(most > 16);  // beyond the first scratch row
       // missed-collision check: all pairs (moved = 0), then those of particles moved by 0.2 mm
@@ -426,7 +427,8 @@ void check_hard_sphere_list() {
 TEMPLATE_TEST_CASE("hard-sphere neighbour list and missed-collision check match brute force (2-D)", "[kernels]",
                    Kokkos::DefaultExecutionSpace
 #if defined(DPM_HAVE_SERIAL_BACKEND)
-                   , Kokkos::Serial
+                   ,
+                   Kokkos::Serial
 #endif
 ) {
   check_hard_sphere_list<TestType, 2>();
@@ -435,13 +437,15 @@ TEMPLATE_TEST_CASE("hard-sphere neighbour list and missed-collision check match 
 TEMPLATE_TEST_CASE("hard-sphere neighbour list and missed-collision check match brute force (3-D)", "[kernels]",
                    Kokkos::DefaultExecutionSpace
 #if defined(DPM_HAVE_SERIAL_BACKEND)
-                   , Kokkos::Serial
+                   ,
+                   Kokkos::Serial
 #endif
 ) {
   check_hard_sphere_list<TestType, 3>();
 }
 
-TEST_CASE("event calendar: root is the least key after every change, as the tree's and a brute-force minimum", "[kernels]") {
+TEST_CASE("event calendar: root is the least key after every change, as the tree's and a brute-force minimum",
+          "[kernels]") {
   // keys as the processors make them: times in [0, horizon] or none, ties
   // (the same time) broken by the index pair; changes that raise and lower
   // keys, move them between buckets, below the lowest bucket scanned so far
@@ -459,7 +463,7 @@ TEST_CASE("event calendar: root is the least key after every change, as the tree
       if (scenario == 2 && r < 0.6) t = 0.5 * horizon;  // crowd one time
       else if (r < 0.25) t = t_min;                     // ties with the current time
       else t = t_min + (horizon - t_min) * u(g);
-      if (u(g) < 0.05) t = horizon;                     // the last bucket
+      if (u(g) < 0.05) t = horizon;  // the last bucket
       const long partner = static_cast<long>(u(g) * m);
       return event_key(t, std::min(leaf, partner), std::max(leaf, partner) + 1);
     };
@@ -511,7 +515,7 @@ TEST_CASE("event calendar: root is the least key after every change, as the tree
     CHECK(checked == 20000);
     CHECK(rewinds > 100);
     CHECK(in_calendar > (scenario == 2 ? 100 : 1000));  // both paths are exercised:
-    if (scenario == 2) CHECK(in_tree > 1000);  // the crowded one hands over
+    if (scenario == 2) CHECK(in_tree > 1000);           // the crowded one hands over
   }
 }
 

@@ -1,7 +1,7 @@
 // Catch2 v2 main with Kokkos initialised around the session.
 #define CATCH_CONFIG_RUNNER
-#include <catch2/catch.hpp>
 #include <Kokkos_Core.hpp>
+#include <catch2/catch.hpp>
 #include <cstdlib>
 
 int main(int argc, char* argv[]) {

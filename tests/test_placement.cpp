@@ -26,9 +26,9 @@ double Phi_inv(double p) {
 
 Scene scene_with(const std::string& species_block, int dim = 2, const std::string& extra = "") {
   std::string text = "[scene]\nname = \"p\"\ndimension = " + std::to_string(dim) +
-                     "\nduration = 0.01\n[domain]\nwidth = 0.1\nheight = 0.1\n" +
-                     (dim == 3 ? "depth = 0.02\n" : "") + "[time]\ndt = 1e-4\n[particles]\n" + species_block +
-                     "[soft_sphere]\nnormal_stiffness = 100.0\n" + extra;
+                     "\nduration = 0.01\n[domain]\nwidth = 0.1\nheight = 0.1\n" + (dim == 3 ? "depth = 0.02\n" : "") +
+                     "[time]\ndt = 1e-4\n[particles]\n" + species_block + "[soft_sphere]\nnormal_stiffness = 100.0\n" +
+                     extra;
   return parse_scene_text(text, "test.toml");
 }
 
@@ -125,8 +125,8 @@ placement = { kind = "random", region = [0.01, 0.09, 0.0, 0.1] }
     // species a stays in its own region
     long outside_a = 0;
     for (long i = 0; i < p.size(); ++i)
-      if (p.species[i] == 0 && (p.position[2 * i + 1] + p.radius[i] > 0.06 + 1e-15 ||
-                                p.position[2 * i] - p.radius[i] < 0.01 - 1e-15))
+      if (p.species[i] == 0 &&
+          (p.position[2 * i + 1] + p.radius[i] > 0.06 + 1e-15 || p.position[2 * i] - p.radius[i] < 0.01 - 1e-15))
         ++outside_a;
     CHECK(outside_a == 0);
     // ids are 0..N-1, each once
@@ -238,15 +238,15 @@ TEST_CASE("placement.separate pushes a packing whose every contact overlaps by 2
           "[placement]") {
   for (int dim : {2, 3}) {
     INFO("dimension " << dim);
-    const Scene s = scene_with(R"([[particles.species]]
+    const Scene s =
+        scene_with(R"([[particles.species]]
 name = "glass"
 density = 2500.0
 diameter = 2e-3
 count = 1
 placement = { kind = "random", region = )" +
-                                   std::string(dim == 2 ? "[0.0, 0.1, 0.0, 0.1]" : "[0.0, 0.1, 0.0, 0.1, 0.0, 0.02]") +
-                                   " }\n",
-                               dim);
+                       std::string(dim == 2 ? "[0.0, 0.1, 0.0, 0.1]" : "[0.0, 0.1, 0.0, 0.1, 0.0, 0.02]") + " }\n",
+                   dim);
     const double D = 2e-3;
     HostParticles p = dim == 2 ? compressed_packing(2, D, 0.98, 30, 20) : compressed_packing(3, D, 0.98, 12, 10, 6);
     const HostParticles before = p;
@@ -303,9 +303,9 @@ TEST_CASE("placement.separate is a key of file placements only", "[placement][sc
   const Scene f = parse_scene_text(text("{ kind = \"file\", file = \"x.h5\", separate = true }"), "t.toml");
   CHECK(f.species[0].placement.separate);
   CHECK_FALSE(parse_scene_text(text("{ kind = \"file\", file = \"x.h5\" }"), "t.toml").species[0].placement.separate);
-  REQUIRE_THROWS_WITH(parse_scene_text(text("{ kind = \"lattice\", region = [0, 0.1, 0, 0.1], separate = true }"),
-                                       "t.toml"),
-                      Catch::Contains("separate"));
+  REQUIRE_THROWS_WITH(
+      parse_scene_text(text("{ kind = \"lattice\", region = [0, 0.1, 0, 0.1], separate = true }"), "t.toml"),
+      Catch::Contains("separate"));
   REQUIRE_THROWS_WITH(parse_scene_text(text("{ kind = \"file\", file = \"x.h5\", separate = 1 }"), "t.toml"),
                       Catch::Contains("separate"));
 }

@@ -22,9 +22,11 @@ namespace {
 // of the soft-sphere stepper (pairs, walls, sliding, sticking, rebuilds).
 std::string pour_2d(const std::string& name, double duration) {
   return R"([scene]
-name = ")" + name + R"("
+name = ")" +
+         name + R"("
 dimension = 2
-duration = )" + std::to_string(duration) + R"(
+duration = )" +
+         std::to_string(duration) + R"(
 seed = 42
 [domain]
 width = 0.06
@@ -63,9 +65,11 @@ normal_stiffness = 2000.0
 
 std::string pour_3d(const std::string& name, double duration) {
   return R"([scene]
-name = ")" + name + R"("
+name = ")" +
+         name + R"("
 dimension = 3
-duration = )" + std::to_string(duration) + R"(
+duration = )" +
+         std::to_string(duration) + R"(
 seed = 7
 [domain]
 width = 0.04
@@ -94,7 +98,7 @@ normal_stiffness = 2000.0
 }
 
 const std::vector<std::string> kCompared = {"particles/position", "particles/velocity", "particles/angular_velocity",
-                                            "series/total",       "series/dissipated", "series/elastic"};
+                                            "series/total",       "series/dissipated",  "series/elastic"};
 
 void check_determinism(const std::string& text, const std::string& name) {
   ScratchDir dir("det");
@@ -202,8 +206,8 @@ TEST_CASE("snapshots reported as written survive kill -9", "[output]") {
   auto ref = run_dpm("run " + scene + " -q --set scene.duration=0.06 --out " + dir.file("ref"));
   REQUIRE(ref.exit_code == 0);
   const std::string log = dir.file("progress.log");
-  const std::string cmd = std::string(DPM_BINARY) + " run " + scene + " --out " + dir.file("k") + " > " + log +
-                          " 2>&1 & echo $!";
+  const std::string cmd =
+      std::string(DPM_BINARY) + " run " + scene + " --out " + dir.file("k") + " > " + log + " 2>&1 & echo $!";
   auto started = run_command(cmd);
   const int pid = std::stoi(started.output);
   // the background run is killed however this test ends
@@ -250,7 +254,10 @@ TEST_CASE("energy ledger closes for the default scene: at rest, total equals the
   }
 }
 
-TEST_CASE("energy ledger closes with dissipation: kinetic + potential + rotational + elastic + dissipated constant at every instant", "[ledger]") {
+TEST_CASE(
+    "energy ledger closes with dissipation: kinetic + potential + rotational + elastic + dissipated constant at every "
+    "instant",
+    "[ledger]") {
   ScratchDir dir("ledger-instant");
   {
     // The ledger's error is the velocity-Verlet work-energy defect
@@ -289,8 +296,8 @@ TEST_CASE("elastic smooth contacts conserve total energy to 1e-6 over the defaul
   // (docs/performance.md).
   ScratchDir dir("elastic");
   auto r = run_dpm("run " + source_file("cases/settle_2d.toml") + " -q --threads 1 --set soft_sphere.max_overlap=0.2" +
-                   " --set time.iteration_tolerance=1e-8" +
-                   " --set time.integrator=\"discrete-gradient\"" + kElasticSmooth + " --out " + dir.file("e"));
+                   " --set time.iteration_tolerance=1e-8" + " --set time.integrator=\"discrete-gradient\"" +
+                   kElasticSmooth + " --out " + dir.file("e"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string f = dir.file("e") + "/settle_2d.h5";
@@ -310,8 +317,8 @@ TEST_CASE("elastic smooth contacts conserve total energy to 1e-6 over the defaul
     most_contacts = std::max(most_contacts, contacts[i]);
   }
   INFO("worst relative energy error " << worst << ", booked dissipation " << worst_diss);
-  CHECK(kin[n - 1] > 0.1 * e0);    // the particles did fall: energy moved from potential to kinetic
-  CHECK(most_contacts > 20.0);     // and hit the floor
+  CHECK(kin[n - 1] > 0.1 * e0);  // the particles did fall: energy moved from potential to kinetic
+  CHECK(most_contacts > 20.0);   // and hit the floor
   CHECK(worst <= 1e-6);
   CHECK(worst_diss <= 1e-6);
 }
@@ -336,9 +343,11 @@ TEST_CASE("discrete-gradient: with dissipation the ledger closes at every instan
 TEST_CASE("discrete-gradient: an iteration that cannot converge stops with exit code 3 and names the key",
           "[discrete-gradient]") {
   ScratchDir dir("dg-fail");
-  auto r = run_dpm("run " + source_file("cases/settle_2d.toml") +
-                   " -q --set scene.duration=0.1 --set time.integrator=\"discrete-gradient\" --set time.max_iterations=2"
-                   " --set time.iteration_tolerance=1e-15 --out " + dir.file("f"));
+  auto r =
+      run_dpm("run " + source_file("cases/settle_2d.toml") +
+              " -q --set scene.duration=0.1 --set time.integrator=\"discrete-gradient\" --set time.max_iterations=2"
+              " --set time.iteration_tolerance=1e-15 --out " +
+              dir.file("f"));
   CHECK(r.exit_code == 3);
   CHECK(r.output.find("time.max_iterations") != std::string::npos);
   CHECK(r.output.find("contact_substeps") != std::string::npos);

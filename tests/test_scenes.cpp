@@ -48,8 +48,10 @@ const std::vector<Malformed> kMalformed = {
     {"missing_table.toml", "domain", 0, "is required (a table)"},
     {"depth_in_2d.toml", "domain.depth", 10, "a 2-D scene has no depth"},
     {"missing_depth_3d.toml", "domain.depth", 7, "is required"},
-    {"outside_domain.toml", "particles.species[0].placement.region", 23, "the x range [0, 0.08] lies outside the domain"},
-    {"outside_domain_3d.toml", "particles.species[0].placement.region", 24, "the z range [0, 0.02] lies outside the domain"},
+    {"outside_domain.toml", "particles.species[0].placement.region", 23,
+     "the x range [0, 0.08] lies outside the domain"},
+    {"outside_domain_3d.toml", "particles.species[0].placement.region", 24,
+     "the z range [0, 0.02] lies outside the domain"},
     {"overlap_lattice.toml", "particles.species[0].placement.spacing", 23, "overlap at t = 0"},
     {"overlap_two_species.toml", "particles.species[1].placement", 30, "overlap at t = 0"},
     {"stiffness_too_high.toml", "soft_sphere.normal_stiffness", 30, "eq 2.55, pair glass-glass"},
@@ -63,17 +65,22 @@ const std::vector<Malformed> kMalformed = {
     {"reserved_species_name.toml", "particles.species[0].name", 19, "\"wall\" is reserved"},
     {"random_too_dense.toml", "particles.species[0].placement.region", 23, "random attempts"},
     {"lattice_too_small.toml", "particles.species[0].placement", 23, "fewer than count = 20"},
-    {"bad_integrator.toml", "time.integrator", 14, "must be one of \"euler\", \"verlet\", \"discrete-gradient\", got \"rk4\""},
+    {"bad_integrator.toml", "time.integrator", 14,
+     "must be one of \"euler\", \"verlet\", \"discrete-gradient\", got \"rk4\""},
     {"iteration_tolerance_range.toml", "time.iteration_tolerance", 15, "must lie in"},
     {"hard_sphere_list_size.toml", "hard_sphere.neighbor_list_size", 29, "must lie in (2, 1000] diameters, got 2"},
     {"hard_sphere_interval_type.toml", "hard_sphere.neighbor_list_interval", 29, "must be an integer, got a float"},
     {"hard_sphere_unknown_key.toml", "hard_sphere.max_collisions_per_particel", 29, "unknown key"},
-    {"hard_sphere_max_collisions.toml", "hard_sphere.max_collisions_per_particle", 29, "must lie in [1, 1000000000], got 0"},
+    {"hard_sphere_max_collisions.toml", "hard_sphere.max_collisions_per_particle", 29,
+     "must lie in [1, 1000000000], got 0"},
     {"hard_sphere_elastic_below.toml", "hard_sphere.elastic_below", 29, "must lie in [0, 1000] m/s, got -0.0001"},
-    {"hard_sphere_event_search.toml", "hard_sphere.event_search", 29, "must be one of \"calendar\", \"tree\", \"heap\", got \"list\""},
-    {"hard_sphere_processor.toml", "hard_sphere.processor", 29, "must be one of \"auto\", \"serial\", \"parallel\", got \"cells\""},
+    {"hard_sphere_event_search.toml", "hard_sphere.event_search", 29,
+     "must be one of \"calendar\", \"tree\", \"heap\", got \"list\""},
+    {"hard_sphere_processor.toml", "hard_sphere.processor", 29,
+     "must be one of \"auto\", \"serial\", \"parallel\", got \"cells\""},
     {"hard_sphere_regions.toml", "hard_sphere.regions", 29, "must lie in [1, 4096], got -1"},
-    {"hard_sphere_region_cuts.toml", "hard_sphere.region_cuts", 29, "must be one of \"balanced\", \"equal\", got \"quantile\""},
+    {"hard_sphere_region_cuts.toml", "hard_sphere.region_cuts", 29,
+     "must be one of \"balanced\", \"equal\", got \"quantile\""},
     {"region_entries.toml", "particles.species[0].placement.region", 23, "must have 4 entries, got 6"},
     {"too_big.toml", "particles.species[0].diameter", 21, "do not fit in the domain"},
     {"dt_too_long.toml", "time.dt", 12, "longer than scene.duration"},
@@ -185,7 +192,8 @@ TEST_CASE("overrides given with --set change scene values, seen in dpm check", "
     CHECK(contains(r.output, "aluminium: 100 particles"));
   }
   SECTION("one entry of an array value: particles.species.0.placement.region.3") {
-    auto r = run_dpm("check " + scene + " --set particles.species.0.count=10 particles.species.0.placement.region.3=0.1");
+    auto r =
+        run_dpm("check " + scene + " --set particles.species.0.count=10 particles.species.0.placement.region.3=0.1");
     INFO(r.output);
     CHECK(r.exit_code == 0);
     CHECK(contains(r.output, "particles: 10,"));
@@ -329,9 +337,9 @@ TEST_CASE("defaults and collision parameters resolve as documented", "[scenes]")
 }
 
 TEST_CASE("overrides are applied before validation and recorded in the scene text", "[scenes][set]") {
-  const dpm::Scene s = dpm::parse_scene_text(kSmall, "small.toml",
-                                             {"particles.species.1.count=7", "particles.species.0.placement.region.1=0.04",
-                                              "collisions.pair.0.friction=0.2"});
+  const dpm::Scene s = dpm::parse_scene_text(
+      kSmall, "small.toml",
+      {"particles.species.1.count=7", "particles.species.0.placement.region.1=0.04", "collisions.pair.0.friction=0.2"});
   CHECK(s.species[1].count == 7);
   CHECK(s.species[0].placement.region[1] == Approx(0.04));
   CHECK(s.pair[1].friction == Approx(0.2));
@@ -351,7 +359,8 @@ TEST_CASE("the contact-time check uses B2 per pair kind (eq 2.55)", "[scenes]") 
   const double tn = std::sqrt((M_PI * M_PI + std::log(0.9) * std::log(0.9)) / (b2 * kn));
   const double tt = std::sqrt(M_PI * M_PI / (3.5 * b2 * (2.0 / 7.0) * kn));
   const double tpair = std::min(tn, tt);
-  const std::string one = std::string(kSmall).substr(0, std::string(kSmall).find("[[particles.species]]\nname = \"steel\""));
+  const std::string one =
+      std::string(kSmall).substr(0, std::string(kSmall).find("[[particles.species]]\nname = \"steel\""));
   const std::string rest = "[collisions]\nrestitution = 0.9\n[soft_sphere]\nnormal_stiffness = 1.0e5\n";
   try {
     dpm::parse_scene_text(one + rest, "k.toml");
@@ -364,9 +373,9 @@ TEST_CASE("the contact-time check uses B2 per pair kind (eq 2.55)", "[scenes]") 
                             std::to_string(static_cast<long>(std::floor(3.0 * 1e-4 / tpair)) + 1)));
   }
   // with enough sub-steps the same stiffness is accepted
-  CHECK_NOTHROW(dpm::parse_scene_text(one + rest, "k.toml",
-                                      {"time.contact_substeps=" +
-                                       std::to_string(static_cast<long>(std::floor(3.0 * 1e-4 / tpair)) + 1)}));
+  CHECK_NOTHROW(dpm::parse_scene_text(
+      one + rest, "k.toml",
+      {"time.contact_substeps=" + std::to_string(static_cast<long>(std::floor(3.0 * 1e-4 / tpair)) + 1)}));
 }
 
 TEST_CASE("the complete example of docs/scenes.md passes dpm check", "[scenes]") {
@@ -394,13 +403,13 @@ TEST_CASE("the hard-sphere model: [hard_sphere] defaults, and [soft_sphere] is o
   const std::string text = std::string(kSmall);
   const dpm::Scene h = dpm::parse_scene_text(text, "small.toml", {"particles.model=\"hard-sphere\""});
   CHECK(h.hard_sphere());
-  CHECK(h.hs_neighbor_list_size == 3.0);       // thesis §2.4: D_nblist = 3 D_p for bubbling beds
-  CHECK(h.hs_neighbor_list_interval == 0);     // rebuilt by displacement only (the thesis' every second step: 2)
-  CHECK(h.hs_elastic_below == 1.0e-4);         // MINCO
+  CHECK(h.hs_neighbor_list_size == 3.0);    // thesis §2.4: D_nblist = 3 D_p for bubbling beds
+  CHECK(h.hs_neighbor_list_interval == 0);  // rebuilt by displacement only (the thesis' every second step: 2)
+  CHECK(h.hs_elastic_below == 1.0e-4);      // MINCO
   CHECK(h.hs_max_collisions_per_particle == 1000);
   CHECK(h.hs_overlap_tolerance == 1.0e-6);
   CHECK(h.hs_event_search == "calendar");  // the fastest of the three (docs/performance.md)
-  CHECK(h.hs_processor == "auto");  // parallel from 10,000 particles on 2+ threads (docs/performance.md)
+  CHECK(h.hs_processor == "auto");         // parallel from 10,000 particles on 2+ threads (docs/performance.md)
   CHECK(h.hs_regions == 2);
   CHECK(h.hs_region_cuts == "balanced");  // 11-13 % less event time in the bubble bed (docs/performance.md)
   // a stiffness far too high for the contact sub-step is an error for the
@@ -411,8 +420,9 @@ TEST_CASE("the hard-sphere model: [hard_sphere] defaults, and [soft_sphere] is o
   hs.push_back("particles.model=\"hard-sphere\"");
   CHECK_NOTHROW(dpm::parse_scene_text(text, "small.toml", hs));
   // but its keys are still validated
-  CHECK_THROWS_AS(dpm::parse_scene_text(text, "small.toml", {"particles.model=\"hard-sphere\"", "soft_sphere.stiffnes=1"}),
-                  dpm::SceneError);
+  CHECK_THROWS_AS(
+      dpm::parse_scene_text(text, "small.toml", {"particles.model=\"hard-sphere\"", "soft_sphere.stiffnes=1"}),
+      dpm::SceneError);
   // and the soft-sphere model accepts (and validates) a [hard_sphere] table
   CHECK_NOTHROW(dpm::parse_scene_text(text, "small.toml", {"hard_sphere.neighbor_list_size=8"}));
   CHECK_THROWS_AS(dpm::parse_scene_text(text, "small.toml", {"hard_sphere.neighbor_list_size=1"}), dpm::SceneError);

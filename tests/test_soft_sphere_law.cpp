@@ -61,10 +61,10 @@ struct Outcome {
   Vec<D> u0, u_end;                // relative contact-point velocity before / at detachment (tangential part)
   double vn0 = 0, vn_end = 0;      // relative normal velocity (v_ab . n) before / after
   bool ever_slid = false;
-  double max_slide_err = 0;        // max | |F_t| - mu |F_n| | / (mu |F_n|) over sliding steps
-  bool mirror_exact = true;        // F from b's side == -F from a's side at every step
-  double max_ft = 0, ft_end = 0;   // |F_t| peak and at the last step in contact
-  double overlap_end = 0;          // overlap when the integration stopped
+  double max_slide_err = 0;               // max | |F_t| - mu |F_n| | / (mu |F_n|) over sliding steps
+  bool mirror_exact = true;               // F from b's side == -F from a's side at every step
+  double max_ft = 0, ft_end = 0;          // |F_t| peak and at the last step in contact
+  double overlap_end = 0;                 // overlap when the integration stopped
   double spring_max = 0, spring_end = 0;  // k_t |xi|: peak and at the last step in contact
   long steps_in_contact = 0, steps_sliding = 0;
 };
@@ -203,11 +203,11 @@ Outcome<D> head_on_wall(double e, double kn, const Vec<D>& n) {
 // The integration error of the damped oscillator sits in the exponent,
 // e_measured = exp((1 + eps) ln e), so the rebound ratio is compared in log
 // space (first order in dt: eps < 1e-4 at 1e5 steps per contact even for e = 0.01, where zeta = 0.83); e = 1 to 1e-6.
-#define CHECK_REBOUND(measured, e)                                                      \
-  do {                                                                                  \
-    const double m_ = (measured), e_ = (e);                                             \
-    if (e_ == 1.0) CHECK(m_ == Approx(1.0).margin(1e-6));                               \
-    else CHECK(std::log(m_) == Approx(std::log(e_)).epsilon(1e-4));                      \
+#define CHECK_REBOUND(measured, e)                                  \
+  do {                                                              \
+    const double m_ = (measured), e_ = (e);                         \
+    if (e_ == 1.0) CHECK(m_ == Approx(1.0).margin(1e-6));           \
+    else CHECK(std::log(m_) == Approx(std::log(e_)).epsilon(1e-4)); \
   } while (0)
 
 }  // namespace
@@ -276,8 +276,7 @@ TEST_CASE("law: 3-D head-on contacts along an oblique axis", "[law][soft-sphere]
   for (double e : {1.0, 0.8, 0.02}) {
     INFO("e = " << e);
     const Outcome<3> pair = head_on_pair<3>(e, 800.0, 2.0, n);
-    CHECK(pair.t_end - pair.t_start ==
-          Approx(contact_time_eq255(e, 1.0 / kMass + 0.5 / kMass, 800.0)).epsilon(2e-4));
+    CHECK(pair.t_end - pair.t_start == Approx(contact_time_eq255(e, 1.0 / kMass + 0.5 / kMass, 800.0)).epsilon(2e-4));
     CHECK_REBOUND(-pair.vn_end / pair.vn0, e);
     CHECK(pair.mirror_exact);
     CHECK(std::sqrt(dot(pair.u_end, pair.u_end)) < 1e-12);  // head-on stays head-on
@@ -306,8 +305,8 @@ TEST_CASE("law: e = 0 is critically damped, the contact never rebounds", "[law][
   // wall, B2 = 1/m
   const double ww = std::sqrt(1.0e4 / kMass);
   const SoftSphereParams pw = make_soft_sphere_params(0.0, 0.0, 0.0, 1.0e4, 2.0 / 7.0 * 1.0e4);
-  const Outcome<2> ow = collide<2>(pw, sphere<2>(Vec<2>::zero(), Vec<2>{{0.0, -0.5}}), nullptr,
-                                   unit<2>({0.0, -1.0}), 0.0, kPi / ww / 100000.0, 8.0 / ww);
+  const Outcome<2> ow = collide<2>(pw, sphere<2>(Vec<2>::zero(), Vec<2>{{0.0, -0.5}}), nullptr, unit<2>({0.0, -1.0}),
+                                   0.0, kPi / ww / 100000.0, 8.0 / ww);
   CHECK(ow.t_end < 0.0);
   CHECK(ow.overlap_end == Approx(0.5 / ww * wt * std::exp(-wt)).epsilon(2e-3));
 }
@@ -318,7 +317,10 @@ TEST_CASE("law: sticking contacts with k_t by eq 2.59 restore the contact-point 
   // With the tangential contact time (eq 2.58) equal to the normal one, the
   // tangential spring is back at xi = 0 at detachment with u = -beta0 u0.
   const double kn = 1.0e4;
-  struct Case { double e, beta0; bool by_eq259; };
+  struct Case {
+    double e, beta0;
+    bool by_eq259;
+  };
   for (Case c : {Case{1.0, 1.0, false}, Case{0.9, 0.9, false}, Case{0.5, 0.5, false}, Case{0.9, 0.4, true},
                  Case{0.6, 0.95, true}, Case{0.95, 0.2, true}}) {
     INFO("e = " << c.e << ", beta0 = " << c.beta0 << (c.by_eq259 ? " (k_t by eq 2.59)" : " (k_t = 2/7 k_n)"));
@@ -385,7 +387,7 @@ TEST_CASE("law: the slider limits |F_t| to mu |F_n| (eqs 2.49-2.50)", "[law][sof
     REQUIRE(c2.sliding);
     const Vec<2> fn2 = dot(c2.force, n2) * n2, ft2 = c2.force - fn2;
     CHECK(std::sqrt(dot(ft2, ft2)) == Approx(mu * std::sqrt(dot(fn2, fn2))).epsilon(1e-13));
-    CHECK(dot(ft2, v2 - dot(v2, n2) * n2) < 0.0);                    // opposes the slip
+    CHECK(dot(ft2, v2 - dot(v2, n2) * n2) < 0.0);                                          // opposes the slip
     CHECK(std::sqrt(dot(xi2, xi2)) * kn * 2.0 / 7.0 == Approx(std::sqrt(dot(ft2, ft2))));  // spring holds F_t
     // slow slip: below the limit the trial force is returned unchanged
     Vec<2> xi_s = Vec<2>::zero();
@@ -395,7 +397,8 @@ TEST_CASE("law: the slider limits |F_t| to mu |F_n| (eqs 2.49-2.50)", "[law][sof
     const Vec<2> vts = vs - dot(vs, n2) * n2;
     const Vec<2> ft_trial = (-p.tangential_stiffness) * xi_s - (p.tangential_damping_factor * std::sqrt(m_eff)) * vts;
     const Vec<2> fns = dot(cs.force, n2) * n2;
-    CHECK(std::sqrt(dot(cs.force - fns - ft_trial, cs.force - fns - ft_trial)) <= 1e-13 * std::sqrt(dot(cs.force, cs.force)));
+    CHECK(std::sqrt(dot(cs.force - fns - ft_trial, cs.force - fns - ft_trial)) <=
+          1e-13 * std::sqrt(dot(cs.force, cs.force)));
 
     const Vec<3> n3 = unit<3>({1.0, -2.0, 0.5});
     Vec<3> xi3{{1e-7, 2e-7, -1e-7}};
@@ -414,7 +417,7 @@ TEST_CASE("law: the slider limits |F_t| to mu |F_n| (eqs 2.49-2.50)", "[law][sof
     CHECK(o.ever_slid);
     CHECK(o.steps_sliding == o.steps_in_contact);
     CHECK(o.max_slide_err < 1e-12);
-    CHECK(o.u_end[0] > 0.0);  // still slipping forwards at detachment
+    CHECK(o.u_end[0] > 0.0);                                // still slipping forwards at detachment
     CHECK(-o.vn_end / o.vn0 == Approx(0.7).epsilon(2e-4));  // friction does not touch the normal law
   }
 }
@@ -441,8 +444,8 @@ void check_mirror(int trials) {
   int sliding = 0, sticking = 0;
   for (int t = 0; t < trials; ++t) {
     const double mu = (t % 3 == 0) ? 0.0 : 0.5 * (1.0 + lcg());
-    const SoftSphereParams p =
-        make_soft_sphere_params(0.5 * (1.0 + lcg()), mu, 0.5 * (1.0 + lcg()), 1e3 * (2.0 + lcg()), 300.0 * (2.0 + lcg()));
+    const SoftSphereParams p = make_soft_sphere_params(0.5 * (1.0 + lcg()), mu, 0.5 * (1.0 + lcg()),
+                                                       1e3 * (2.0 + lcg()), 300.0 * (2.0 + lcg()));
     Vec<D> n = random_vec<D>(1.0);
     n = (1.0 / std::sqrt(dot(n, n))) * n;
     const double ov = 1e-6 * (1.5 + lcg());

@@ -210,10 +210,13 @@ namespace {
 // A jet into a small bed (both particle models), with a pressure probe and a
 // bubble probe above the orifice.
 std::string coupled_tools_scene(const std::string& name, const std::string& model) {
-  return "[scene]\nname = \"" + name + "\"\ndimension = 2\nduration = 0.02\n"
+  return "[scene]\nname = \"" + name +
+         "\"\ndimension = 2\nduration = 0.02\n"
          "[domain]\nwidth = 0.06\nheight = 0.12\n"
          "[time]\ndt = 1.0e-4\noutput_interval = 0.005\nintegrator = \"euler\"\n"
-         "[particles]\nmodel = \"" + model + "\"\n"
+         "[particles]\nmodel = \"" +
+         model +
+         "\"\n"
          "[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 1.5e-3\n"
          "count = 600\nplacement = { kind = \"lattice\", region = [0.0, 0.06, 0.0, 0.05] }\n"
          "[collisions]\nrestitution = 0.9\nfriction = 0.3\n"
@@ -230,7 +233,8 @@ std::string coupled_tools_scene(const std::string& name, const std::string& mode
 const char* kGasOnly =
     "[scene]\nname = \"gas_only\"\ndimension = 2\nduration = 0.002\n[domain]\nwidth = 0.04\nheight = 0.04\n"
     "[time]\ndt = 1.0e-4\n[gas]\ncells = [4, 4]\n"
-    "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = \"pressure\" } ]\n";
+    "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.5 }, { side = \"top\", kind = \"pressure\" } "
+    "]\n";
 
 // the number after `label` in `text` (e.g. "RMS of the fluctuation 12.5 Pa")
 double number_after(const std::string& text, const std::string& label) {
@@ -278,8 +282,7 @@ TEST_CASE("plot_bubbles.py draws hard- and soft-sphere runs side by side in time
 
   // one positional file, without particles; a time after the end of the run is left empty
   const std::string png1 = dir.file("one.png");
-  r = run_command(tool("plot_bubbles.py") + " " + quoted(ss) + " --no-particles --times 0.01,0.5 -o " +
-                  quoted(png1));
+  r = run_command(tool("plot_bubbles.py") + " " + quoted(ss) + " --no-particles --times 0.01,0.5 -o " + quoted(png1));
   INFO(r.output);
   CHECK(r.exit_code == 0);
   check_png(png1);

@@ -96,7 +96,8 @@ HostParticles bodies(const Scene& s, const std::vector<BodyDef>& list) {
     for (int k = 0; k < D; ++k) hp.position.push_back(b.x[k]);
     for (int k = 0; k < D; ++k) hp.velocity.push_back(b.v[k]);
     if (D == 2) hp.angular_velocity.push_back(b.w[2]);
-    else for (int k = 0; k < R; ++k) hp.angular_velocity.push_back(b.w[k]);
+    else
+      for (int k = 0; k < R; ++k) hp.angular_velocity.push_back(b.w[k]);
     hp.radius.push_back(0.5 * sp.diameter);
     hp.mass.push_back(sp.density * kPi / 6.0 * std::pow(sp.diameter, 3));
     hp.species.push_back(b.species);
@@ -172,7 +173,10 @@ Binary run_head_on(SceneDef def, bool wall, double gap0, double speed, double ma
 
 TEST_CASE("stepper: head-on contacts last eq 2.55 and rebound with e (pair B2 = 2/m or 1/ma+1/mb, wall B2 = 1/m)",
           "[verification][soft-sphere]") {
-  struct Case { int dim; const char* integ; };
+  struct Case {
+    int dim;
+    const char* integ;
+  };
   for (Case c : {Case{2, "verlet"}, Case{2, "euler"}, Case{3, "verlet"}}) {
     for (double e : {1.0, 0.9, 0.3, 0.05}) {
       for (int kind = 0; kind < 3; ++kind) {  // 0 equal pair, 1 unequal pair (m_b = 3 m_a), 2 wall
@@ -189,14 +193,18 @@ TEST_CASE("stepper: head-on contacts last eq 2.55 and rebound with e (pair B2 = 
         def.duration = 1.0;
         const Binary r = run_head_on(def, kind == 2, 0.37 * 0.02 * def.dt, 0.02, ratio);
         INFO(c.dim << "-D, " << c.integ << ", e = " << e
-                   << (kind == 0 ? ", equal pair" : kind == 1 ? ", m_b = 3 m_a" : ", wall"));
+                   << (kind == 0   ? ", equal pair"
+                       : kind == 1 ? ", m_b = 3 m_a"
+                                   : ", wall"));
         // 1000 steps per contact; the contact end falls inside a step and the
         // first-order part of the error is ~ w dt |ln e| (w dt = pi/1000)
         CHECK(r.t_contact == Approx(tc).epsilon(1e-3));
         if (e == 1.0) CHECK(r.restitution == Approx(1.0).epsilon(1e-4));
         // the dash-pot is integrated to first order (both integrators evaluate
         // it with the drift velocity): ln e carries an error ~ w dt
-        else CHECK(std::log(r.restitution) == Approx(std::log(e)).epsilon(1.5 * std::sqrt(kPi * kPi + std::log(e) * std::log(e)) / 1000.0));
+        else
+          CHECK(std::log(r.restitution) ==
+                Approx(std::log(e)).epsilon(1.5 * std::sqrt(kPi * kPi + std::log(e) * std::log(e)) / 1000.0));
       }
     }
   }
@@ -252,8 +260,8 @@ TEST_CASE("Fig 2.13: rough elastic pair, k_t = 2/7 k_n gives the hard-sphere rot
     }
     REQUIRE(done);
     const double wa = prev.angular_velocity[0], wb = prev.angular_velocity[1];
-    INFO("k_t / k_n = " << ratio << ": w_a' = " << wa << ", w_b' = " << wb << ", F_t at detachment / peak = "
-                        << ft_last / ft_max);
+    INFO("k_t / k_n = " << ratio << ": w_a' = " << wa << ", w_b' = " << wb
+                        << ", F_t at detachment / peak = " << ft_last / ft_max);
     CHECK(prev.velocity[0] == Approx(-0.01).epsilon(1e-3));  // e = 1
     if (ratio < 0.5) {
       CHECK(wa == Approx(2.0 / 7.0 * w0).epsilon(2e-3));
@@ -285,7 +293,8 @@ double energy_error_fig214(double dt, double phase) {
 }
 }  // namespace
 
-TEST_CASE("Fig 2.14: energy-balance error of a head-on collision at 2e-4 s and 1e-5 s", "[verification][soft-sphere][thesis]") {
+TEST_CASE("Fig 2.14: energy-balance error of a head-on collision at 2e-4 s and 1e-5 s",
+          "[verification][soft-sphere][thesis]") {
   // Relative error (E_after - e^2 E_before) / (e^2 E_before). It depends on
   // where in a step the contact starts (the thesis reports one run: 1.64 % at
   // 2e-4 s, 0.05 % at 1e-5 s), so the start is swept over a step.
@@ -302,8 +311,10 @@ TEST_CASE("Fig 2.14: energy-balance error of a head-on collision at 2e-4 s and 1
       amin[k] = std::min(amin[k], std::abs(err));
     }
   }
-  INFO("2e-4 s: error in [" << 100 * lo[0] << ", " << 100 * hi[0] << "] %, mean " << 100 * mean[0] << " %, |err| >= " << 100 * amin[0] << " %");
-  INFO("1e-5 s: error in [" << 100 * lo[1] << ", " << 100 * hi[1] << "] %, mean " << 100 * mean[1] << " %, |err| >= " << 100 * amin[1] << " %");
+  INFO("2e-4 s: error in [" << 100 * lo[0] << ", " << 100 * hi[0] << "] %, mean " << 100 * mean[0]
+                            << " %, |err| >= " << 100 * amin[0] << " %");
+  INFO("1e-5 s: error in [" << 100 * lo[1] << ", " << 100 * hi[1] << "] %, mean " << 100 * mean[1]
+                            << " %, |err| >= " << 100 * amin[1] << " %");
   // Thesis 1.64 % lies inside the band the start phase spans at 2e-4 s
   // (dpm: -19.6 % to +28.4 %, phase mean +2.1 %); the error there is large.
   CHECK(lo[0] <= 0.0164);
@@ -334,22 +345,22 @@ TEST_CASE("Fig 2.16: symmetric three-body collision stays symmetric", "[verifica
       // y0 = 3/64 m: y0 +- small offsets share one binade, so mirror images round alike
       const double y0 = 0.046875, z = dim == 3 ? 0.01 : 0.0, xb = 0.06, v0 = 0.05;
       const double xa = xb - std::sqrt(3.0) * kR - 1e-6;
-      const HostParticles hp = bodies(s, {BodyDef{0, {xa, y0, z}, {v0, 0, 0}, {0, 0, 0}},
-                                          BodyDef{1, {xb, y0 + kR, z}, {0, 0, 0}, {0, 0, 0}},
-                                          BodyDef{2, {xb, y0 - kR, z}, {0, 0, 0}, {0, 0, 0}}});
+      const HostParticles hp =
+          bodies(s, {BodyDef{0, {xa, y0, z}, {v0, 0, 0}, {0, 0, 0}}, BodyDef{1, {xb, y0 + kR, z}, {0, 0, 0}, {0, 0, 0}},
+                     BodyDef{2, {xb, y0 - kR, z}, {0, 0, 0}, {0, 0, 0}}});
       auto sim = make_simulation(s, hp, kBackend);
       const long steps = static_cast<long>(0.02 / def.dt);
       for (long i = 0; i < steps; ++i) sim->advance();
       const HostParticles p = sim->snapshot();
       const int D = dim;
-      INFO(dim << "-D " << integ << ": a (" << p.velocity[0] << ", " << p.velocity[1] << "), b (" << p.velocity[D] << ", "
-               << p.velocity[D + 1] << "), c (" << p.velocity[2 * D] << ", " << p.velocity[2 * D + 1] << ")");
+      INFO(dim << "-D " << integ << ": a (" << p.velocity[0] << ", " << p.velocity[1] << "), b (" << p.velocity[D]
+               << ", " << p.velocity[D + 1] << "), c (" << p.velocity[2 * D] << ", " << p.velocity[2 * D + 1] << ")");
       CHECK(p.velocity[1] == 0.0);
       CHECK(p.velocity[D] == p.velocity[2 * D]);
       CHECK(p.velocity[D + 1] == -p.velocity[2 * D + 1]);
       CHECK(p.position[D] == p.position[2 * D]);
       CHECK(p.position[D + 1] - y0 == y0 - p.position[2 * D + 1]);
-      CHECK(p.velocity[D + 1] > 0.0);  // b and c were pushed apart
+      CHECK(p.velocity[D + 1] > 0.0);                          // b and c were pushed apart
       CHECK(kinetic(p) == Approx(kinetic(hp)).epsilon(1e-3));  // e = 1, mu = 0
       double px = 0;
       for (int i = 0; i < 3; ++i) px += p.mass[i] * p.velocity[i * D];
@@ -409,7 +420,8 @@ TEST_CASE("bouncing particle loses height as e^2 per bounce", "[verification][so
   }
 }
 
-TEST_CASE("sticking oblique wall impact with beta0 = 0 leaves a (nearly) rolling sphere", "[verification][soft-sphere]") {
+TEST_CASE("sticking oblique wall impact with beta0 = 0 leaves a (nearly) rolling sphere",
+          "[verification][soft-sphere]") {
   // Hard sphere (DESIGN §3): u' = 0, so v_t' = v_t - 2/7 v_t = 5/7 v_t.
   // Soft sphere: beta0 = 0 is a critically damped tangential oscillator
   // (W_t = sqrt(B1 k_t) = sqrt(B2 k_n) for k_t = 2/7 k_n), so at detachment
@@ -430,8 +442,7 @@ TEST_CASE("sticking oblique wall impact with beta0 = 0 leaves a (nearly) rolling
     const Scene s = def.scene();
     const double vt[3] = {0.3, 0.0, dim == 3 ? -0.4 : 0.0};
     const double vtm = std::sqrt(vt[0] * vt[0] + vt[2] * vt[2]);
-    const HostParticles hp =
-        bodies(s, {BodyDef{0, {0.05, kR + 1e-7, 0.01}, {vt[0], -0.5, vt[2]}, {0, 0, 0}}});
+    const HostParticles hp = bodies(s, {BodyDef{0, {0.05, kR + 1e-7, 0.01}, {vt[0], -0.5, vt[2]}, {0, 0, 0}}});
     auto sim = make_simulation(s, hp, kBackend);
     HostParticles p = hp;
     for (long i = 0; i < 5000 && !(p.position[1] > kR + 2e-7); ++i) {
@@ -500,8 +511,9 @@ TEST_CASE("settled pile at rest, overlaps below 1 % of the diameter at k_n = 1e4
     CHECK(lone <= 2);
     CHECK(lone_vy < 1e-6);
     const double weight = p.size() * kMass * 9.81;
-    INFO(dim << "-D pile of " << p.size() << " (" << lone << " sliding alone): max speed " << vmax << " m/s, max overlap " << 100 * l.max_overlap
-             << " % of d, floor force / weight " << floor_force / weight);
+    INFO(dim << "-D pile of " << p.size() << " (" << lone << " sliding alone): max speed " << vmax
+             << " m/s, max overlap " << 100 * l.max_overlap << " % of d, floor force / weight "
+             << floor_force / weight);
     CHECK(vmax < 1e-3);
     CHECK(l.max_overlap < 0.01);
     CHECK(floor_force / weight == Approx(1.0).epsilon(0.01));
@@ -537,7 +549,7 @@ TEST_CASE("discrete-gradient integrator: elastic contacts conserve energy at eve
       }
     }
     INFO((wall ? "wall" : "pair") << ": worst |dE|/E verlet " << worst[0] << ", discrete-gradient " << worst[1]);
-    CHECK(worst[0] > 1e-4);   // verlet: the contact-phase error the scheme removes
+    CHECK(worst[0] > 1e-4);  // verlet: the contact-phase error the scheme removes
     CHECK(worst[1] < 1e-9);
   }
 }
@@ -559,6 +571,7 @@ TEST_CASE("discrete-gradient integrator: dissipative contacts rebound with e and
     const Binary r = run_head_on(def, wall, 0.37 * 0.02 * def.dt, 0.02);
     INFO((wall ? "wall" : "pair"));
     CHECK(r.t_contact == Approx(tc).epsilon(1e-3));
-    CHECK(std::log(r.restitution) == Approx(std::log(0.9)).epsilon(1.5 * std::sqrt(kPi * kPi + std::log(0.9) * std::log(0.9)) / 1000.0));
+    CHECK(std::log(r.restitution) ==
+          Approx(std::log(0.9)).epsilon(1.5 * std::sqrt(kPi * kPi + std::log(0.9) * std::log(0.9)) / 1000.0));
   }
 }

@@ -4,8 +4,8 @@
 // ones (eqs 2.68-2.70, eps >= 0.8). The force on the gas per unit volume is
 // -beta (u - v_p); on one particle V_p beta / (1 - eps) (u - v_p) (eq 2.66).
 // `slip` is |u - v_p| with u the interstitial gas velocity.
-#include <Kokkos_Macros.hpp>
 #include <math.h>
+#include <Kokkos_Macros.hpp>
 
 namespace dpm {
 

@@ -131,15 +131,15 @@ KOKKOS_INLINE_FUNCTION HardSphereImpulse<D> hard_sphere_impulse(const HardSphere
   // mu J_n is smaller than the sticking one (1 + beta0) |v_t| / B1.
   r.sliding = p.friction * jn * b1 < (1.0 + beta0) * vt_mag;
   Vec<D> jt;
-  if (r.sliding) {  // here vt_mag > 0
+  if (r.sliding) {                          // here vt_mag > 0
     const double jt_mag = p.friction * jn;  // eq 2.24
     jt = (-jt_mag / vt_mag) * vt;
     r.dissipated_tangential = jt_mag * (vt_mag - 0.5 * b1 * jt_mag);  // eq 2.29
   } else {
-    jt = (-(1.0 + beta0) / b1) * vt;  // eq 2.23: v_t' = -beta0 v_t
+    jt = (-(1.0 + beta0) / b1) * vt;                                             // eq 2.23: v_t' = -beta0 v_t
     r.dissipated_tangential = (1.0 - beta0) * (1.0 + beta0) * vt2 / (2.0 * b1);  // eq 2.28
   }
-  r.impulse = jt - jn * n;  // eq 2.25
+  r.impulse = jt - jn * n;                                             // eq 2.25
   r.dissipated_normal = (1.0 - e) * (1.0 + e) * un * un / (2.0 * b2);  // eq 2.27
   return r;
 }
@@ -151,7 +151,7 @@ KOKKOS_INLINE_FUNCTION HardSphereImpulse<D> hard_sphere_collide(const HardSphere
                                                                 const HardSphereBody& a, Vec<D>& v_a, Spin<D>& w_a,
                                                                 const HardSphereBody& b, Vec<D>& v_b, Spin<D>& w_b) {
   const Vec<D> v_ab = (v_a - v_b) + cross(a.radius * w_a + b.radius * w_b, n);  // eq 2.12 = eq 2.41
-  const double b2 = a.inv_mass + b.inv_mass;                                     // eq 2.16
+  const double b2 = a.inv_mass + b.inv_mass;                                    // eq 2.16
   const double b1 = b2 + a.radius * a.radius * a.inv_inertia + b.radius * b.radius * b.inv_inertia;  // eq 2.15
   const HardSphereImpulse<D> r = hard_sphere_impulse<D>(p, n, v_ab, b1, b2);
   const Spin<D> arm = torque_of(n, r.impulse);  // n x J

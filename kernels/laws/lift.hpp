@@ -127,9 +127,9 @@ KOKKOS_INLINE_FUNCTION Vec<D> saffman_lift_force(const Vec<D>& slip, const Spin<
 
 // k = C_LM / gamma (table 7.1), gamma = D |w_r| / (2 |V|).
 KOKKOS_INLINE_FUNCTION double magnus_lift_slope(double re_p) {
-  if (re_p < 10.0) return 2.0;                      // Rubinow & Keller (1961)
-  if (re_p < 500.0) return 3.8 / ::sqrt(re_p);      // Oesterle (1994)
-  return 0.40;                                      // Tsuji et al. (1985)
+  if (re_p < 10.0) return 2.0;                  // Rubinow & Keller (1961)
+  if (re_p < 500.0) return 3.8 / ::sqrt(re_p);  // Oesterle (1994)
+  return 0.40;                                  // Tsuji et al. (1985)
 }
 KOKKOS_INLINE_FUNCTION double magnus_lift_coefficient(double re_p, double gamma) {
   return magnus_lift_slope(re_p) * gamma;

@@ -21,7 +21,6 @@
 
 namespace dpm {
 
-
 template <int D>
 struct ContactForce {
   Vec<D> force;    // on a
@@ -36,9 +35,9 @@ struct ContactForce {
 // the damping coefficients scale with (eqs 2.56, 2.60).
 template <int D>
 KOKKOS_FORCEINLINE_FUNCTION ContactForce<D> soft_sphere_contact_sqrtm(const SoftSphereParams& p, const Vec<D>& n,
-                                                                 double overlap, const Vec<D>& v_ab,
-                                                                 double sqrt_meff, double radius_a, double dt,
-                                                                 Vec<D>& xi) {
+                                                                      double overlap, const Vec<D>& v_ab,
+                                                                      double sqrt_meff, double radius_a, double dt,
+                                                                      Vec<D>& xi) {
   const double vn = dot(v_ab, n);
   const Vec<D> v_t = v_ab - vn * n;  // eqs 2.42-2.43
   xi = xi - dot(xi, n) * n;
@@ -67,17 +66,15 @@ KOKKOS_FORCEINLINE_FUNCTION ContactForce<D> soft_sphere_contact_sqrtm(const Soft
 
 // The same with the pair's effective mass m_eff = 1/B2.
 template <int D>
-KOKKOS_INLINE_FUNCTION ContactForce<D> soft_sphere_contact(const SoftSphereParams& p, const Vec<D>& n,
-                                                           double overlap, const Vec<D>& v_ab,
-                                                           double m_eff, double radius_a, double dt,
+KOKKOS_INLINE_FUNCTION ContactForce<D> soft_sphere_contact(const SoftSphereParams& p, const Vec<D>& n, double overlap,
+                                                           const Vec<D>& v_ab, double m_eff, double radius_a, double dt,
                                                            Vec<D>& xi) {
   return soft_sphere_contact_sqrtm<D>(p, n, overlap, v_ab, sqrt_(m_eff), radius_a, dt, xi);
 }
 
 // Elastic energy stored in a contact (both springs).
 template <int D>
-KOKKOS_INLINE_FUNCTION double soft_sphere_elastic_energy(const SoftSphereParams& p, double overlap,
-                                                         const Vec<D>& xi) {
+KOKKOS_INLINE_FUNCTION double soft_sphere_elastic_energy(const SoftSphereParams& p, double overlap, const Vec<D>& xi) {
   return 0.5 * p.normal_stiffness * overlap * overlap + 0.5 * p.tangential_stiffness * dot(xi, xi);
 }
 

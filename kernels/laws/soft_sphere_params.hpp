@@ -10,11 +10,11 @@ namespace dpm {
 // stored as a factor c with eta = c * sqrt(m_eff), m_eff = 1/B2, so that each
 // contact of a polydisperse bed gets exactly its restitution.
 struct SoftSphereParams {
-  double normal_stiffness = 0.0;       // k_n, N/m
-  double tangential_stiffness = 0.0;   // k_t, N/m
-  double normal_damping_factor = 0.0;  // c_n, sqrt(N/m)
+  double normal_stiffness = 0.0;           // k_n, N/m
+  double tangential_stiffness = 0.0;       // k_t, N/m
+  double normal_damping_factor = 0.0;      // c_n, sqrt(N/m)
   double tangential_damping_factor = 0.0;  // c_t, sqrt(N/m)
-  double friction = 0.0;               // mu
+  double friction = 0.0;                   // mu
 };
 
 // eq 2.56 with eq 2.55 inserted: eta_n = -2 ln e sqrt(k_n / B2) / sqrt(pi^2 + ln^2 e);
@@ -37,9 +37,8 @@ inline double tangential_damping_factor(double tangential_restitution, double ta
   return -2.0 * l * inv_sqrt_b1_ratio * std::sqrt(tangential_stiffness) / std::sqrt(M_PI * M_PI + l * l);
 }
 
-inline SoftSphereParams make_soft_sphere_params(double restitution, double friction,
-                                                double tangential_restitution, double normal_stiffness,
-                                                double tangential_stiffness) {
+inline SoftSphereParams make_soft_sphere_params(double restitution, double friction, double tangential_restitution,
+                                                double normal_stiffness, double tangential_stiffness) {
   SoftSphereParams p;
   p.normal_stiffness = normal_stiffness;
   p.tangential_stiffness = tangential_stiffness;

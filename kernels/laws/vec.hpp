@@ -5,8 +5,8 @@
 // Spin<D>: a scalar (the z component) in 2-D and a 3-vector in 3-D, so that
 // the 2-D model of the thesis (rotation about z only, chapter 2 §3) and the
 // 3-D model share one code path.
-#include <Kokkos_Core.hpp>
 #include <math.h>
+#include <Kokkos_Core.hpp>
 
 namespace dpm {
 
@@ -59,9 +59,13 @@ KOKKOS_INLINE_FUNCTION double dot(const Vec<D>& a, const Vec<D>& b) {
 
 // Angular velocity / torque: one component in 2-D, three in 3-D.
 template <int D>
-struct SpinDim { static constexpr int value = 3; };
+struct SpinDim {
+  static constexpr int value = 3;
+};
 template <>
-struct SpinDim<2> { static constexpr int value = 1; };
+struct SpinDim<2> {
+  static constexpr int value = 1;
+};
 template <int D>
 using Spin = Vec<SpinDim<D>::value>;
 

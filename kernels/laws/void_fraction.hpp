@@ -12,8 +12,8 @@
 //     particle's reaction force back (so that the two cannot drift apart).
 // No Views, no loops over particles; tested against quadrature and analytic
 // values in tests/test_coupling_laws.cpp.
-#include <Kokkos_Macros.hpp>
 #include <math.h>
+#include <Kokkos_Macros.hpp>
 
 namespace dpm {
 
@@ -39,8 +39,8 @@ KOKKOS_INLINE_FUNCTION double disc_segment_area(double r, double d) {
 KOKKOS_INLINE_FUNCTION double disc_corner_area_positive(double r, double a, double b) {
   if (a * a + b * b >= r * r) return 0.0;
   const double ca = a / r, cb = b / r;
-  const double q = a * b - 0.5 * r * (a * ::sqrt(1.0 - ca * ca) + b * ::sqrt(1.0 - cb * cb) -
-                                      r * (::acos(ca) - ::asin(cb)));
+  const double q =
+      a * b - 0.5 * r * (a * ::sqrt(1.0 - ca * ca) + b * ::sqrt(1.0 - cb * cb) - r * (::acos(ca) - ::asin(cb)));
   return q > 0.0 ? q : 0.0;
 }
 KOKKOS_INLINE_FUNCTION double disc_corner_area(double r, double a, double b) {
@@ -84,8 +84,7 @@ KOKKOS_INLINE_FUNCTION double disc_rectangle_area(double r, double cx, double cy
 // with one acos and one sqrt per line: asin(c) = pi/2 - acos(c) and the
 // square roots of eq 3.5 are those of the segments. The four sum to pi r^2
 // to round-off; round-off below 0 is cut to 0.
-KOKKOS_INLINE_FUNCTION void disc_cross_areas(double r, double a, double b, bool split_x, bool split_y,
-                                             double s[2][2]) {
+KOKKOS_INLINE_FUNCTION void disc_cross_areas(double r, double a, double b, bool split_x, bool split_y, double s[2][2]) {
   const double whole = kPi * r * r;
   s[0][0] = whole;
   s[0][1] = s[1][0] = s[1][1] = 0.0;
