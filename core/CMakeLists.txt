@@ -1,12 +1,18 @@
 add_library(dpm_core
-  scene.cpp placement.cpp output.cpp simulation.cpp runner.cpp gas_solver.cpp gas_simulation.cpp bubble.cpp
-  instance_default.cpp instance_serial.cpp instance_hs_default.cpp instance_hs_serial.cpp)
+  scene/scene.cpp
+  placement/placement.cpp
+  gas/gas_solver.cpp gas/bubbles.cpp
+  steppers/simulation.cpp steppers/gas_only.cpp
+  steppers/instance_default.cpp steppers/instance_serial.cpp
+  steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp
+  output/output_file.cpp
+  app/commands.cpp)
 target_include_directories(dpm_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(dpm_core PUBLIC Kokkos::kokkos Eigen3::Eigen tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
 target_compile_options(dpm_core PRIVATE ${DPM_WARNINGS})
-# only runner.cpp needs the version (nvcc_wrapper's host-only path mangles
-# quoted definitions, so scene.cpp must not get it)
-set_source_files_properties(runner.cpp PROPERTIES COMPILE_DEFINITIONS DPM_VERSION="${PROJECT_VERSION}")
+# only app/commands.cpp needs the version (nvcc_wrapper's host-only path mangles
+# quoted definitions, so scene/scene.cpp must not get it)
+set_source_files_properties(app/commands.cpp PROPERTIES COMPILE_DEFINITIONS DPM_VERSION="${PROJECT_VERSION}")
 target_include_directories(dpm_core PRIVATE ${DPM_GENERATED})
 add_dependencies(dpm_core dpm_git_hash)
 
@@ -20,13 +26,13 @@ else()
   set(DPM_HS_OPTIONS "")
 endif()
 
-# scene.cpp is host-only (toml++, which nvcc cannot parse): with a CUDA Kokkos
+# scene/scene.cpp is host-only (toml++, which nvcc cannot parse): with a CUDA Kokkos
 # nvcc_wrapper compiles it with the host compiler alone.
 if("${Kokkos_DEVICES}" MATCHES "CUDA" AND CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
-  set_source_files_properties(scene.cpp PROPERTIES COMPILE_OPTIONS "--host-only")
+  set_source_files_properties(scene/scene.cpp PROPERTIES COMPILE_OPTIONS "--host-only")
 endif()
 
-add_executable(dpm main.cpp)
+add_executable(dpm app/main.cpp)
 target_link_libraries(dpm PRIVATE dpm_core CLI11::CLI11)
 target_compile_options(dpm PRIVATE ${DPM_WARNINGS})
 if(DPM_DEFAULT_BACKEND)
@@ -45,4 +51,4 @@ if("${Kokkos_DEVICES}" MATCHES "CUDA" AND CMAKE_CXX_COMPILER MATCHES "nvcc_wrapp
 else()
   list(APPEND DPM_HS_OPTIONS "-ffp-contract=off")
 endif()
-set_source_files_properties(instance_hs_default.cpp instance_hs_serial.cpp PROPERTIES COMPILE_OPTIONS "${DPM_HS_OPTIONS}")
+set_source_files_properties(steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp PROPERTIES COMPILE_OPTIONS "${DPM_HS_OPTIONS}")

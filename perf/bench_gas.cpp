@@ -28,7 +28,7 @@
 #include <string>
 #include <vector>
 
-#include "core/gas_solver.hpp"
+#include "core/gas/gas_solver.hpp"
 
 #ifndef DPM_SOURCE_DIR
 #define DPM_SOURCE_DIR "."

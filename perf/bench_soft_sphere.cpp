@@ -43,9 +43,9 @@
 #include <thread>
 #include <vector>
 
-#include "core/particles.hpp"
-#include "core/scene.hpp"
-#include "core/simulation.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
+#include "core/steppers/simulation.hpp"
 
 #ifndef DPM_SOURCE_DIR
 #define DPM_SOURCE_DIR "."

@@ -3,8 +3,8 @@
 // velocity components uniform in [-speed, speed] and spin components
 // uniform in [-spin, spin], drawn from Rng(seed): the start of the
 // many-body hard-sphere tests.
-#include "../core/particles.hpp"
-#include "../core/scene.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
 
 namespace dpm::test {
 

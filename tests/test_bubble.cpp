@@ -21,9 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "../core/bubble.hpp"
-#include "../core/gas_solver.hpp"
-#include "../core/scene.hpp"
+#include "core/gas/bubbles.hpp"
+#include "core/gas/gas_solver.hpp"
+#include "core/scene/scene.hpp"
 #include "h5read.hpp"
 #include "helpers.hpp"
 

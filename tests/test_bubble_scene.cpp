@@ -24,11 +24,11 @@
 #include <string>
 #include <vector>
 
-#include "../core/bubble.hpp"
-#include "../core/gas_solver.hpp"
-#include "../core/particles.hpp"
-#include "../core/scene.hpp"
-#include "../core/simulation.hpp"
+#include "core/gas/bubbles.hpp"
+#include "core/gas/gas_solver.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
+#include "core/steppers/simulation.hpp"
 #include "helpers.hpp"
 
 using namespace dpm;

@@ -12,12 +12,12 @@
 #include <string>
 #include <vector>
 
-#include "../core/gas_solver.hpp"
-#include "../core/particles.hpp"
-#include "../core/scene.hpp"
-#include "../core/simulation.hpp"
-#include "../kernels/laws/gas.hpp"
+#include "core/gas/gas_solver.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
+#include "core/steppers/simulation.hpp"
 #include "helpers.hpp"
+#include "kernels/laws/gas.hpp"
 
 using namespace dpm;
 

@@ -16,16 +16,16 @@
 #include <string>
 #include <vector>
 
-#include "../core/gas_coupling.hpp"
-#include "../core/gas_solver.hpp"
-#include "../core/particle_transfer.hpp"
-#include "../core/particles.hpp"
-#include "../core/scene.hpp"
-#include "../core/simulation.hpp"
-#include "../kernels/laws/drag.hpp"
-#include "../kernels/laws/void_fraction.hpp"
+#include "core/gas/gas_solver.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
+#include "core/steppers/coupling_stage.hpp"
+#include "core/steppers/particle_transfer.hpp"
+#include "core/steppers/simulation.hpp"
 #include "determinism.hpp"
 #include "helpers.hpp"
+#include "kernels/laws/drag.hpp"
+#include "kernels/laws/void_fraction.hpp"
 
 using namespace dpm;
 using Space = Kokkos::DefaultExecutionSpace;

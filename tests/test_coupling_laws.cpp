@@ -23,9 +23,9 @@
 #include <random>
 #include <vector>
 
-#include "../kernels/laws/drag.hpp"
-#include "../kernels/laws/lift.hpp"
-#include "../kernels/laws/void_fraction.hpp"
+#include "kernels/laws/drag.hpp"
+#include "kernels/laws/lift.hpp"
+#include "kernels/laws/void_fraction.hpp"
 
 using namespace dpm;
 

@@ -15,9 +15,9 @@
 #include <cstdlib>
 #include <string>
 
-#include "../core/gas_solver.hpp"
-#include "../kernels/laws/drag.hpp"
-#include "../kernels/laws/gas.hpp"
+#include "core/gas/gas_solver.hpp"
+#include "kernels/laws/drag.hpp"
+#include "kernels/laws/gas.hpp"
 
 using namespace dpm;
 

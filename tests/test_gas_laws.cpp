@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "../kernels/laws/drag.hpp"
-#include "../kernels/laws/gas.hpp"
+#include "kernels/laws/drag.hpp"
+#include "kernels/laws/gas.hpp"
 
 using namespace dpm;
 

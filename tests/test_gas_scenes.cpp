@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "../core/scene.hpp"
+#include "core/scene/scene.hpp"
 #include "determinism.hpp"
 #include "h5read.hpp"
 #include "helpers.hpp"

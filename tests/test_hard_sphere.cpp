@@ -12,13 +12,14 @@
 #include <string>
 #include <vector>
 
-#include "../core/particles.hpp"
-#include "../core/scene.hpp"
-#include "../core/simulation.hpp"
-#include "../kernels/laws/hard_sphere.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
+#include "core/steppers/simulation.hpp"
 #include "determinism.hpp"
 #include "h5read.hpp"
 #include "helpers.hpp"
+#include "kernels/laws/hard_sphere.hpp"
+#include "kernels/laws/hard_sphere_prediction.hpp"
 #include "random_gas.hpp"
 
 using namespace dpm;

@@ -115,9 +115,9 @@
 #include <string>
 #include <vector>
 
-#include "../core/particles.hpp"
-#include "../core/scene.hpp"
-#include "../core/simulation.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
+#include "core/steppers/simulation.hpp"
 
 using namespace dpm;
 

@@ -16,9 +16,10 @@
 #include <initializer_list>
 #include <random>
 
-#include "../kernels/integrate.hpp"
-#include "../kernels/laws/hard_sphere.hpp"
-#include "../kernels/laws/soft_sphere.hpp"
+#include "kernels/common/integrate.hpp"
+#include "kernels/laws/hard_sphere.hpp"
+#include "kernels/laws/hard_sphere_prediction.hpp"
+#include "kernels/laws/soft_sphere.hpp"
 
 using namespace dpm;
 

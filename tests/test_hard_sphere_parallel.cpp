@@ -16,13 +16,14 @@
 #include <string>
 #include <vector>
 
-#include "../core/particles.hpp"
-#include "../core/scene.hpp"
-#include "../core/simulation.hpp"
-#include "../kernels/hard_sphere_regions.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
+#include "core/steppers/simulation.hpp"
 #include "determinism.hpp"
 #include "h5read.hpp"
 #include "helpers.hpp"
+#include "kernels/hard_sphere/region_processor.hpp"
+#include "kernels/hard_sphere/slab_cuts.hpp"
 #include "random_gas.hpp"
 
 using namespace dpm;

@@ -8,12 +8,18 @@
 #include <set>
 #include <vector>
 
-#include "core/backends.hpp"
-#include "kernels/contact_sweep.hpp"
-#include "kernels/hard_sphere_events.hpp"
-#include "kernels/integrate.hpp"
-#include "kernels/neighbor_list.hpp"
-#include "kernels/reduce.hpp"
+#include "core/steppers/backends.hpp"
+#include "kernels/common/integrate.hpp"
+#include "kernels/common/reduce.hpp"
+#include "kernels/hard_sphere/drift.hpp"
+#include "kernels/hard_sphere/neighbor_list.hpp"
+#include "kernels/hard_sphere/overlap_checks.hpp"
+#include "kernels/hard_sphere/prediction.hpp"
+#include "kernels/hard_sphere/records.hpp"
+#include "kernels/hard_sphere/serial_processor.hpp"
+#include "kernels/soft_sphere/contact_forces.hpp"
+#include "kernels/soft_sphere/contact_list.hpp"
+#include "kernels/soft_sphere/verlet_substep.hpp"
 
 using namespace dpm;
 
@@ -114,7 +120,7 @@ template <class Space, int D>
 struct Built {
   ParticleViews<Space, D> p;
   CellList<Space> cl;
-  NeighborList<Space, D> nl;
+  ContactList<Space, D> nl;
   CellGrid<D> grid;
   BoxGeometry box;
 };
@@ -128,7 +134,7 @@ Built<Space, D> build(const Cloud<D>& c, double skin, int capacity = 0) {
   for (int k = 0; k < 3; ++k) b.box.length[k] = k < D ? c.L[k] : 0.0;
   b.grid = make_cell_grid<D>(b.box.length, 2 * 0.75e-3 + skin);
   bin_particles<Space, D>(b.p.x, c.n(), b.grid, b.cl);
-  build_neighbor_list<Space, D>(b.p.x, b.p.radius, b.p.mass, c.n(), skin, b.box, b.grid, b.cl, b.nl);
+  build_contact_list<Space, D>(b.p.x, b.p.radius, b.p.mass, c.n(), skin, b.box, b.grid, b.cl, b.nl);
   return b;
 }
 
@@ -193,14 +199,14 @@ void check_binning_and_list() {
   INFO("most entries of a particle: " << most);
   CHECK(most >= 3);  // the short rows were exercised
   // a rebuild with the grown capacity, the same positions: the same list
-  build_neighbor_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid, small.cl,
-                                small.nl);
+  build_contact_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid, small.cl,
+                               small.nl);
   CHECK(same_ints(small.nl.partner, b.nl.partner, entries));
   CHECK(same_ints(small.nl.slot, b.nl.slot, entries));
   // and a third build, into the first build's arrays (a list keeps the
   // arrays of the one before it for the next build), the same again
-  build_neighbor_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid, small.cl,
-                                small.nl);
+  build_contact_list<Space, D>(small.p.x, small.p.radius, small.p.mass, c.n(), skin, small.box, small.grid, small.cl,
+                               small.nl);
   CHECK(same_ints(small.nl.offset, b.nl.offset, c.n() + 1));
   CHECK(same_ints(small.nl.partner, b.nl.partner, entries));
   CHECK(same_ints(small.nl.slot, b.nl.slot, entries));
@@ -647,7 +653,7 @@ TEST_CASE("half-list verlet sub-step equals full-list forces + kick + kick_drift
 
 TEST_CASE("list rebuilds carry each pair's history into the arrays of the list before", "[kernels]") {
   // A build writes the new list into the arrays of the list before the
-  // current one (NeighborList::spare) while it reads the current one's
+  // current one (ContactList::spare) while it reads the current one's
   // partners, slots and histories. Four builds in a row, the particles moved
   // between them so that the lists change shape: after each, the list holds
   // the brute-force partners, and every owned entry's history is the one its
@@ -697,7 +703,7 @@ TEST_CASE("list rebuilds carry each pair's history into the arrays of the list b
     }
     const int* spare = b.nl.spare.partner.data();
     bin_particles<Space, 2>(b.p.x, c.n(), b.grid, b.cl);
-    build_neighbor_list<Space, 2>(b.p.x, b.p.radius, b.p.mass, c.n(), skin, b.box, b.grid, b.cl, b.nl);
+    build_contact_list<Space, 2>(b.p.x, b.p.radius, b.p.mass, c.n(), skin, b.box, b.grid, b.cl, b.nl);
     reused += spare != nullptr && b.nl.partner.data() == spare ? 1 : 0;
     // the partners are the brute-force ones
     auto off = Kokkos::create_mirror_view_and_copy(Host(), b.nl.offset);

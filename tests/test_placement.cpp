@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/particles.hpp"
-#include "core/scene.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
 
 using namespace dpm;
 

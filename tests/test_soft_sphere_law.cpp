@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "../kernels/laws/soft_sphere.hpp"
+#include "kernels/laws/soft_sphere.hpp"
 
 using namespace dpm;
 

@@ -64,8 +64,8 @@
 //   (Re_w = 50).
 #include <math.h>
 
-#include "vec.hpp"
-#include "void_fraction.hpp"  // kPi
+#include "kernels/laws/vec.hpp"
+#include "kernels/laws/void_fraction.hpp"  // kPi
 
 namespace dpm {
 

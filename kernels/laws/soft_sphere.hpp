@@ -16,8 +16,8 @@
 // gives F_ba == -F_ab bit for bit (Newton's third law without atomics).
 #include <cmath>
 
-#include "soft_sphere_params.hpp"
-#include "vec.hpp"
+#include "kernels/laws/soft_sphere_params.hpp"
+#include "kernels/laws/vec.hpp"
 
 namespace dpm {
 

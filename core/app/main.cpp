@@ -1,0 +1,68 @@
+// dpm command-line interface: thin layer over core/runner.hpp.
+#include <CLI/CLI.hpp>
+#include <Kokkos_Core.hpp>
+#if defined(KOKKOS_ENABLE_OPENMP)
+#include <omp.h>
+#endif
+#include <cstdlib>
+#include <iostream>
+
+#include "core/app/commands.hpp"
+
+#ifndef DPM_DEFAULT_BACKEND
+#define DPM_DEFAULT_BACKEND "default"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"dpm: discrete particle model of gas-fluidised beds (CFD-DEM)"};
+  app.require_subcommand(1);
+  dpm::RunOptions o;
+  o.backend = DPM_DEFAULT_BACKEND;
+  int threads = 0;
+  bool name_only = false;
+  auto add_common = [&](CLI::App* c) {
+    c->add_option("scene", o.scene_file, "scene file (TOML, see docs/scenes.md)")->required();
+    c->add_option("--set", o.overrides, "override a scene key: key.path=value (repeatable)")->take_all();
+    c->add_option("--backend", o.backend, "Kokkos backend: default or serial");
+    c->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
+  };
+  CLI::App* run = app.add_subcommand("run", "run a scene and write OUT/<name>.h5 and .xdmf");
+  add_common(run);
+  run->add_option("--out", o.out_dir, "output folder (default: out)");
+  run->add_flag("--quiet,-q", o.quiet, "no progress output and no summary");
+  CLI::App* check = app.add_subcommand("check", "validate a scene and print its derived quantities");
+  add_common(check);
+  check->add_flag("--name-only", name_only, "print only the scene name");
+  CLI::App* info = app.add_subcommand("info", "print version, backends, threads and precision");
+  info->add_option("--threads", threads, "OpenMP threads");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  // The serial backend runs its kernels on one thread; Kokkos still uses
+  // its default host space (OpenMP) for host allocations and copies, whose
+  // idle threads would then spin on the other cores: one thread for those
+  // too, unless --threads says otherwise.
+  if (o.backend == "serial" && threads == 0) threads = 1;
+  // The OpenMP runtime has read OMP_NUM_THREADS when the program was loaded:
+  // set the count through the API before Kokkos starts its threads.
+  if (threads > 0) {
+    setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+#if defined(KOKKOS_ENABLE_OPENMP)
+    omp_set_num_threads(threads);
+#endif
+  }
+  if (!getenv("OMP_PROC_BIND")) setenv("OMP_PROC_BIND", "false", 0);
+  int kargc = 1;
+  Kokkos::initialize(kargc, argv);
+  int code = 0;
+  {
+    if (*run) code = dpm::run_command(o, std::cout, std::cerr);
+    else if (*check) code = dpm::check_command(o, name_only, std::cout, std::cerr);
+    else code = dpm::info_command(std::cout, o.backend);
+  }
+  Kokkos::finalize();
+  return code;
+}

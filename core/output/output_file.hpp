@@ -1,0 +1,94 @@
+#pragma once
+// HDF5 output (+ XDMF for ParaView) and the snapshot reader used by
+// placement kind = "file".
+//
+// Layout of OUT/<name>.h5 (format "dpm-1"):
+//   /                      attributes: format, dpm_version, git_hash, scene_name,
+//                          scene_text, kokkos_backend, threads, dimension, domain,
+//                          particle_count
+//   /species/name, /species/density          one entry per species
+//   /snapshots/count       number of snapshots written (read this first)
+//   /snapshots/time, /snapshots/step         [capacity]
+//   /particles/position    [capacity, N, D]   m
+//   /particles/velocity    [capacity, N, D]   m/s
+//   /particles/angular_velocity [capacity, N, 1 (2-D) or 3]  1/s
+//   /particles/radius      [capacity, N]      m
+//   /particles/species     [capacity, N]      index into /species/name
+//   /particles/id          [capacity, N]      stable particle id
+//   /series/count          number of time-series rows written
+//   /series/<column>       [capacity]         see docs/output.md
+//   /gas/...               scenes with an enabled [gas]: grid geometry and
+//                          flags, and per snapshot void_fraction, pressure,
+//                          u, v and cell_velocity (docs/output.md)
+// Every dataset is allocated in full when the file is created and all
+// metadata is flushed then; a snapshot is raw data written in place followed
+// by the count, then a flush. So a snapshot that was reported as written
+// survives a kill -9 of the run: nothing written later touches the file's
+// structure.
+#include <hdf5.h>
+
+#include <string>
+#include <vector>
+
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
+
+namespace dpm {
+
+class GasSolver;
+
+struct RunInfo {
+  std::string version;
+  std::string git_hash;
+  std::string backend;
+  int threads = 1;
+};
+
+struct SnapshotData {
+  int dimension = 2;
+  double time = 0.0;
+  std::vector<double> position, velocity, angular_velocity, radius;
+  std::vector<int> species, id;
+  long count() const { return static_cast<long>(radius.size()); }
+};
+
+class OutputFile {
+ public:
+  OutputFile(const std::string& dir, const Scene& scene, const RunInfo& info, long particle_count,
+             const std::vector<std::string>& series_columns);
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+
+  // Writes a snapshot (and the pending time-series rows), then flushes.
+  // `gas` is the gas phase of a scene with [gas] (nullptr in a dry scene).
+  void write_snapshot(double time, long step, const HostParticles& p, const GasSolver* gas = nullptr);
+  void append_series(const std::vector<double>& row);
+  void flush_series();
+  long snapshots_written() const { return snapshots_; }
+  long snapshot_capacity() const { return snap_cap_; }
+  const std::string& path() const { return path_; }
+  const std::string& xdmf_path() const { return xdmf_path_; }
+
+ private:
+  void write_xdmf() const;
+  void write_gas(const GasSolver& gas);
+  std::string path_, xdmf_path_, h5_name_;
+  bool gas_ = false;
+  int gnx_ = 0, gny_ = 0;
+  double gdx_ = 0.0, gdy_ = 0.0;
+  hid_t file_ = -1;
+  int dim_ = 2;
+  long n_ = 0;
+  long snap_cap_ = 0, snapshots_ = 0;
+  long series_cap_ = 0, series_rows_ = 0;
+  std::vector<std::string> series_columns_;
+  std::vector<std::vector<double>> pending_;
+  std::vector<double> snap_times_;
+};
+
+// Reads snapshot `index` (-1: the last written) of `file`, keeping only the
+// particles of species `species_name`. Throws SceneError on any problem.
+SnapshotData read_snapshot(const std::string& file, long index, const std::string& species_name, int dimension);
+
+}  // namespace dpm

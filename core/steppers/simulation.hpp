@@ -1,0 +1,106 @@
+#pragma once
+// The stepper behind `dpm run`: composes the enabled stages into a time step
+// DT (DESIGN §2). Host code sees this type-erased interface; the Kokkos
+// implementation is templated on execution space and dimension
+// (core/soft_sphere_stepper.hpp) and instantiated once per combination.
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/common/errors.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
+
+namespace dpm {
+
+class GasSolver;
+
+struct Ledger {
+  double time = 0;
+  double kinetic = 0, rotational = 0, potential = 0, elastic = 0, dissipated = 0, total = 0;
+  double pair_contacts = 0, wall_contacts = 0, max_overlap = 0;
+  long list_rebuilds = 0;
+  long iterations = 0;  // discrete-gradient fixed-point iterations so far (0 for the other integrators)
+  // hard-sphere model (0 for the soft-sphere model): cumulative counts since t = 0
+  long collisions = 0, wall_collisions = 0;                 // particle-particle and particle-wall collisions processed
+  long sliding_collisions = 0, sticking_collisions = 0;     // eqs 2.21-2.22, pairs and walls together
+  long elastic_collisions = 0;                              // normal impact velocity below MINCO (e = 1 used)
+  double dissipated_normal = 0, dissipated_tangential = 0;  // J, eqs 2.27-2.29 (dissipated = their sum)
+  long step_collisions = 0;                                 // collisions (pairs + walls) in the last step DT
+  long step_max_per_particle = 0;                           // most collisions of one particle in the last step DT
+  // parallel hard-sphere processor (0 with the serial one)
+  // hard sphere, parallel processor (kernels/hard_sphere_regions.hpp), last step DT and cumulative:
+  long step_segments = 0, step_border_events = 0, step_undone = 0;  // segments, serial border events, undone events
+  long segments = 0, border_events = 0, undone = 0;
+  long rollbacks = 0;               // steps redone by the serial reference (collision limit), cumulative
+  int regions = 0, threads = 0;     // slabs and threads of the last step
+  std::vector<double> region_cuts;  // the last step's slab borders along x, m (empty: equal widths)
+  // particle-gas coupling (0 in dry scenes)
+  double from_gas = 0;  // E_drag of eq 4.11: work of the gas forces on the particles since t = 0, J (total = eq 4.12)
+  long clipped_cells = 0;        // gas cells raised to gas.void_fraction_floor in the last deposit
+  double min_void_fraction = 1;  // smallest deposited void fraction of a cell in the last deposit
+  std::vector<double>
+      probe_values;  // [[probes]] in scene order (also in gas-only scenes): pressure, Pa, or bubble diameter, m
+};
+
+// Hard sphere: how the run's collisions spread over the particles (the run
+// summary's "collisions by particle"). Where particles rest on each other
+// (a static zone, thesis ch. 4 §1) a few of them collide at very high rates
+// and take most of the event time.
+struct CollisionSpread {
+  long particles = 0;    // particles in the scene
+  long collided = 0;     // particles with at least one collision
+  long total = 0;        // collisions summed over the particles (a pair counts for both, a wall for one)
+  long top = 0;          // the busiest 1 % of the particles (at least 1) ...
+  double top_share = 0;  // ... and their share of `total`
+  long busiest_id = -1;  // the busiest particle (its id), its collisions, its position now
+  long busiest = 0;
+  std::vector<double> busiest_position;
+};
+
+struct StageStat {
+  long calls = 0;
+  double seconds = 0.0;
+};
+
+class Simulation {
+ public:
+  virtual ~Simulation() = default;
+  virtual void advance() = 0;  // one time step DT
+  virtual double time() const = 0;
+  virtual long step() const = 0;
+  // Energy ledger (eqs 4.8-4.10 + elastic + dissipated); throws
+  // NumericalError when the state is invalid (NaN, excessive overlap).
+  virtual Ledger ledger() = 0;
+  virtual HostParticles snapshot() const = 0;
+  virtual const std::map<std::string, StageStat>& stages() const = 0;
+  virtual long particle_count() const = 0;
+  virtual long substeps_done() const = 0;
+  // hard sphere: collisions processed so far (pairs + walls), 0 for soft spheres
+  virtual long events_done() const { return 0; }
+  // hard sphere: the collisions per particle since t = 0 (empty for soft spheres)
+  virtual CollisionSpread collision_spread() const { return {}; }
+  virtual std::size_t bytes() const = 0;  // device memory held by the state and lists
+  virtual std::string backend() const = 0;
+  // The hard-sphere event processor that runs ("serial" or "parallel",
+  // hard_sphere.processor; "" for the soft-sphere model).
+  virtual std::string event_processor() const { return ""; }
+  // The gas phase, or nullptr in a dry scene (which never builds one).
+  virtual const GasSolver* gas() const { return nullptr; }
+};
+
+// Backends compiled into this build: "default" (Kokkos' default execution
+// space: OpenMP here, CUDA for GPU builds) and "serial" when Kokkos has it.
+std::vector<std::string> available_backends();
+std::string backend_description(const std::string& backend);
+int backend_concurrency(const std::string& backend);
+
+std::unique_ptr<Simulation> make_simulation(const Scene& scene, const HostParticles& particles,
+                                            const std::string& backend = "default");
+
+// Memory the run will hold, estimated before it starts (dpm check).
+std::size_t estimate_bytes(const Scene& scene);
+
+}  // namespace dpm

@@ -1,0 +1,65 @@
+#pragma once
+// The lift forces and the rotational drag of the riser model (thesis ch. 7
+// §2.2) on every particle. Label family: dpm::coupling.
+#include <Kokkos_Core.hpp>
+
+#include "kernels/common/particle_views.hpp"
+#include "kernels/coupling/fields.hpp"
+#include "kernels/coupling/grid.hpp"
+#include "kernels/laws/lift.hpp"
+
+namespace dpm {
+// The lift effects of ch. 7 §2.2 (kernels/laws/lift.hpp), each only when
+// the scene switches it on: Saffman (shear) lift with the gas vorticity
+// (eq 7.5), Magnus (rotation) lift with the spin relative to the gas (eqs
+// 7.6-7.7), both added to fext, and the rotational drag torque (eq 7.8) into
+// text. The slip, rho_g and the vorticity are interpolated to the particle
+// (vorticity from the grid nodes). The thesis spreads only the drag onto the
+// gas (eq 3.11); these forces have no reaction there.
+struct LiftLaws {
+  bool saffman = false, magnus = false, torque = false;
+  double viscosity = 1.8e-5;
+  bool any() const { return saffman || magnus || torque; }
+};
+template <class Space, int D>
+void gas_lift(const ParticleViews<Space, D>& p, const CouplingGrid& g, const LiftLaws& laws, const GasFields<Space>& f,
+              const Kokkos::View<double* [D], typename Space::memory_space>& fext,
+              const Kokkos::View<double * [SpinDim<D>::value], typename Space::memory_space>& text) {
+  constexpr int R = SpinDim<D>::value;
+  auto x = p.x;
+  auto vel = p.v;
+  auto spin = p.w;
+  auto rad = p.radius;
+  auto rho = f.rho;
+  auto u = f.u;
+  auto v = f.v;
+  auto curl = f.curl;
+  const CouplingGrid G = g;
+  const LiftLaws L = laws;
+  Kokkos::parallel_for(
+      "dpm::coupling::lift", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long ii) {
+        const int a = static_cast<int>(ii);
+        const double px = x(a, 0), py = x(a, 1), d = 2.0 * rad(a);
+        const double ra = interpolate(G.cell_weights(px, py), [&](int i, int j) { return rho(G.cell(i, j)); });
+        Vec<D> slip;
+        slip[0] = interpolate(G.u_weights(px, py), [&](int i, int j) { return u(G.uface(i, j)); }) - vel(a, 0);
+        slip[1] = interpolate(G.v_weights(px, py), [&](int i, int j) { return v(G.vface(i, j)); }) - vel(a, 1);
+        if (D == 3) slip[D - 1] = -vel(a, D - 1);
+        const double wz = interpolate(G.node_weights(px, py), [&](int i, int j) { return curl(G.node(i, j)); });
+        Spin<D> wg = Spin<D>::zero();  // the 2-D gas vorticity is along z
+        wg[R - 1] = wz;
+        Spin<D> wp;
+        for (int k = 0; k < R; ++k) wp[k] = spin(a, k);
+        const Spin<D> wr = relative_spin(wp, wg);
+        Vec<D> F = Vec<D>::zero();
+        if (L.saffman) F = F + saffman_lift_force<D>(slip, wg, d, ra, L.viscosity);
+        if (L.magnus) F = F + magnus_lift_force<D>(slip, wr, d, ra, L.viscosity);
+        for (int k = 0; k < D; ++k) fext(a, k) += F[k];
+        if (L.torque) {  // text exists only then
+          const Spin<D> T = rotational_drag_torque(wr, d, ra, L.viscosity);
+          for (int k = 0; k < R; ++k) text(a, k) = T[k];
+        }
+      });
+}
+
+}  // namespace dpm

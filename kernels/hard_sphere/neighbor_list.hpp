@@ -1,0 +1,230 @@
+#pragma once
+// The hard-sphere neighbour list (thesis ch. 2 §2.4, Figs 2.7 and 6.1):
+// particle j is in i's list when |x_j,k - x_i,k| < D_nblist (R_i + R_j) / 2
+// on every axis at the build, i.e. in the square (cube) of side D_nblist
+// times the pair's mean diameter. For one size this is the thesis' square of
+// D_nblist D_p; for a mixture each pair kind gets its own cut-off (the two
+// cut-offs of Fig 6.1 for a binary mixture). The list is symmetric and
+// stored in CSR form. A pair outside the list cannot touch before some
+// particle has moved, on some axis, by half the list margin
+// (D_nblist / 2 - 1)(R_i + R_j), which is what the stepper tracks
+// (core/steppers/hard_sphere_stepper.hpp). Label family: dpm::hard_sphere.
+#include <Kokkos_Core.hpp>
+
+#include <algorithm>
+
+#include "kernels/common/binning.hpp"
+#include "kernels/common/host_device.hpp"
+#include "kernels/common/particle_views.hpp"
+
+namespace dpm {
+template <class Space, int D>
+struct HardSphereList {
+  using mem = typename Space::memory_space;
+  Kokkos::View<int*, mem> offset;               // [N + 1]
+  Kokkos::View<int*, mem> partner;              // particle indices, ascending per particle
+  Kokkos::View<double* [D], mem> x_build;       // positions at the build
+  Kokkos::View<int*, mem> counts;               // [N], entries per particle (scratch of the build)
+  Kokkos::View<int*, mem> scratch;              // [N * capacity], the build's entries before sorting
+  Kokkos::View<double * [D + 1], mem> cell_xr;  // [N], positions and radii in the cell list's order (build scratch)
+  int capacity = 16;                            // entries per particle in `scratch`; grows when a build needs more
+  std::size_t bytes() const {
+    return (offset.span() + partner.span() + counts.span() + scratch.span()) * sizeof(int) +
+           (x_build.span() + cell_xr.span()) * sizeof(double);
+  }
+};
+
+// ---- neighbour list ------------------------------------------------------
+
+// Calls f(j) for every j != i inside i's neighbour square: |x_j,k - x_i,k| <
+// half_side (R_i + R_j) on every axis. Fixed order (stencil cells in index
+// order, ascending index inside a cell); the cells must be at least
+// half_side * 2 R_max wide.
+DPM_HOST_DEVICE_CALLBACK
+template <int D, class XView, class RView, class CellStart, class Sorted, class F>
+KOKKOS_INLINE_FUNCTION void for_each_in_square(const int i, const XView& x, const RView& r, const double half_side,
+                                               const CellGrid<D>& grid, const CellStart& cell_start,
+                                               const Sorted& sorted, F&& f) {
+  const int cx = grid.coord(x(i, 0), 0), cy = grid.coord(x(i, 1), 1), cz = D == 3 ? grid.coord(x(i, D - 1), 2) : 0;
+  const int z0 = D == 3 ? (cz > 0 ? cz - 1 : 0) : 0;
+  const int z1 = D == 3 ? (cz + 1 < grid.n[2] ? cz + 1 : cz) : 0;
+  for (int l = z0; l <= z1; ++l)
+    for (int jy = (cy > 0 ? cy - 1 : 0); jy <= (cy + 1 < grid.n[1] ? cy + 1 : cy); ++jy)
+      for (int jx = (cx > 0 ? cx - 1 : 0); jx <= (cx + 1 < grid.n[0] ? cx + 1 : cx); ++jx) {
+        const int c = grid.index(jx, jy, l);
+        for (int q = cell_start(c); q < cell_start(c + 1); ++q) {
+          const int j = sorted(q);
+          if (j == i) continue;
+          const double h = half_side * (r(i) + r(j));
+          bool in = true;
+          for (int k = 0; k < D; ++k) {
+            const double d = x(j, k) - x(i, k);
+            if (!(d < h && -d < h)) in = false;
+          }
+          if (in) f(j);
+        }
+      }
+}
+
+// Calls g(q, j) for every particle j = sorted(q) != i in the block of cells that the square
+// of half side half_side (R_i + r_max) around x_i covers (r_max: the largest
+// radius; the reach is widened by a relative 1e-9 so that no rounding of
+// x_i -/+ reach drops a cell), for cells of any width, in the order of the
+// 3^D stencil (z, then y, then x, ascending index inside a cell). The cells
+// of one row (consecutive x) are one contiguous range of `sorted`, so a row
+// costs one loop whatever the cell width. With cells 2/3 as wide as the
+// reach H = half_side 2 R_max (one size), the block spans about 2.67 H per
+// axis instead of the 3 H of the stencil of cells H wide.
+template <int D, class XView, class RView, class CellStart, class Sorted, class G>
+KOKKOS_INLINE_FUNCTION void for_each_in_block(const int i, const XView& x, const RView& r, const double half_side,
+                                              const double r_max, const CellGrid<D>& grid, const CellStart& cell_start,
+                                              const Sorted& sorted, G&& g) {
+  const double reach = half_side * (r(i) + r_max) * (1.0 + 1e-9);
+  int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  for (int k = 0; k < D; ++k) {
+    lo[k] = grid.coord(x(i, k) - reach, k);
+    hi[k] = grid.coord(x(i, k) + reach, k);
+  }
+  for (int l = lo[2]; l <= hi[2]; ++l)
+    for (int jy = lo[1]; jy <= hi[1]; ++jy) {
+      const int q1 = cell_start(grid.index(hi[0], jy, l) + 1);
+      for (int q = cell_start(grid.index(lo[0], jy, l)); q < q1; ++q) {
+        const int j = sorted(q);
+        if (j != i) g(q, j);
+      }
+    }
+}
+
+// |x_j,k - x_i,k| < half_side (R_i + R_j) on every axis (without branches).
+template <int D, class XView, class RView>
+KOKKOS_INLINE_FUNCTION bool in_square(const int i, const int j, const XView& x, const RView& r,
+                                      const double half_side) {
+  const double h = half_side * (r(i) + r(j));
+  bool in = true;
+  for (int k = 0; k < D; ++k) {
+    const double d = x(j, k) - x(i, k);
+    in = in & (d < h) & (-d < h);
+  }
+  return in;
+}
+
+// The same set as for_each_in_square, for cells of any width (see
+// for_each_in_block).
+template <int D, class XView, class RView, class CellStart, class Sorted, class F>
+KOKKOS_INLINE_FUNCTION void for_each_near(const int i, const XView& x, const RView& r, const double half_side,
+                                          const double r_max, const CellGrid<D>& grid, const CellStart& cell_start,
+                                          const Sorted& sorted, F&& f) {
+  for_each_in_block<D>(i, x, r, half_side, r_max, grid, cell_start, sorted, [&](int, int j) {
+    if (in_square<D>(i, j, x, r, half_side)) f(j);
+  });
+}
+
+// Builds the list; `half_side` = D_nblist / 2 (the square's half side in
+// units of R_i + R_j), r_max the largest radius; any cell width (2/3 of the
+// reach is fastest here). One search per particle: its entries go
+// (without branches) to a scratch row of nl.capacity entries, which the
+// fill pass then sorts into the CSR list; a particle with capacity entries or
+// more is searched again by the fill pass, and the capacity grows for the
+// next build. Entries of each particle are sorted by index (insertion sort:
+// a list holds tens of entries), so the list depends neither on the cell size
+// nor on the capacity.
+template <class Space, int D, class XView, class RView>
+void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_side, double r_max,
+                            const CellGrid<D>& grid, const CellList<Space>& cl, HardSphereList<Space, D>& nl) {
+  using mem = typename Space::memory_space;
+  if (nl.offset.extent(0) != static_cast<size_t>(n + 1)) {
+    nl.offset = Kokkos::View<int*, mem>("dpm::hard_sphere::offset", n + 1);
+    nl.x_build = Kokkos::View<double* [D], mem>("dpm::hard_sphere::x_build", n);
+    nl.counts = Kokkos::View<int*, mem>("dpm::hard_sphere::counts", n);
+    nl.scratch = Kokkos::View<int*, mem>();
+  }
+  if (nl.scratch.extent(0) != static_cast<size_t>(n) * nl.capacity)
+    nl.scratch = Kokkos::View<int*, mem>("dpm::hard_sphere::list_scratch", static_cast<size_t>(n) * nl.capacity);
+  auto offset = nl.offset;
+  auto cell_start = cl.cell_start;
+  auto sorted = cl.sorted;
+  auto scratch = nl.scratch;
+  auto counts = nl.counts;
+  const int cap = nl.capacity;
+  // positions and radii in cell order: the search reads its candidates in
+  // sequence instead of by index
+  copy_in_cell_order<Space, D>(x, r, n, cl, nl.cell_xr);
+  const Rows<const double, D + 1> xr(nl.cell_xr);
+  Kokkos::parallel_for(
+      "dpm::hard_sphere::list_search", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
+        const int i = static_cast<int>(ii);
+        const long row = ii * cap;
+        double xi[D];
+        for (int k = 0; k < D; ++k) xi[k] = x(i, k);
+        const double ri = r(i);
+        int cnt = 0;
+        for_each_in_block<D>(i, x, r, half_side, r_max, grid, cell_start, sorted, [&](int q, int j) {
+          // in_square(i, j) from the cell-ordered copy
+          const double h = half_side * (ri + xr(q, D));
+          bool in = true;
+          for (int k = 0; k < D; ++k) {
+            const double d = xr(q, k) - xi[k];
+            in = in & (d < h) & (-d < h);
+          }
+          scratch(row + (cnt < cap ? cnt : cap - 1)) = j;  // kept when inside
+          cnt += in ? 1 : 0;
+        });
+        counts(i) = cnt;
+      });
+  int most = 0;
+  Kokkos::parallel_reduce(
+      "dpm::hard_sphere::list_most", Kokkos::RangePolicy<Space>(0, n),
+      KOKKOS_LAMBDA(const long i, int& m) {
+        if (counts(i) > m) m = counts(i);
+      },
+      Kokkos::Max<int>(most));
+  Kokkos::parallel_scan(
+      "dpm::hard_sphere::list_offsets", Kokkos::RangePolicy<Space>(0, n + 1),
+      KOKKOS_LAMBDA(const long i, int& acc, const bool final) {
+        const int c = i < n ? counts(i) : 0;
+        if (final) offset(i) = acc;
+        acc += c;
+      });
+  int total = 0;
+  Kokkos::deep_copy(total, Kokkos::subview(offset, n));
+  if (nl.partner.extent(0) < static_cast<size_t>(total) || nl.partner.extent(0) > 2 * static_cast<size_t>(total) + 64)
+    nl.partner = Kokkos::View<int*, mem>("dpm::hard_sphere::partner", total + total / 8 + 16);
+  auto partner = nl.partner;
+  auto x_build = nl.x_build;
+  Kokkos::parallel_for(
+      "dpm::hard_sphere::list_fill", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
+        const int i = static_cast<int>(ii);
+        const int lo = offset(i), cnt = offset(i + 1) - lo;
+        int e = lo;
+        auto insert = [&](int j) {  // insertion in ascending order
+          int b = e - 1;
+          while (b >= lo && partner(b) > j) {
+            partner(b + 1) = partner(b);
+            --b;
+          }
+          partner(b + 1) = j;
+          ++e;
+        };
+        if (cnt < cap) {  // (at cnt == cap the last slot may hold a candidate outside the square)
+          // the entries are distinct: each goes to its rank (branch-free,
+          // vectorisable; cheaper than insertion for tens of entries)
+          const int* row = &scratch(ii * cap);
+          for (int q = 0; q < cnt; ++q) {
+            const int j = row[q];
+            int rank = 0;
+            for (int u = 0; u < cnt; ++u) rank += row[u] < j ? 1 : 0;
+            partner(lo + rank) = j;
+          }
+        } else for_each_near<D>(i, x, r, half_side, r_max, grid, cell_start, sorted, insert);
+        for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
+      });
+  // the next build keeps all in its scratch, unless a few particles have
+  // far more entries than the others (a size mixture): those are searched
+  // twice rather than every particle given their room
+  if (most >= cap) {
+    const long mean = n > 0 ? (total + n - 1) / n : 0;
+    nl.capacity = static_cast<int>(std::max<long>(cap, std::min<long>(most + most / 4 + 4, 3 * mean + 16)));
+  }
+}
+
+}  // namespace dpm

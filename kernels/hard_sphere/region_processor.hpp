@@ -1,0 +1,470 @@
+#pragma once
+// Cell-parallel hard-sphere event processor (issue 3 item 4): fixed regions
+// of the domain process their own events concurrently; events whose
+// neighbourhood crosses a region border are conflicts, serialised; events
+// processed too far ahead are rolled back. The result is bitwise the serial
+// reference's (SerialEventProcessor, kernels/hard_sphere_events.hpp), which
+// stays in the code as the oracle. Scene key hard_sphere.processor =
+// "parallel", hard_sphere.regions = K. Label family: dpm::hard_sphere::regions.
+//
+// Regions and borders
+// -------------------
+// At the start of each step DT the domain is cut into K slabs along x
+// (hard_sphere.regions, default 2; the threads take the slabs in turn, so
+// any number of slabs runs on any number of threads, and the counters of
+// the series do not depend on the thread count). The cuts
+// (hard_sphere.region_cuts) are at equal widths, or, by default, where
+// each slab held an equal share of the last step's collisions
+// (balanced_slab_cuts below): the concurrent phase lasts as long as its
+// busiest slab, and collisions gather where particles rest on each other
+// (a static zone at one wall of the bubble-injection bed holds 12-22 % of
+// them). The cuts depend only on the state and the counts of the last
+// step, never on timing, and any cuts give the serial result. A particle is
+// a *border* particle when one of its neighbour-list partners lies in
+// another slab, otherwise it is *interior* to its slab. Then:
+//  - an interior particle's list partners all lie in its own slab, so an
+//    event of two interior particles (or of one with a wall) reads and
+//    writes only that slab's particles: an *interior event*;
+//  - any event that involves a border particle is a *border event*.
+// Each slab keeps a search structure (Slab::search, a KeyCalendar,
+// kernels/hard_sphere_events.hpp; "tree" below) over its interior
+// particles' stored events; one more holds the border particles. The key
+// order is the serial one, (time, low index, high index), and each particle
+// stores the exact minimum of its candidates, as in the serial processor.
+//
+// A step is a sequence of segments; one segment is:
+//  1. B = the earliest event stored by any border particle.
+//  2. [concurrent, one thread per slab] each slab processes its interior
+//     events in key order while key < B. When its next event is a border
+//     event (an interior particle whose earliest event is with a border
+//     particle: such events are created by the slab's own events), the slab
+//     stops and publishes that key; the earliest published key is H. A slab
+//     whose next key exceeds the H published so far stops as well (an
+//     atomic read; this only saves work). Every change a slab makes (the
+//     state of the two particles, the stored events of their partners, the
+//     counters) is logged.
+//  3. [one thread] each slab's events with key > H are undone from its
+//     log (rare: H is usually not below B).
+//  4. [the same thread] while the globally earliest stored event is a
+//     border event, it is processed (the serial code path, all trees
+//     updated). Then the next segment starts; the step ends when no event
+//     within DT is left. A segment costs two team barriers (SpinBarrier).
+//
+// Why the result is the serial one, bit for bit
+// ---------------------------------------------
+// In phase 2 border particles do not change state (only border events
+// change them) and a slab's interior events read only its own particles, so
+// the slabs are independent: their events commute with each other's, and
+// each slab's sequence is the one the serial processor would take on that
+// slab as long as no border event comes first. After phase 3 every slab has
+// processed exactly its interior events with key < min(B, H), where H is
+// the earliest border event any slab's own events created: a slab that
+// reached H first stopped there, and a slab that ran past it has undone
+// what lies beyond. That set does not depend on thread timing (a slab stops
+// early by the atomic read only beyond a published key >= H). In the
+// serial order these events all come before any border event (B is the
+// earliest stored, H the earliest created one), so the state equals the
+// serial state after some set of events that is closed under the serial
+// order within each slab. Phase 4 processes a border event only when it is
+// the earliest event of the whole system, i.e. exactly where the serial
+// processor takes it: every event with a smaller key, in any slab, has been
+// processed, and no new event with a smaller key can appear (new events are
+// never earlier than the event that creates them). Predictions and the
+// collision law are pure functions of the stored states of two particles
+// (DESIGN §3; the hard-sphere code is compiled without floating-point
+// contraction, core/CMakeLists.txt), so each event has the serial outcome.
+// Progress: the globally earliest event is either a border event (phase 4)
+// or an interior event below B and below every published key, which its
+// slab processes in the next phase 2.
+//
+// Dissipated energies are booked per particle (the event's lower index) in
+// that particle's event order, which is the same in both processors, and
+// summed in fixed blocks by the stepper; the integer counters are summed per
+// slab. The collision limit (hard_sphere.max_collisions_per_particle) ends
+// the processor with `limit` set; the stepper then redoes the step with the
+// serial reference, so that the failure names the particle the serial
+// processor names.
+//
+// Cost: O(N) per step for the slabs and trees (concurrent), a log entry per
+// changed particle per event, two team barriers per segment. The serial part is
+// the border events: a fraction of about 2 K (list square) / width of all
+// events; the measured figures are in docs/performance.md.
+#include <Kokkos_Core.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <vector>
+
+#include "kernels/hard_sphere/event_core.hpp"
+#include "kernels/hard_sphere/key_calendar.hpp"
+#include "kernels/hard_sphere/spin_barrier.hpp"
+
+namespace dpm {
+
+struct RegionStats {
+  bool limit = false;  // a particle exceeded the collision limit: redo the step serially
+  int regions = 0, threads = 0;
+  long segments = 0;       // concurrent phases run
+  long border_events = 0;  // events processed by the serial phase
+  long undone = 0;         // events undone
+};
+
+// Host views and records (as for SerialEventProcessor); Exec is the host
+// execution space whose threads run the slabs.
+template <class Exec, int D, class WV, class SV, class IV, class DV>
+class RegionEventProcessor {
+  static constexpr int R = SpinDim<D>::value;
+  using Core = EventCore<D, WV, SV, IV, DV>;
+  using Record = HardSphereRecord<D>;
+
+ public:
+  using Inputs = PredictInputs<D, IV>;
+
+  struct Slab;
+  // The processor's buffers, kept from step to step by the stepper (no
+  // allocation, no page faults per step): the slabs (trees, logs) and the
+  // per-particle slab, border flag, leaf and collision count.
+  struct Buffers {
+    std::vector<Slab> slabs;
+    Slab border;
+    std::vector<int> region, leaf;
+    std::vector<char> is_border;
+    std::vector<long> count;
+  };
+
+  RegionEventProcessor(Inputs in, WV w, SV mass, IV species, const std::vector<HardSphereParams>& pair,
+                       const std::vector<HardSphereParams>& wall, int species_count, DV diss, Buffers& buffers)
+      : core_(in, w, mass, species, pair, wall, species_count, diss), in_(in), w_(w), diss_(diss),
+        slabs_(buffers.slabs), border_slab_(buffers.border), region_(buffers.region), leaf_(buffers.leaf),
+        border_(buffers.is_border), count_(buffers.count) {}
+
+  // Processes every event of the step [0, horizon]; the records hold the
+  // first predictions. `regions`: the number of slabs (at least 1);
+  // `cuts`: the regions - 1 slab borders along x, ascending
+  // (balanced_slab_cuts), or none for slabs of equal width.
+  RegionStats run(long max_per_particle, int regions, CollisionTally& tally, const std::vector<double>& cuts = {}) {
+    const long n = in_.n;
+    max_per_particle_ = max_per_particle;
+    using Policy = Kokkos::TeamPolicy<Exec>;
+    using Member = typename Policy::member_type;
+    int T = Exec().concurrency();
+    {
+      const Policy probe(1, 1);
+      const int tmax = probe.team_size_max([](const Member&) {}, Kokkos::ParallelForTag());
+      if (T > tmax) T = tmax;
+      if (T < 1) T = 1;
+    }
+    const int K = regions > 0 ? regions : 1;
+    log_ = K > 1;  // one slab: nothing stops it early, nothing is undone
+    slabs_.resize(static_cast<size_t>(K));
+    for (Slab& sl : slabs_) sl.reset(this);
+    border_slab_.reset(this);
+    serial_search_.owner = this;
+    region_.resize(static_cast<size_t>(n));
+    border_.resize(static_cast<size_t>(n));
+    leaf_.resize(static_cast<size_t>(n));
+    count_.assign(static_cast<size_t>(n), 0);
+    stats_ = RegionStats();
+    stats_.regions = K;
+    stats_.threads = T;
+    abort_.store(false);
+    done_ = false;
+    const double width = in_.length[0];
+    const bool by_cuts = K > 1 && cuts.size() == static_cast<size_t>(K - 1);
+
+    SpinBarrier barrier(T);
+    Kokkos::parallel_for("dpm::hard_sphere::regions::run", Policy(1, T), [&](const Member& m) {
+      const int rank = m.team_rank(), size = m.team_size();
+      const long chunk = (n + size - 1) / size, i0 = rank * chunk, i1 = i0 + chunk < n ? i0 + chunk : n;
+      if (by_cuts)
+        for (long i = i0; i < i1; ++i) {
+          const double xi = in_.rec[i].x[0];
+          int r = 0;
+          while (r < K - 1 && !(xi < cuts[static_cast<size_t>(r)])) ++r;
+          region_[i] = r;
+        }
+      else
+        for (long i = i0; i < i1; ++i) {
+          const int r = static_cast<int>(std::floor(in_.rec[i].x[0] / width * K));
+          region_[i] = r < 0 ? 0 : r >= K ? K - 1 : r;
+        }
+      barrier.wait();
+      for (long i = i0; i < i1; ++i) {
+        char b = 0;
+        for (int e = in_.offset(i); e < in_.offset(i + 1) && !b; ++e)
+          if (region_[in_.partner(e)] != region_[i]) b = 1;
+        border_[i] = b;
+      }
+      barrier.wait();
+      for (int r = rank; r < K; r += size) {
+        Slab& s = slabs_[r];
+        for (long i = 0; i < n; ++i)
+          if (region_[i] == r && !border_[i]) s.members.push_back(static_cast<int>(i));
+        build(s);
+      }
+      if (rank == 0) {
+        for (long i = 0; i < n; ++i)
+          if (border_[i]) border_slab_.members.push_back(static_cast<int>(i));
+        build(border_slab_);
+        start_segment();
+      }
+      barrier.wait();
+      // two barriers per segment: the slabs run concurrently, then one
+      // thread undoes, processes the border events and sets up the next
+      for (;;) {
+        for (int r = rank; r < K; r += size) run_slab(slabs_[r]);
+        barrier.wait();
+        if (rank == 0) {
+          for (Slab& s : slabs_) undo_beyond(s, stop_key_);
+          serial_phase();
+          if (!done_) start_segment();
+        }
+        barrier.wait();
+        if (done_) break;
+      }
+    });
+    Kokkos::fence();
+
+    long events = 0, mx = 0;
+    auto add = [&](const CollisionTally& t) {
+      tally.pair += t.pair;
+      tally.wall += t.wall;
+      tally.sliding += t.sliding;
+      tally.sticking += t.sticking;
+      tally.elastic += t.elastic;
+      events += t.pair + t.wall;
+    };
+    for (const Slab& s : slabs_) add(s.tally);
+    add(border_slab_.tally);
+    for (long i = 0; i < n; ++i)
+      if (count_[i] > mx) mx = count_[i];
+    tally.step_collisions = events;
+    tally.step_max_per_particle = mx;
+    stats_.limit = abort_.load();
+    return stats_;
+  }
+
+  // ---- the search structures EventCore reports to ----
+  // phase 2: a slab's own tree; a border particle's change waits in the
+  // slab's dirty list (the border tree belongs to the serial phase)
+  void changed_in(Slab& s, int i, const EventKey& key) {
+    if (border_[i]) s.dirty.push_back(i);
+    else set_leaf(s, i, key);
+  }
+  // the serial phase: the tree the particle belongs to
+  void changed_any(int i, const EventKey& key) { set_leaf(border_[i] ? border_slab_ : slabs_[region_[i]], i, key); }
+
+  // The state of a particle before an event changed it. The stored events
+  // of the partners are not logged: they are exact minima over pure
+  // predictions, so after an undo they are predicted again and come out the
+  // same.
+  struct Snap {
+    int i;
+    Record rec;
+    double w[R];
+    long count;
+    double diss[2];
+  };
+  struct Entry {
+    EventKey key;
+    size_t snap_begin;
+    CollisionTally tally;  // the slab's tally before the event
+  };
+  struct Slab {
+    RegionEventProcessor* owner = nullptr;
+    std::vector<int> members;  // ascending particle indices (the tree's leaves)
+    KeyCalendar search;        // the slab's search structure (the serial reference's default; "tree" in the comments)
+    std::vector<Snap> snaps;
+    std::vector<Entry> log;
+    std::vector<int> dirty;  // border particles whose stored event the slab changed
+    CollisionTally tally;
+    EventScratch scratch;
+    void changed(int i, const EventKey& key) { owner->changed_in(*this, i, key); }
+    void reset(RegionEventProcessor* o) {
+      owner = o;
+      members.clear();
+      snaps.clear();
+      log.clear();
+      dirty.clear();
+      tally = CollisionTally();
+    }
+  };
+  struct SerialSearch {
+    RegionEventProcessor* owner = nullptr;
+    void changed(int i, const EventKey& key) { owner->changed_any(i, key); }
+  };
+
+ private:
+  // ---- trees ----
+  void build(Slab& s) {
+    for (size_t k = 0; k < s.members.size(); ++k) leaf_[s.members[k]] = static_cast<int>(k);
+    s.search.build(static_cast<long>(s.members.size()), in_.horizon,
+                   [&](long k) { return core_.key_of(s.members[k]); });
+  }
+  void set_leaf(Slab& s, int i, const EventKey& key) { s.search.set(leaf_[i], key); }
+  bool is_border_event(const EventKey& k) const {
+    const int a = static_cast<int>(k.tie >> 32);
+    const long hi = static_cast<long>(k.tie & 0xffffffffu);
+    return border_[a] || (hi < in_.n && border_[hi]);
+  }
+
+  void start_segment() {
+    limit_key_ = border_slab_.search.root();
+    stop_key_ = no_event_key();
+    stop_t_.store(HUGE_VAL);
+    ++stats_.segments;
+  }
+
+  // ---- phase 2: a slab's interior events ----
+  void run_slab(Slab& s) {
+    for (;;) {
+      if (abort_.load(std::memory_order_relaxed)) return;
+      const EventKey k = s.search.root();
+      if (k.t == no_event()) return;
+      if (!key_before(k, limit_key_)) return;
+      const double st = stop_t_.load(std::memory_order_relaxed);
+      if (k.t > st) return;
+      if (k.t == st) {
+        std::lock_guard<std::mutex> g(stop_mutex_);
+        if (!key_before(k, stop_key_)) return;
+      }
+      if (is_border_event(k)) {  // created by the slab's own events: stop and publish
+        std::lock_guard<std::mutex> g(stop_mutex_);
+        if (key_before(k, stop_key_)) {
+          stop_key_ = k;
+          stop_t_.store(k.t);
+        }
+        return;
+      }
+      if (log_) {
+        Entry e;
+        e.key = k;
+        e.snap_begin = s.snaps.size();
+        e.tally = s.tally;
+        s.log.push_back(e);
+      }
+      if (!process(k, s, s, log_)) {
+        abort_.store(true);
+        return;
+      }
+    }
+  }
+
+  // ---- phase 3: undo a slab's events with key > h ----
+  void undo_beyond(Slab& s, const EventKey& h) {
+    std::vector<int>& restored = s.scratch.rescanned;
+    restored.clear();
+    while (!s.log.empty() && key_before(h, s.log.back().key)) {
+      const Entry& e = s.log.back();
+      for (size_t q = s.snaps.size(); q-- > e.snap_begin;) {
+        restore(s.snaps[q]);
+        restored.push_back(s.snaps[q].i);
+      }
+      s.snaps.resize(e.snap_begin);
+      s.tally = e.tally;
+      s.log.pop_back();
+      ++stats_.undone;
+    }
+    // the stored events the undone events changed: those of the restored
+    // particles and of their partners
+    for (int i : restored) {
+      core_.repredict(i, s);
+      for (int e = in_.offset(i); e < in_.offset(i + 1); ++e) core_.repredict(in_.partner(e), s);
+    }
+    s.log.clear();
+    s.snaps.clear();
+    for (int i : s.dirty) set_leaf(border_slab_, i, core_.key_of(i));
+    s.dirty.clear();
+  }
+
+  // ---- phase 4: border events, one thread, all trees ----
+  void serial_phase() {
+    if (abort_.load()) {
+      done_ = true;
+      return;
+    }
+    for (;;) {
+      EventKey k = border_slab_.search.root();
+      for (const Slab& s : slabs_) {
+        const EventKey r = s.search.root();
+        if (key_before(r, k)) k = r;
+      }
+      if (k.t == no_event()) {
+        done_ = true;
+        return;
+      }
+      if (!is_border_event(k)) return;  // an interior event: the next segment
+      ++stats_.border_events;
+      if (!process(k, border_slab_, serial_search_, false)) {
+        abort_.store(true);
+        done_ = true;
+        return;
+      }
+    }
+  }
+
+  // ---- one event: EventCore's work, with an undo log in phase 2 ----
+  template <class Search>
+  bool process(const EventKey& k, Slab& s, Search& search, bool log) {
+    const int a = static_cast<int>(k.tie >> 32);
+    const long hi = static_cast<long>(k.tie & 0xffffffffu);
+    if (hi < in_.n) {
+      const int b = static_cast<int>(hi);
+      if (log) {
+        snap(s, a);
+        snap(s, b);
+      }
+      core_.collide_pair_at(a, b, k.t, s.tally);
+      if (++count_[a] > max_per_particle_ || ++count_[b] > max_per_particle_) return false;
+      core_.update_after(a, b, s.scratch, search);
+    } else {
+      if (log) snap(s, a);
+      core_.collide_wall_at(a, static_cast<int>(hi - in_.n), k.t, s.tally);
+      if (++count_[a] > max_per_particle_) return false;
+      core_.update_after(a, a, s.scratch, search);
+    }
+    return true;
+  }
+
+  void snap(Slab& s, int i) {
+    Snap q;
+    q.i = i;
+    q.rec = in_.rec[i];
+    for (int k = 0; k < R; ++k) q.w[k] = w_(i, k);
+    q.count = count_[i];
+    q.diss[0] = diss_(i, 0);
+    q.diss[1] = diss_(i, 1);
+    s.snaps.push_back(q);
+  }
+  void restore(const Snap& q) {
+    const int i = q.i;
+    in_.rec[i] = q.rec;
+    for (int k = 0; k < R; ++k) w_(i, k) = q.w[k];
+    count_[i] = q.count;
+    diss_(i, 0) = q.diss[0];
+    diss_(i, 1) = q.diss[1];
+  }
+
+  Core core_;
+  Inputs in_;
+  WV w_;
+  DV diss_;
+  long max_per_particle_ = 0;
+  bool log_ = true;
+  std::vector<Slab>& slabs_;
+  Slab& border_slab_;  // the border particles' tree, and the tally of the serial phase
+  SerialSearch serial_search_;
+  std::vector<int>& region_;
+  std::vector<int>& leaf_;
+  std::vector<char>& border_;
+  std::vector<long>& count_;
+  RegionStats stats_;
+  EventKey limit_key_ = no_event_key(), stop_key_ = no_event_key();
+  std::atomic<double> stop_t_{HUGE_VAL};
+  std::mutex stop_mutex_;
+  std::atomic<bool> abort_{false};
+  bool done_ = false;
+};
+
+}  // namespace dpm

@@ -1,0 +1,317 @@
+#pragma once
+// Verlet neighbour/contact list in CSR form with a skin. Every pair appears
+// from both sides (a full list: each particle can gather its own force
+// without atomics), and the pair is *owned* by the side of smaller index;
+// box walls enter the same list as pseudo-partners with index -1 - wall,
+// owned by the particle. Each owned entry has a slot holding the contact's
+// tangential displacement, sqrt(m_eff) and the force of the last evaluation;
+// the mirror entry (j -> i) points at the same slot. So every contact has one
+// history, and a wall contact keeps it exactly as a particle contact does.
+//
+// Each particle's entries are ordered owned first (in candidate order), then
+// the mirrors (in candidate order), and its owned entries' slots are
+// consecutive from first_slot(i): the contact pass loops over the owned
+// entries without a test, and the gather reads the owned forces as they are
+// and the mirror forces negated, in list order.
+//
+// History is carried across rebuilds by partner: particles are never
+// reordered during a run, so a particle's index is its stable id (placement
+// orders particles by id); a future locality reorder must carry the history
+// through the permutation. Label family: dpm::neighbor.
+#include <Kokkos_Core.hpp>
+
+#include <algorithm>
+#include <string>
+#include <type_traits>
+
+#include "kernels/common/binning.hpp"
+#include "kernels/common/box.hpp"
+#include "kernels/common/particle_views.hpp"
+#include "kernels/laws/vec.hpp"
+
+namespace dpm {
+
+// A list entry (i -> partner) is owned by i when the partner is a wall
+// (kernels/common/box.hpp) or a particle of larger index.
+KOKKOS_INLINE_FUNCTION bool owns(int i, int partner) { return partner < 0 || partner > i; }
+
+template <class Space, int D>
+struct ContactList {
+  using mem = typename Space::memory_space;
+  static constexpr int R = SpinDim<D>::value;
+  Kokkos::View<int*, mem> offset;          // [N + 1]
+  Kokkos::View<int*, mem> partner;         // per entry: particle index, or -1 - wall
+  Kokkos::View<int*, mem> slot;            // per entry: slot of the contact
+  Kokkos::View<int*, mem> first_slot;      // [N + 1]: slot of particle i's first owned entry
+  Kokkos::View<double* [D], mem> xi;       // per slot: tangential displacement (eq 2.46)
+  Kokkos::View<double*, mem> sqrt_meff;    // per slot: sqrt(1/B2) of the pair (eq 2.16)
+  Kokkos::View<double* [D], mem> force;    // per slot: force on the owner, last evaluation
+  Kokkos::View<double* [R], mem> arm;      // per slot: n x F_t of the last evaluation
+  Kokkos::View<double* [D], mem> x_build;  // positions at the last build
+  // per particle: sum of its owned entries' forces and torques of the last
+  // contact pass, in list order (the gather adds the mirrors to it)
+  Kokkos::View<double* [D], mem> own_force;
+  Kokkos::View<double* [R], mem> own_torque;
+  int owned = 0;  // slots (owned entries)
+  int total = 0;  // entries, offset(N)
+  // the build's working buffers, kept from build to build: the positions
+  // and radii in cell order, and each particle's candidates (a row of
+  // `capacity` entries) found by the counting search for the fill pass
+  Kokkos::View<double * [D + 1], mem> cell_xr;
+  Kokkos::View<int*, mem> scratch;
+  int capacity = 16;                             // grows when a build needs more
+  Kokkos::View<int*, mem> counts, owned_counts;  // [N], the build's counts
+  // The arrays of the list before this one, which the next build fills
+  // (it reads this list's offsets, partners, slots and histories while it
+  // writes the new ones): no allocation, and so no page faults on fresh
+  // memory, per rebuild (9 % of the neighbour stage of the bubble bed,
+  // docs/performance.md). The per-entry and per-slot arrays may therefore be
+  // longer than the list: its entries are `total`, its slots `owned`.
+  struct Spare {
+    Kokkos::View<int*, mem> offset, partner, slot;
+    Kokkos::View<double* [D], mem> xi;
+  } spare;
+  std::size_t bytes() const {
+    return (offset.span() + partner.span() + slot.span() + first_slot.span() + scratch.span() + counts.span() +
+            owned_counts.span() + spare.offset.span() + spare.partner.span() + spare.slot.span()) *
+               sizeof(int) +
+           (xi.span() + sqrt_meff.span() + force.span() + arm.span() + x_build.span() + own_force.span() +
+            own_torque.span() + cell_xr.span() + spare.xi.span()) *
+               sizeof(double);
+  }
+  long entries() const { return total; }
+};
+
+// Calls f(p, in) for every candidate p of particle i in a fixed order: the
+// stencil cells in index order, ascending index inside a cell, then walls;
+// `in`: p is a partner (centre distance below r_i + r_p + skin, a wall
+// closer than r_i + skin). The candidates' positions and radii are read
+// from xr, their copy in cell order (entry q is particle sorted(q)): a
+// cell is one run of memory.
+template <int D, class XView, class XR, class CellStart, class Sorted, class F>
+KOKKOS_INLINE_FUNCTION void for_each_contact_candidate_flagged(const int i, const XView& x, const double ri,
+                                                               const XR& xr, const double skin, const BoxGeometry& b,
+                                                               const CellGrid<D>& grid, const CellStart& cell_start,
+                                                               const Sorted& sorted, F&& f) {
+  double xi[D];
+  for (int k = 0; k < D; ++k) xi[k] = x(i, k);
+  const int cx = grid.coord(xi[0], 0), cy = grid.coord(xi[1], 1), cz = D == 3 ? grid.coord(xi[D - 1], 2) : 0;
+  const int z0 = D == 3 ? (cz > 0 ? cz - 1 : 0) : 0;
+  const int z1 = D == 3 ? (cz + 1 < grid.n[2] ? cz + 1 : cz) : 0;
+  for (int l = z0; l <= z1; ++l)
+    for (int jy = (cy > 0 ? cy - 1 : 0); jy <= (cy + 1 < grid.n[1] ? cy + 1 : cy); ++jy)
+      for (int jx = (cx > 0 ? cx - 1 : 0); jx <= (cx + 1 < grid.n[0] ? cx + 1 : cx); ++jx) {
+        const int c = grid.index(jx, jy, l);
+        for (int q = cell_start(c); q < cell_start(c + 1); ++q) {
+          const int j = sorted(q);
+          if (j == i) continue;
+          double d2 = 0.0;
+          for (int k = 0; k < D; ++k) {
+            const double d = xr(q, k) - xi[k];
+            d2 += d * d;
+          }
+          const double cut = ri + xr(q, D) + skin;
+          f(j, d2 < cut * cut);
+        }
+      }
+  for (int w = 0; w < 2 * D; ++w) {
+    const int axis = w / 2;
+    const double gap = (w % 2 == 0) ? xi[axis] : b.length[axis] - xi[axis];
+    f(wall_partner(w), gap < ri + skin);
+  }
+}
+// Calls f(partner) for every partner of particle i, in the same order.
+template <int D, class XView, class XR, class CellStart, class Sorted, class F>
+KOKKOS_INLINE_FUNCTION void for_each_contact_candidate(const int i, const XView& x, const double ri, const XR& xr,
+                                                       const double skin, const BoxGeometry& b, const CellGrid<D>& grid,
+                                                       const CellStart& cell_start, const Sorted& sorted, F&& f) {
+  for_each_contact_candidate_flagged<D>(i, x, ri, xr, skin, b, grid, cell_start, sorted, [&](int p, bool in) {
+    if (in) f(p);
+  });
+}
+
+// Rebuilds `nl` for positions x (radius r, mass m): pairs with centre
+// distance below r_i + r_j + skin, walls closer than r_i + skin. The
+// tangential displacements of the previous list are carried over. One
+// search per particle: the counting pass keeps the partners in a scratch
+// row of nl.capacity entries, from which the fill pass builds the list; a
+// particle with capacity partners or more is searched again by the fill
+// pass, and the capacity grows for the next build. The list (entries, order, slots) does
+// not depend on the capacity.
+template <class Space, int D, class XView, class RView>
+void build_contact_list(const XView& x, const RView& r, const RView& mass, long n, double skin, const BoxGeometry& box,
+                        const CellGrid<D>& grid, const CellList<Space>& cl, ContactList<Space, D>& nl) {
+  using mem = typename Space::memory_space;
+  constexpr int R = SpinDim<D>::value;
+  const auto no_init = [](const char* label) {
+    return Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label));
+  };
+  const ContactList<Space, D> old = nl;
+  ContactList<Space, D> fresh;
+  // an array of at least `need` entries: `keep` when it is long enough (the
+  // spare list's, or one of the old list's that the build does not read),
+  // else a new one with room to grow
+  const auto reuse = [&](const auto& keep, size_t need, const char* label) {
+    using V = std::decay_t<decltype(keep)>;
+    return keep.extent(0) >= need ? keep : V(no_init(label), need + need / 8 + 16);
+  };
+  // the same for the per-particle arrays, which have exactly `need` entries
+  const auto reuse_exact = [&](const auto& keep, size_t need, const char* label) {
+    using V = std::decay_t<decltype(keep)>;
+    return keep.extent(0) == need ? keep : V(no_init(label), need);
+  };
+  const size_t np = static_cast<size_t>(n);
+  fresh.offset = reuse_exact(old.spare.offset, np + 1, "dpm::neighbor::offset");
+  const bool same_n = old.x_build.extent(0) == static_cast<size_t>(n);
+  fresh.x_build = same_n ? old.x_build : Kokkos::View<double* [D], mem>("dpm::neighbor::x_build", n);
+  fresh.own_force = same_n ? old.own_force : Kokkos::View<double* [D], mem>("dpm::neighbor::own_force", n);
+  fresh.own_torque = same_n ? old.own_torque : Kokkos::View<double* [R], mem>("dpm::neighbor::own_torque", n);
+  fresh.capacity = old.capacity > 0 ? old.capacity : 16;
+  const int cap = fresh.capacity;
+  fresh.cell_xr = old.cell_xr;
+  fresh.scratch = old.scratch.extent(0) == static_cast<size_t>(n) * cap
+                      ? old.scratch
+                      : Kokkos::View<int*, mem>(no_init("dpm::neighbor::scratch"), static_cast<size_t>(n) * cap);
+  auto offset = fresh.offset;
+  auto cell_start = cl.cell_start;
+  auto sorted = cl.sorted;
+  auto scratch = fresh.scratch;
+  const BoxGeometry b = box;
+  // positions and radii in cell order: the searches read a cell in sequence
+  copy_in_cell_order<Space, D>(x, r, n, cl, fresh.cell_xr);
+  const Rows<const double, D + 1> xr(fresh.cell_xr);
+  // counts of entries and of owned entries per particle (the candidates kept
+  // in the particle's scratch row), then offsets
+  fresh.counts = reuse_exact(old.counts, np, "dpm::neighbor::counts");
+  fresh.owned_counts = reuse_exact(old.owned_counts, np, "dpm::neighbor::owned_counts");
+  auto counts = fresh.counts;
+  auto owned_counts = fresh.owned_counts;
+  Kokkos::parallel_for(
+      "dpm::neighbor::count", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
+        const int i = static_cast<int>(ii);
+        const long row = ii * cap;
+        int cnt = 0, own = 0;
+        // without branches on `in`: every candidate is written to the next
+        // free place of the row (the last one when the row is full), which
+        // the next partner overwrites
+        for_each_contact_candidate_flagged<D>(i, x, r(i), xr, skin, b, grid, cell_start, sorted, [&](int p, bool in) {
+          scratch(row + (cnt < cap ? cnt : cap - 1)) = p;
+          cnt += in ? 1 : 0;
+          own += (in & owns(i, p)) ? 1 : 0;
+        });
+        counts(i) = cnt;
+        owned_counts(i) = own;
+      });
+  // (the old list's first slots are not read by the build)
+  fresh.first_slot = reuse_exact(old.first_slot, np + 1, "dpm::neighbor::first_slot");
+  auto first_slot = fresh.first_slot;
+  Kokkos::parallel_scan(
+      "dpm::neighbor::offsets", Kokkos::RangePolicy<Space>(0, n + 1),
+      KOKKOS_LAMBDA(const long i, int& acc, const bool final) {
+        const int c = i < n ? counts(i) : 0;
+        if (final) offset(i) = acc;
+        acc += c;
+      });
+  Kokkos::parallel_scan(
+      "dpm::neighbor::slot_offsets", Kokkos::RangePolicy<Space>(0, n + 1),
+      KOKKOS_LAMBDA(const long i, int& acc, const bool final) {
+        const int c = i < n ? owned_counts(i) : 0;
+        if (final) first_slot(i) = acc;
+        acc += c;
+      });
+  int total = 0, owned = 0;
+  Kokkos::deep_copy(total, Kokkos::subview(offset, n));
+  Kokkos::deep_copy(owned, Kokkos::subview(first_slot, n));
+  fresh.owned = owned;
+  fresh.total = total;
+  // every entry of these is written below; force and arm are written, for
+  // every slot, by the next contact pass before anything reads them
+  // (contact_pairs, and the discrete-gradient pass), so none is zero-filled
+  // (partners, slots and histories are read from the old list: the spare
+  // list's arrays take the new ones; the masses and the forces of the old
+  // list are not read, so its own arrays are reused)
+  fresh.partner = reuse(old.spare.partner, static_cast<size_t>(total), "dpm::neighbor::partner");
+  fresh.slot = reuse(old.spare.slot, static_cast<size_t>(total), "dpm::neighbor::slot");
+  fresh.xi = reuse(old.spare.xi, static_cast<size_t>(owned), "dpm::neighbor::xi");
+  fresh.sqrt_meff = reuse(old.sqrt_meff, static_cast<size_t>(owned), "dpm::neighbor::sqrt_meff");
+  fresh.force = reuse(old.force, static_cast<size_t>(owned), "dpm::neighbor::force");
+  fresh.arm = reuse(old.arm, static_cast<size_t>(owned), "dpm::neighbor::arm");
+  fresh.spare.offset = old.offset;
+  fresh.spare.partner = old.partner;
+  fresh.spare.slot = old.slot;
+  fresh.spare.xi = old.xi;
+  auto partner = fresh.partner;
+  auto slot = fresh.slot;
+  auto xi = fresh.xi;
+  auto sqrt_meff = fresh.sqrt_meff;
+  auto x_build = fresh.x_build;
+  const bool have_old = old.offset.extent(0) == static_cast<size_t>(n + 1);
+  auto old_offset = old.offset;
+  auto old_partner = old.partner;
+  auto old_slot = old.slot;
+  auto old_xi = old.xi;
+  // owned entries first, then mirrors, each in candidate order; owned entries
+  // get their slot, history and mass
+  Kokkos::parallel_for(
+      "dpm::neighbor::fill", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
+        const int i = static_cast<int>(ii);
+        int q = first_slot(i);
+        int e_own = offset(i), e_mirror = offset(i) + (first_slot(i + 1) - first_slot(i));
+        auto put = [&](int p) {
+          if (owns(i, p)) {
+            const int e = e_own++;
+            partner(e) = p;
+            slot(e) = q;
+            for (int k = 0; k < D; ++k) xi(q, k) = 0.0;
+            if (have_old)
+              for (int o = old_offset(i); o < old_offset(i + 1); ++o)
+                if (old_partner(o) == p) {
+                  for (int k = 0; k < D; ++k) xi(q, k) = old_xi(old_slot(o), k);
+                  break;
+                }
+            const double mi = mass(i);
+            sqrt_meff(q) = p >= 0 ? sqrt_(mi * mass(p) / (mi + mass(p))) : sqrt_(mi);  // wall: B2 = 1/m
+            ++q;
+          } else {
+            partner(e_mirror++) = p;
+          }
+        };
+        const int cnt = offset(i + 1) - offset(i);
+        if (cnt < cap)  // (a full row may have been overwritten by later candidates)
+          for (int m = 0; m < cnt; ++m) put(scratch(ii * cap + m));
+        else for_each_contact_candidate<D>(i, x, r(i), xr, skin, b, grid, cell_start, sorted, put);
+        for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
+      });
+  // each mirror entry (j -> i, j > i) takes the slot of its owner's entry
+  Kokkos::parallel_for(
+      "dpm::neighbor::mirror_slots", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
+        const int i = static_cast<int>(ii);
+        for (int e = offset(i) + (first_slot(i + 1) - first_slot(i)); e < offset(i + 1); ++e) {
+          const int j = partner(e);
+          slot(e) = -1;
+          for (int e2 = offset(j); e2 < offset(j) + (first_slot(j + 1) - first_slot(j)); ++e2)
+            if (partner(e2) == i) {
+              slot(e) = slot(e2);
+              break;
+            }
+        }
+      });
+  // the next build keeps every particle's candidates in its row, unless a
+  // few particles have far more than the others (a size mixture): those
+  // are searched twice rather than every particle given their room
+  int most = 0;
+  Kokkos::parallel_reduce(
+      "dpm::neighbor::most", Kokkos::RangePolicy<Space>(0, n),
+      KOKKOS_LAMBDA(const long i, int& m) {
+        const int c = offset(i + 1) - offset(i);
+        if (c > m) m = c;
+      },
+      Kokkos::Max<int>(most));
+  if (most >= cap) {
+    const long mean = n > 0 ? (total + n - 1) / n : 0;
+    fresh.capacity = static_cast<int>(std::max<long>(cap, std::min<long>(most + most / 4 + 4, 3 * mean + 16)));
+  }
+  nl = fresh;  // the old list is released here
+}
+
+}  // namespace dpm
