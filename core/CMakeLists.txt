@@ -1,18 +1,21 @@
 add_library(dpm_core
-  scene/scene.cpp
+  scene/scene.cpp scene/parse_scene.cpp scene/table_reader.cpp
+  scene/read_run.cpp scene/read_particles.cpp scene/read_collisions.cpp scene/read_contact_models.cpp
+  scene/read_effects.cpp scene/read_gas.cpp scene/read_probes.cpp
   placement/placement.cpp
   gas/gas_solver.cpp gas/bubbles.cpp
   steppers/simulation.cpp steppers/gas_only.cpp
   steppers/instance_default.cpp steppers/instance_serial.cpp
   steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp
   output/output_file.cpp
-  app/commands.cpp)
+  output/series.cpp
+  app/version.cpp app/info.cpp app/check.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp)
 target_include_directories(dpm_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(dpm_core PUBLIC Kokkos::kokkos Eigen3::Eigen tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
 target_compile_options(dpm_core PRIVATE ${DPM_WARNINGS})
-# only app/commands.cpp needs the version (nvcc_wrapper's host-only path mangles
-# quoted definitions, so scene/scene.cpp must not get it)
-set_source_files_properties(app/commands.cpp PROPERTIES COMPILE_DEFINITIONS DPM_VERSION="${PROJECT_VERSION}")
+# only app/version.cpp needs the version (nvcc_wrapper's host-only path mangles
+# quoted definitions, so the TOML files must not get it)
+set_source_files_properties(app/version.cpp PROPERTIES COMPILE_DEFINITIONS DPM_VERSION="${PROJECT_VERSION}")
 target_include_directories(dpm_core PRIVATE ${DPM_GENERATED})
 add_dependencies(dpm_core dpm_git_hash)
 
@@ -26,10 +29,10 @@ else()
   set(DPM_HS_OPTIONS "")
 endif()
 
-# scene/scene.cpp is host-only (toml++, which nvcc cannot parse): with a CUDA Kokkos
-# nvcc_wrapper compiles it with the host compiler alone.
+# The TOML parsing (toml++, which nvcc cannot parse) is host-only: with a
+# CUDA Kokkos nvcc_wrapper compiles those files with the host compiler alone.
 if("${Kokkos_DEVICES}" MATCHES "CUDA" AND CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
-  set_source_files_properties(scene/scene.cpp PROPERTIES COMPILE_OPTIONS "--host-only")
+  set_source_files_properties(scene/parse_scene.cpp scene/table_reader.cpp PROPERTIES COMPILE_OPTIONS "--host-only")
 endif()
 
 add_executable(dpm app/main.cpp)

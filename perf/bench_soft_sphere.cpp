@@ -467,7 +467,7 @@ int main(int argc, char** argv) {
 
     std::cout.precision(4);
     std::cout << "particles: " << n << " (" << o.dim << "-D), contact sub-steps timed: " << done
-              << " (DT_contact = " << scene.contact_dt() << " s, " << cs << " per advance), warm-up " << o.warmup
+              << " (DT_contact = " << scene.time.contact_dt() << " s, " << cs << " per advance), warm-up " << o.warmup
               << "\n";
     std::cout << "wall time: " << wall << " s\n";
     std::cout << "particle-substeps/s: " << rate << "\n";
@@ -501,7 +501,7 @@ int main(int argc, char** argv) {
       js << "{\"bench\": \"soft_sphere\", \"dim\": " << o.dim << ", \"label\": \"" << json_escape(o.label)
          << "\", \"cores\": " << std::thread::hardware_concurrency() << ", \"cpu\": \"" << json_escape(cpu_model())
          << "\", \"threads\": " << threads << ", \"backend\": \"" << backend << "\", \"load_average\": \"" << load0
-         << "\", \"particles\": " << n << ", \"substeps\": " << done << ", \"dt_contact\": " << scene.contact_dt()
+         << "\", \"particles\": " << n << ", \"substeps\": " << done << ", \"dt_contact\": " << scene.time.contact_dt()
          << ", \"wall_s\": " << wall << ", \"particle_substeps_per_s\": " << rate << ", \"bytes_per_particle\": " << bpp
          << ", \"rss_delta_bytes_per_particle\": " << rss_bpp << ", \"list_rebuilds\": " << rebuilds
          << ", \"bed_cached\": " << (cached ? "true" : "false") << ", \"valid\": " << (valid ? "true" : "false")

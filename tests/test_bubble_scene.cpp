@@ -71,13 +71,13 @@ BubbleRun run_bubble(bool ideal) {
   const Scene s = bubble_scene(ideal);
   // the thesis scene (table 5.1), soft spheres with DT_contact = 1e-5 s
   REQUIRE(s.particle_count() == 40000);
-  REQUIRE(s.model == "soft-sphere");
-  REQUIRE(s.contact_dt() == Approx(1e-5));
-  REQUIRE(s.pair[0].restitution == (ideal ? 1.0 : 0.96));
-  REQUIRE(s.pair[0].friction == (ideal ? 0.0 : 0.15));
-  REQUIRE(s.wall[0].restitution == (ideal ? 1.0 : 0.86));
-  REQUIRE(s.wall[0].friction == (ideal ? 0.0 : 0.15));
-  REQUIRE(s.pair[0].tangential_restitution == 0.0);
+  REQUIRE(s.particles.model == ParticleModel::SoftSphere);
+  REQUIRE(s.time.contact_dt() == Approx(1e-5));
+  REQUIRE(s.collisions.pair[0].restitution == (ideal ? 1.0 : 0.96));
+  REQUIRE(s.collisions.pair[0].friction == (ideal ? 0.0 : 0.15));
+  REQUIRE(s.collisions.wall[0].restitution == (ideal ? 1.0 : 0.86));
+  REQUIRE(s.collisions.wall[0].friction == (ideal ? 0.0 : 0.15));
+  REQUIRE(s.collisions.pair[0].tangential_restitution == 0.0);
   const HostParticles p = place_particles(s);
   BubbleRun r;
   for (long i = 0; i < p.size(); ++i)
@@ -85,7 +85,7 @@ BubbleRun run_bubble(bool ideal) {
   auto sim = make_simulation(s, p);
   const GasSolver& g = *sim->gas();
   r.cell_diameter = std::sqrt(4.0 * g.dx() * g.dy() / kPi);
-  const long half = std::lround(0.1 / s.dt), steps = std::lround(0.2 / s.dt);
+  const long half = std::lround(0.1 / s.time.dt), steps = std::lround(0.2 / s.time.dt);
   for (long k = 1; k <= steps; ++k) {
     sim->advance();
     if (k == half) r.at_01 = bed_state(g);

@@ -17,6 +17,7 @@
 #include "core/scene/scene.hpp"
 #include "core/steppers/simulation.hpp"
 #include "helpers.hpp"
+#include "kernels/laws/drag.hpp"
 #include "kernels/laws/gas.hpp"
 
 using namespace dpm;
@@ -67,7 +68,7 @@ void check_pressure_drop(const std::string& model) {
   const HostParticles p = place_particles(s);
   auto sim = make_simulation(s, p);
   const GasSolver& g = *sim->gas();
-  const long steps = std::lround(s.duration / s.dt);
+  const long steps = std::lround(s.duration / s.time.dt);
   double sum = 0.0;
   long n = 0;
   for (long k = 1; k <= steps; ++k) {
@@ -78,13 +79,13 @@ void check_pressure_drop(const std::string& model) {
   }
   // minus the weight of the gas column itself
   const double rho_g = ideal_gas_density(s.gas.pressure, s.gas.molar_mass, s.gas.temperature);
-  const double dp = sum / n - rho_g * s.gravity_acceleration * s.height;
+  const double dp = sum / n - rho_g * s.effects.gravity_acceleration * s.domain.height;
   // the bed weight per cross-section: each particle's weight over the
   // virtual depth of its cells (eq 3.12), over the bed width
   double weight = 0.0;
   for (long i = 0; i < p.size(); ++i)
-    weight += p.mass[i] * s.gravity_acceleration / (2.0 * std::pow(3.0, -0.75) * 2.0 * p.radius[i]);
-  weight /= s.width;
+    weight += p.mass[i] * s.effects.gravity_acceleration / (2.0 * std::pow(3.0, -0.75) * 2.0 * p.radius[i]);
+  weight /= s.domain.width;
   INFO(model << ": time-averaged pressure drop " << dp << " Pa over " << n << " samples, bed weight " << weight
              << " Pa, ratio " << dp / weight);
   CHECK(dp == Approx(weight).epsilon(0.03));
@@ -97,7 +98,7 @@ void check_ledger(const std::string& model, const std::vector<std::string>& more
   o.insert(o.end(), more.begin(), more.end());
   const Scene s = bed(model, 0.6, o);
   auto sim = make_simulation(s, place_particles(s));
-  const long start = std::lround(0.5 / s.dt), steps = std::lround(s.duration / s.dt);
+  const long start = std::lround(0.5 / s.time.dt), steps = std::lround(s.duration / s.time.dt);
   for (long k = 0; k < start; ++k) sim->advance();
   const Ledger l0 = sim->ledger();
   double worst = 0.0;
@@ -115,13 +116,6 @@ void check_ledger(const std::string& model, const std::vector<std::string>& more
   CHECK(std::fabs(l1.from_gas - l0.from_gas) > 1e-3 * std::fabs(l0.total));
   CHECK(l1.dissipated - l0.dissipated > 1e-4 * std::fabs(l0.total));
   CHECK(worst < 1e-6 * std::fabs(l0.total));
-}
-
-// Wen & Yu's minimum-fluidisation velocity, Re_mf = sqrt(33.7^2 + 0.0408 Ar)
-// - 33.7, Ar = rho_g (rho_p - rho_g) g d^3 / mu^2.
-double wen_yu_umf(double d, double rho_p, double rho_g, double mu, double g) {
-  const double ar = rho_g * (rho_p - rho_g) * g * d * d * d / (mu * mu);
-  return (std::sqrt(33.7 * 33.7 + 0.0408 * ar) - 33.7) * mu / (rho_g * d);
 }
 
 }  // namespace
@@ -162,14 +156,15 @@ TEST_CASE("minimum fluidisation: a slow ramp of the gas gives Wen and Yu's u_mf 
   const GasSolver& g = *sim->gas();
   const double rho_g = ideal_gas_density(s.gas.pressure, s.gas.molar_mass, s.gas.temperature);
   std::vector<double> U, dp;
-  const long steps = std::lround(s.duration / s.dt);
+  const long steps = std::lround(s.duration / s.time.dt);
   for (long k = 1; k <= steps; ++k) {
     sim->advance();
     if (k % 10 || sim->time() < 0.4 + 1e-9) continue;
     U.push_back(g.influx_velocity(0, sim->time()));
-    dp.push_back(distributor_to_top(g) - rho_g * s.gravity_acceleration * s.height);
+    dp.push_back(distributor_to_top(g) - rho_g * s.effects.gravity_acceleration * s.domain.height);
   }
-  const double umf_wy = wen_yu_umf(d, rho_p, rho_g, s.gas.viscosity, s.gravity_acceleration);
+  const double umf_wy =
+      wen_yu_minimum_fluidisation_velocity(d, rho_p, rho_g, s.gas.viscosity, s.effects.gravity_acceleration);
   double plateau = 0.0;
   int np = 0;
   for (size_t k = 0; k < U.size(); ++k)
@@ -193,8 +188,8 @@ TEST_CASE("minimum fluidisation: a slow ramp of the gas gives Wen and Yu's u_mf 
   const double det = s11 * s22 - s12 * s12;
   const double a = (r1 * s22 - r2 * s12) / det, b = (s11 * r2 - s12 * r1) / det;
   double weight = 0.0;
-  for (long i = 0; i < p.size(); ++i) weight += p.mass[i] * s.gravity_acceleration;
-  weight /= s.width * s.depth;
+  for (long i = 0; i < p.size(); ++i) weight += p.mass[i] * s.effects.gravity_acceleration;
+  weight /= s.domain.width * s.domain.depth;
   const double umf = b != 0.0 ? (-a + std::sqrt(a * a + 4.0 * b * weight)) / (2.0 * b) : weight / a;
   INFO("u_mf " << umf << " m/s, Wen-Yu " << umf_wy << " m/s; plateau " << plateau << " Pa, bed weight " << weight
                << " Pa; fixed bed a = " << a << ", b = " << b);

@@ -310,7 +310,7 @@ TEST_CASE("coupling: the reaction on the gas faces equals the drag on the partic
   auto timed = [](const char*, auto&& f) { f(); };
   for (int step = 0; step < 3; ++step) {  // a few steps, so that the gas moves and the faces differ
     c.step(p, timed);
-    gas_kick<Space, 2>(p, c.force(), s.dt, 9.81, c.gas_work());
+    gas_kick<Space, 2>(p, c.force(), s.time.dt, 9.81, c.gas_work());
   }
   c.step(p, timed);  // the force and the face inputs of one and the same step
   const GasSolver& gas = c.solver();
@@ -466,10 +466,10 @@ TEST_CASE("lift effects: the Magnus force and the rotational-drag torque follow 
   // the torque: one kick of DT changes the spin by T / I DT
   const Spin<2> T = rotational_drag_torque(w, d, rho, 1.8e-5);
   const double I = 0.4 * hp.mass[0] * 1e-6;
-  gas_kick<Space, 2>(p, c.force(), s.dt, 0.0, c.gas_work(), c.torque());
+  gas_kick<Space, 2>(p, c.force(), s.time.dt, 0.0, c.gas_work(), c.torque());
   auto wp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.w);
   CHECK(T[0] < 0.0);  // it opposes the spin
-  CHECK(wp(0, 0) - 300.0 == Approx(T[0] / I * s.dt).epsilon(1e-3));
+  CHECK(wp(0, 0) - 300.0 == Approx(T[0] / I * s.time.dt).epsilon(1e-3));
 }
 
 TEST_CASE("coupling: a stage that is off is never run", "[coupling]") {

@@ -870,3 +870,18 @@ TEST_CASE("rotational drag against Stokes and Dennis et al. (eq 7.8, table 7.1)"
   const Vec<3> t0 = rotational_drag_torque(v3(0, 0, 0), 5e-4, rho, mu);
   CHECK(len(t0) == 0.0);
 }
+
+TEST_CASE("Wen and Yu's minimum fluidisation velocity gives the thesis' u_mf of 4 mm particles", "[coupling][laws]") {
+  // thesis ch. 4 (table 4.1) and ch. 6 §2: 4 mm particles in air at 293 K
+  // and 1 atm (rho_g = 1.2, mu_g = 1.8e-5 Pa s) of 2700, 1800 and
+  // 900 kg/m^3 have u_mf = 1.78 (ch. 4; 1.79 in ch. 6), 1.42 and 0.98 m/s
+  const double rho_g = 101325.0 * 28.8e-3 / (8.314 * 293.0), mu = 1.8e-5, g = 9.81;
+  CHECK(wen_yu_minimum_fluidisation_velocity(4e-3, 2700.0, rho_g, mu, g) == Approx(1.785).margin(0.01));
+  CHECK(wen_yu_minimum_fluidisation_velocity(4e-3, 1800.0, rho_g, mu, g) == Approx(1.42).margin(0.01));
+  CHECK(wen_yu_minimum_fluidisation_velocity(4e-3, 900.0, rho_g, mu, g) == Approx(0.98).margin(0.01));
+  // the creeping-flow limit of small particles: Re_mf -> 0.0408 Ar / (2 33.7),
+  // u_mf = (rho_p - rho_g) g d^2 / (1650 mu_g) (Kunii & Levenspiel)
+  const double d = 50e-6, rho_p = 2500.0;
+  CHECK(wen_yu_minimum_fluidisation_velocity(d, rho_p, rho_g, mu, g) ==
+        Approx((rho_p - rho_g) * g * d * d / (1651.96 * mu)).epsilon(1e-3));
+}

@@ -70,7 +70,7 @@ HostParticles bodies(const Scene& s, const std::vector<Body>& list) {
   HostParticles hp;
   hp.dimension = s.dimension;
   const int D = s.dimension;
-  const SpeciesSpec& sp = s.species[0];
+  const SpeciesSpec& sp = s.particles.species[0];
   for (size_t i = 0; i < list.size(); ++i) {
     const Body& b = list[i];
     for (int k = 0; k < D; ++k) hp.position.push_back(b.x[k]);
@@ -124,7 +124,7 @@ TEST_CASE("hard sphere: without gravity a particle between floor and ceiling los
     t += (0.02 - 2 * R) / u;
   }
   REQUIRE(hit_t.size() >= 5);
-  const long steps = static_cast<long>(std::llround(s.duration / s.dt));
+  const long steps = static_cast<long>(std::llround(s.duration / s.time.dt));
   for (long k = 0; k < steps; ++k) sim->advance();
   const Ledger l = sim->ledger();
   CHECK(l.wall_collisions == static_cast<long>(hit_t.size()));
@@ -155,7 +155,7 @@ TEST_CASE("hard sphere: bounce heights under gravity fall as e^2 (Fig 2.2)", "[h
   auto sim = make_simulation(s, bodies(s, {{{0.05, R + h0, 0}, {0, 0, 0}, {0, 0, 0}}}), "serial");
   std::vector<double> apex;
   double prev_vy = 0.0, prev_y = R + h0;
-  const long steps = static_cast<long>(std::llround(s.duration / s.dt));
+  const long steps = static_cast<long>(std::llround(s.duration / s.time.dt));
   for (long k = 0; k < steps; ++k) {
     sim->advance();
     const HostParticles p = sim->snapshot();
@@ -401,13 +401,13 @@ void compare_with_reference(int dim, const std::string& search) {
   ref.w = p0.angular_velocity;
   ref.r = p0.radius;
   ref.m = p0.mass;
-  ref.L[0] = s.width, ref.L[1] = s.height, ref.L[2] = s.depth;
+  ref.L[0] = s.domain.width, ref.L[1] = s.domain.height, ref.L[2] = s.domain.depth;
   HardSphereParams pp, pw;
   pp.restitution = d.e, pp.friction = d.mu, pp.tangential_restitution = d.beta0;
   pw.restitution = d.e_wall, pw.friction = d.mu_wall, pw.tangential_restitution = d.beta0_wall;
   ref.pair_p = {pp};
   ref.wall_p = {pw};
-  const long steps = static_cast<long>(std::llround(s.duration / s.dt));
+  const long steps = static_cast<long>(std::llround(s.duration / s.time.dt));
   for (long k = 0; k < steps; ++k) sim->advance();
   ref.run(s.duration);
   const HostParticles p = sim->snapshot();

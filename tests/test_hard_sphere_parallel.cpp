@@ -76,7 +76,7 @@ HostParticles bodies(const Scene& s, const std::vector<Body>& list) {
   HostParticles hp;
   hp.dimension = s.dimension;
   const int D = s.dimension;
-  const SpeciesSpec& sp = s.species[0];
+  const SpeciesSpec& sp = s.particles.species[0];
   for (size_t i = 0; i < list.size(); ++i) {
     for (int k = 0; k < D; ++k) hp.position.push_back(list[i].x[k]);
     for (int k = 0; k < D; ++k) hp.velocity.push_back(list[i].v[k]);
@@ -175,7 +175,7 @@ HostParticles hex_gas(ParScene& d, long n, double diam, double phi, double speed
       p.velocity.push_back(speed * rng.normal());
       p.angular_velocity.push_back(0.0);
       p.radius.push_back(0.5 * diam);
-      p.mass.push_back(s.species[0].density * kPi / 6 * diam * diam * diam);
+      p.mass.push_back(s.particles.species[0].density * kPi / 6 * diam * diam * diam);
       p.species.push_back(0);
       p.id.push_back(static_cast<int>(p.size()));
     }

@@ -251,7 +251,7 @@ placement = { kind = "random", region = )" +
     HostParticles p = dim == 2 ? compressed_packing(2, D, 0.98, 30, 20) : compressed_packing(3, D, 0.98, 12, 10, 6);
     const HostParticles before = p;
     const SeparationStats st = separate_overlaps(s, p);
-    const double L[3] = {s.width, s.height, s.depth};
+    const double L[3] = {s.domain.width, s.domain.height, s.domain.depth};
     check_separated(p, L);
     // the packing's own overlap: 2 % of D less the jitter of the radii
     CHECK(st.max_overlap_before > 0.01 * D);
@@ -301,8 +301,9 @@ TEST_CASE("placement.separate is a key of file placements only", "[placement][sc
            placement + "\n[soft_sphere]\nnormal_stiffness = 100.0\n";
   };
   const Scene f = parse_scene_text(text("{ kind = \"file\", file = \"x.h5\", separate = true }"), "t.toml");
-  CHECK(f.species[0].placement.separate);
-  CHECK_FALSE(parse_scene_text(text("{ kind = \"file\", file = \"x.h5\" }"), "t.toml").species[0].placement.separate);
+  CHECK(f.particles.species[0].placement.separate);
+  CHECK_FALSE(
+      parse_scene_text(text("{ kind = \"file\", file = \"x.h5\" }"), "t.toml").particles.species[0].placement.separate);
   REQUIRE_THROWS_WITH(
       parse_scene_text(text("{ kind = \"lattice\", region = [0, 0.1, 0, 0.1], separate = true }"), "t.toml"),
       Catch::Contains("separate"));

@@ -311,38 +311,38 @@ normal_stiffness = 1.0e3
 TEST_CASE("defaults and collision parameters resolve as documented", "[scenes]") {
   const dpm::Scene s = dpm::parse_scene_text(kSmall, "small.toml");
   CHECK(s.seed == 1);
-  CHECK(s.contact_substeps == 10);
-  CHECK(s.output_interval == Approx(0.001));
-  CHECK(s.series_interval == Approx(0.0001));
-  CHECK(s.integrator == dpm::Integrator::Verlet);
-  CHECK(s.model == "soft-sphere");
-  CHECK(s.tangential_stiffness_ratio == Approx(2.0 / 7.0));
-  CHECK(s.neighbor_skin == Approx(0.25));
-  CHECK(s.max_overlap == Approx(0.1));
-  CHECK(s.gravity);
-  CHECK(s.gravity_acceleration == Approx(9.81));
+  CHECK(s.time.contact_substeps == 10);
+  CHECK(s.time.output_interval == Approx(0.001));
+  CHECK(s.time.series_interval == Approx(0.0001));
+  CHECK(s.time.integrator == dpm::Integrator::Verlet);
+  CHECK(s.particles.model == dpm::ParticleModel::SoftSphere);
+  CHECK(s.soft_sphere.tangential_stiffness_ratio == Approx(2.0 / 7.0));
+  CHECK(s.soft_sphere.neighbor_skin == Approx(0.25));
+  CHECK(s.soft_sphere.max_overlap == Approx(0.1));
+  CHECK(s.effects.gravity);
+  CHECK(s.effects.gravity_acceleration == Approx(9.81));
   REQUIRE(s.species_count() == 2);
   const int glass = s.species_index("glass"), steel = s.species_index("steel");
   const int S = 2;
   // [collisions] for every pair, [[collisions.pair]] symmetric
-  CHECK(s.pair[glass * S + glass].friction == Approx(0.3));
-  CHECK(s.pair[glass * S + steel].friction == Approx(0.1));
-  CHECK(s.pair[steel * S + glass].friction == Approx(0.1));
-  CHECK(s.pair[steel * S + glass].restitution == Approx(0.9));  // unset keys from [collisions]
+  CHECK(s.collisions.pair[glass * S + glass].friction == Approx(0.3));
+  CHECK(s.collisions.pair[glass * S + steel].friction == Approx(0.1));
+  CHECK(s.collisions.pair[steel * S + glass].friction == Approx(0.1));
+  CHECK(s.collisions.pair[steel * S + glass].restitution == Approx(0.9));  // unset keys from [collisions]
   // walls: [collisions.wall] over [collisions]; "wall" in either position of a pair
-  CHECK(s.wall[glass].restitution == Approx(0.8));
-  CHECK(s.wall[glass].friction == Approx(0.3));
-  CHECK(s.wall[steel].restitution == Approx(0.5));
-  CHECK(s.wall[steel].friction == Approx(0.3));
+  CHECK(s.collisions.wall[glass].restitution == Approx(0.8));
+  CHECK(s.collisions.wall[glass].friction == Approx(0.3));
+  CHECK(s.collisions.wall[steel].restitution == Approx(0.5));
+  CHECK(s.collisions.wall[steel].friction == Approx(0.3));
 }
 
 TEST_CASE("overrides are applied before validation and recorded in the scene text", "[scenes][set]") {
   const dpm::Scene s = dpm::parse_scene_text(
       kSmall, "small.toml",
       {"particles.species.1.count=7", "particles.species.0.placement.region.1=0.04", "collisions.pair.0.friction=0.2"});
-  CHECK(s.species[1].count == 7);
-  CHECK(s.species[0].placement.region[1] == Approx(0.04));
-  CHECK(s.pair[1].friction == Approx(0.2));
+  CHECK(s.particles.species[1].count == 7);
+  CHECK(s.particles.species[0].placement.region[1] == Approx(0.04));
+  CHECK(s.collisions.pair[1].friction == Approx(0.2));
   CHECK(contains(s.text, "count = 7"));
   CHECK_THROWS_AS(dpm::parse_scene_text(kSmall, "small.toml", {"particles.species.2.count=7"}), dpm::SceneError);
   CHECK_THROWS_WITH(dpm::parse_scene_text(kSmall, "small.toml", {"soft_sphere.normal_stiffness=1e5"}),
@@ -402,16 +402,18 @@ TEST_CASE("the hard-sphere model: [hard_sphere] defaults, and [soft_sphere] is o
           "[scenes][hard-sphere]") {
   const std::string text = std::string(kSmall);
   const dpm::Scene h = dpm::parse_scene_text(text, "small.toml", {"particles.model=\"hard-sphere\""});
-  CHECK(h.hard_sphere());
-  CHECK(h.hs_neighbor_list_size == 3.0);    // thesis §2.4: D_nblist = 3 D_p for bubbling beds
-  CHECK(h.hs_neighbor_list_interval == 0);  // rebuilt by displacement only (the thesis' every second step: 2)
-  CHECK(h.hs_elastic_below == 1.0e-4);      // MINCO
-  CHECK(h.hs_max_collisions_per_particle == 1000);
-  CHECK(h.hs_overlap_tolerance == 1.0e-6);
-  CHECK(h.hs_event_search == "calendar");  // the fastest of the three (docs/performance.md)
-  CHECK(h.hs_processor == "auto");         // parallel from 10,000 particles on 2+ threads (docs/performance.md)
-  CHECK(h.hs_regions == 2);
-  CHECK(h.hs_region_cuts == "balanced");  // 11-13 % less event time in the bubble bed (docs/performance.md)
+  CHECK(h.hard_sphere_model());
+  CHECK(h.hard_sphere.neighbor_list_size == 3.0);    // thesis §2.4: D_nblist = 3 D_p for bubbling beds
+  CHECK(h.hard_sphere.neighbor_list_interval == 0);  // rebuilt by displacement only (the thesis' every second step: 2)
+  CHECK(h.hard_sphere.elastic_below == 1.0e-4);      // MINCO
+  CHECK(h.hard_sphere.max_collisions_per_particle == 1000);
+  CHECK(h.hard_sphere.overlap_tolerance == 1.0e-6);
+  CHECK(h.hard_sphere.event_search == dpm::EventSearch::Calendar);  // the fastest of the three (docs/performance.md)
+  CHECK(h.hard_sphere.processor ==
+        dpm::EventProcessor::Auto);  // parallel from 10,000 particles on 2+ threads (docs/performance.md)
+  CHECK(h.hard_sphere.regions == 2);
+  CHECK(h.hard_sphere.region_cuts ==
+        dpm::RegionCuts::Balanced);  // 11-13 % less event time in the bubble bed (docs/performance.md)
   // a stiffness far too high for the contact sub-step is an error for the
   // soft-sphere model only
   const std::vector<std::string> stiff = {"soft_sphere.normal_stiffness=1e12"};

@@ -92,7 +92,7 @@ HostParticles bodies(const Scene& s, const std::vector<BodyDef>& list) {
   const int D = s.dimension, R = D == 2 ? 1 : 3;
   for (size_t i = 0; i < list.size(); ++i) {
     const BodyDef& b = list[i];
-    const SpeciesSpec& sp = s.species[b.species];
+    const SpeciesSpec& sp = s.particles.species[b.species];
     for (int k = 0; k < D; ++k) hp.position.push_back(b.x[k]);
     for (int k = 0; k < D; ++k) hp.velocity.push_back(b.v[k]);
     if (D == 2) hp.angular_velocity.push_back(b.w[2]);

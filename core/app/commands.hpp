@@ -15,10 +15,13 @@ struct RunOptions {
   double status_interval = 5.0;  // s of wall time between status lines (no terminal)
 };
 
-// Exit codes (DESIGN §1): 0 ok, 2 invalid input, 3 numerically invalid.
+// Exit codes (README, docs/architecture.md): 0 ok, 1 the output cannot be
+// written, 2 invalid input, 3 numerically invalid.
 int run_command(const RunOptions& o, std::ostream& out, std::ostream& err);
 int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::ostream& err);
-int info_command(std::ostream& out, const std::string& default_backend = "default");
+// `series_columns`: print the time-series column lists of docs/output.md
+// instead (core/output/series.hpp).
+int info_command(std::ostream& out, const std::string& default_backend = "default", bool series_columns = false);
 
 std::string dpm_version();
 std::string dpm_git_hash();

@@ -1,4 +1,4 @@
-// dpm command-line interface: thin layer over core/runner.hpp.
+// dpm command-line interface: thin layer over core/app/commands.hpp.
 #include <CLI/CLI.hpp>
 #include <Kokkos_Core.hpp>
 #if defined(KOKKOS_ENABLE_OPENMP)
@@ -35,6 +35,9 @@ int main(int argc, char** argv) {
   check->add_flag("--name-only", name_only, "print only the scene name");
   CLI::App* info = app.add_subcommand("info", "print version, backends, threads and precision");
   info->add_option("--threads", threads, "OpenMP threads");
+  bool series_columns = false;
+  info->add_flag("--series-columns", series_columns,
+                 "print the time-series columns as docs/output.md lists them (core/output/series.hpp)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -61,7 +64,7 @@ int main(int argc, char** argv) {
   {
     if (*run) code = dpm::run_command(o, std::cout, std::cerr);
     else if (*check) code = dpm::check_command(o, name_only, std::cout, std::cerr);
-    else code = dpm::info_command(std::cout, o.backend);
+    else code = dpm::info_command(std::cout, o.backend, series_columns);
   }
   Kokkos::finalize();
   return code;

@@ -28,29 +28,6 @@
 
 namespace dpm {
 
-const char* cell_flag_name(CellFlag f) {
-  switch (f) {
-    case CellFlag::Interior: return "interior";
-    case CellFlag::FreeSlip: return "free-slip";
-    case CellFlag::NoSlip: return "no-slip";
-    case CellFlag::Influx: return "influx";
-    case CellFlag::Pressure: return "pressure";
-    case CellFlag::Outflow: return "outflow";
-    case CellFlag::Corner: return "corner";
-  }
-  return "?";
-}
-
-const char* gas_side_name(GasSide s) {
-  switch (s) {
-    case GasSide::Left: return "left";
-    case GasSide::Right: return "right";
-    case GasSide::Bottom: return "bottom";
-    case GasSide::Top: return "top";
-  }
-  return "?";
-}
-
 namespace {
 
 using Clock = std::chrono::steady_clock;

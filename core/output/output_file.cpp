@@ -109,8 +109,8 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
   h5_name_ = s.name + ".h5";
   path_ = (std::filesystem::path(dir) / h5_name_).string();
   xdmf_path_ = (std::filesystem::path(dir) / (s.name + ".xdmf")).string();
-  snap_cap_ = static_cast<long>(std::floor(s.duration / s.output_interval + 1e-9)) + 2;
-  series_cap_ = static_cast<long>(std::floor(s.duration / s.series_interval + 1e-9)) + 3;
+  snap_cap_ = static_cast<long>(std::floor(s.duration / s.time.output_interval + 1e-9)) + 2;
+  series_cap_ = static_cast<long>(std::floor(s.duration / s.time.series_interval + 1e-9)) + 3;
 
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
@@ -129,8 +129,8 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
   attr_long(file_, "threads", info.threads);
   attr_long(file_, "dimension", s.dimension);
   attr_long(file_, "particle_count", n);
-  attr_doubles(file_, "domain", {s.width, s.height, s.depth});
-  attr_doubles(file_, "gravity", {s.gravity ? s.gravity_acceleration : 0.0});
+  attr_doubles(file_, "domain", {s.domain.width, s.domain.height, s.domain.depth});
+  attr_doubles(file_, "gravity", {s.effects.g()});
 
   const double nan = std::nan("");
   const long zero = 0;
@@ -138,15 +138,16 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
   const hsize_t C = static_cast<hsize_t>(snap_cap_), N = static_cast<hsize_t>(n), D = dim_, R = dim_ == 2 ? 1 : 3;
   {
     hid_t g = checked(H5Gcreate2(file_, "species", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "species");
-    const hsize_t S = s.species.size();
+    const hsize_t S = s.particles.species.size();
     std::vector<double> dens;
     size_t maxlen = 1;
-    for (auto& sp : s.species) {
+    for (auto& sp : s.particles.species) {
       dens.push_back(sp.density);
       maxlen = std::max(maxlen, sp.name.size() + 1);
     }
     std::vector<char> names(S * maxlen, '\0');
-    for (size_t i = 0; i < S; ++i) std::copy(s.species[i].name.begin(), s.species[i].name.end(), &names[i * maxlen]);
+    for (size_t i = 0; i < S; ++i)
+      std::copy(s.particles.species[i].name.begin(), s.particles.species[i].name.end(), &names[i * maxlen]);
     hid_t st = H5Tcopy(H5T_C_S1);
     H5Tset_size(st, maxlen);
     H5Tset_strpad(st, H5T_STR_NULLTERM);
@@ -183,8 +184,8 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
     gas_ = true;
     gnx_ = s.gas.nx;
     gny_ = s.gas.ny;
-    gdx_ = s.width / gnx_;
-    gdy_ = s.height / gny_;
+    gdx_ = s.domain.width / gnx_;
+    gdy_ = s.domain.height / gny_;
     hid_t g = checked(H5Gcreate2(file_, "gas", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "gas");
     {
       hsize_t two = 2;
@@ -200,7 +201,7 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
     attr_doubles(g, "temperature", {s.gas.temperature});
     attr_doubles(g, "reference_pressure", {s.gas.pressure});
     attr_doubles(g, "viscosity", {s.gas.viscosity});
-    attr_string(g, "convection", s.gas.convection == GasConvection::Upwind ? "upwind" : "van-leer");
+    attr_string(g, "convection", name_of(s.gas.convection));
     const hsize_t NX = gnx_, NY = gny_;
     std::vector<double> xf(NX + 1), yf(NY + 1);
     for (hsize_t i = 0; i <= NX; ++i) xf[i] = i * gdx_;

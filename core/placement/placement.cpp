@@ -70,7 +70,7 @@ struct PlacementGrid {
   int n[3];
   std::vector<std::vector<int>> cells;
   PlacementGrid(const Scene& s, double cell_size) : dim(s.dimension), cell(cell_size) {
-    double L[3] = {s.width, s.height, s.dimension == 3 ? s.depth : cell_size};
+    double L[3] = {s.domain.width, s.domain.height, s.dimension == 3 ? s.domain.depth : cell_size};
     for (int k = 0; k < 3; ++k) n[k] = std::max(1, static_cast<int>(std::ceil(L[k] / cell)));
     cells.resize(static_cast<size_t>(n[0]) * n[1] * n[2]);
   }
@@ -102,12 +102,12 @@ double distance2(const double* a, const double* b, int dim) {
 
 // "file:line" of a species' placement table, for messages.
 std::string where(const Scene& s, size_t sp_index) {
-  const long line = s.species[sp_index].placement.line;
+  const long line = s.particles.species[sp_index].placement.line;
   return line > 0 ? s.path + ":" + std::to_string(line) : s.path;
 }
 
 void check_region(const Scene& s, size_t sp_index, const PlacementSpec& p) {
-  const double L[3] = {s.width, s.height, s.depth};
+  const double L[3] = {s.domain.width, s.domain.height, s.domain.depth};
   const char* axis[3] = {"x", "y", "z"};
   for (int k = 0; k < s.dimension; ++k) {
     if (p.region[2 * k] < 0.0 || p.region[2 * k + 1] > L[k] * (1 + 1e-12))
@@ -121,14 +121,14 @@ void check_region(const Scene& s, size_t sp_index, const PlacementSpec& p) {
 
 void check_initial_state(const Scene& s, const HostParticles& p) {
   const int D = s.dimension;
-  const double L[3] = {s.width, s.height, s.depth};
+  const double L[3] = {s.domain.width, s.domain.height, s.domain.depth};
   const char* axis[3] = {"x", "y", "z"};
   double dmax = 0.0;
   for (long i = 0; i < p.size(); ++i) dmax = std::max(dmax, 2.0 * p.radius[i]);
   // Particles restored from a file (a soft-sphere state) may carry the
   // contact overlaps they had, up to the limit a run tolerates.
   auto tolerance = [&](long i) {
-    return s.species[p.species[i]].placement.kind == PlacementKind::File ? s.max_overlap : 0.0;
+    return s.particles.species[p.species[i]].placement.kind == PlacementKind::File ? s.soft_sphere.max_overlap : 0.0;
   };
   for (long i = 0; i < p.size(); ++i) {
     const double allow = tolerance(i) * 2.0 * p.radius[i];
@@ -188,8 +188,8 @@ HostParticles place_particles(const Scene& s) {
     p.id.push_back(-1);  // new particle: id assigned below
   };
 
-  for (size_t si = 0; si < s.species.size(); ++si) {
-    const SpeciesSpec& sp = s.species[si];
+  for (size_t si = 0; si < s.particles.species.size(); ++si) {
+    const SpeciesSpec& sp = s.particles.species[si];
     const std::string key = "particles.species[" + std::to_string(si) + "].placement";
     const std::string at = where(s, si);
     double v0[3] = {sp.initial_velocity[0], sp.initial_velocity[1], sp.initial_velocity[2]};
@@ -308,7 +308,8 @@ HostParticles place_particles(const Scene& s) {
     out.id.push_back(p.id[i]);
   }
   bool separate = false;
-  for (const SpeciesSpec& sp : s.species) separate |= sp.placement.kind == PlacementKind::File && sp.placement.separate;
+  for (const SpeciesSpec& sp : s.particles.species)
+    separate |= sp.placement.kind == PlacementKind::File && sp.placement.separate;
   if (separate) out.separated = separate_overlaps(s, out);
   check_initial_state(s, out);
   return out;
@@ -317,7 +318,7 @@ HostParticles place_particles(const Scene& s) {
 SeparationStats separate_overlaps(const Scene& s, HostParticles& p, long max_sweeps) {
   const int D = s.dimension;
   const long N = p.size();
-  const double L[3] = {s.width, s.height, s.depth};
+  const double L[3] = {s.domain.width, s.domain.height, s.domain.depth};
   constexpr double kPush = 1e-9, kAccept = 5e-10;  // relative clearance pushed to, and accepted
   SeparationStats st;
   double dmax = 0.0;

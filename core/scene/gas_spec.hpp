@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/scene/choices.hpp"
+#include "kernels/coupling/drag_law.hpp"
 #include "kernels/laws/gas.hpp"
 
 namespace dpm {
@@ -21,13 +23,53 @@ enum class CellFlag : int {
   Outflow = 6,   // continuous outflow, free slip
   Corner = 7,    // corner of the ghost layer, no condition
 };
-const char* cell_flag_name(CellFlag f);  // the scene spelling: "no-slip", "influx", ...
+// The scene's spellings; the five boundary kinds first, in the order the
+// parser lists them (gas.boundaries kind).
+template <>
+struct Choices<CellFlag> {
+  static constexpr std::array<Choice<CellFlag>, 7> all{{{CellFlag::NoSlip, "no-slip"},
+                                                        {CellFlag::FreeSlip, "free-slip"},
+                                                        {CellFlag::Influx, "influx"},
+                                                        {CellFlag::Pressure, "pressure"},
+                                                        {CellFlag::Outflow, "outflow"},
+                                                        {CellFlag::Interior, "interior"},
+                                                        {CellFlag::Corner, "corner"}}};
+};
 
 enum class GasSide { Left = 0, Right = 1, Bottom = 2, Top = 3 };
-const char* gas_side_name(GasSide s);
+template <>
+struct Choices<GasSide> {
+  static constexpr std::array<Choice<GasSide>, 4> all{
+      {{GasSide::Left, "left"}, {GasSide::Right, "right"}, {GasSide::Bottom, "bottom"}, {GasSide::Top, "top"}}};
+};
 
 enum class GasConvection { Upwind, VanLeer };
+template <>
+struct Choices<GasConvection> {
+  static constexpr std::array<Choice<GasConvection>, 2> all{
+      {{GasConvection::Upwind, "upwind"}, {GasConvection::VanLeer, "van-leer"}}};
+};
+
 enum class GasLinearSolver { Iterative, Direct };
+template <>
+struct Choices<GasLinearSolver> {
+  static constexpr std::array<Choice<GasLinearSolver>, 2> all{
+      {{GasLinearSolver::Direct, "direct"}, {GasLinearSolver::Iterative, "iterative"}}};
+};
+
+template <>
+struct Choices<DragLaw> {
+  static constexpr std::array<Choice<DragLaw>, 2> all{
+      {{DragLaw::ErgunWenYu, "ergun-wen-yu"}, {DragLaw::RichardsonZaki, "richardson-zaki"}}};
+};
+
+// gas.coupling: the particles' reaction enters the gas ("two-way") or not.
+enum class CouplingMode { TwoWay, OneWay };
+template <>
+struct Choices<CouplingMode> {
+  static constexpr std::array<Choice<CouplingMode>, 2> all{
+      {{CouplingMode::TwoWay, "two-way"}, {CouplingMode::OneWay, "one-way"}}};
+};
 
 // One boundary segment: the ghost cells of `side` whose faces lie in [lo, hi]
 // (x for bottom/top, y for left/right) get the flag `kind`.
@@ -72,9 +114,11 @@ struct GasSpec {
   GasConvection convection = GasConvection::Upwind;
   std::vector<GasBoundarySpec> boundaries;  // as given; sides not covered are no-slip walls
   // particle-gas coupling (scenes with particles, docs/scenes.md)
-  bool two_way = true;                // "two-way": the particles' reaction enters the gas; "one-way": it does not
-  std::string drag = "ergun-wen-yu";  // the drag law of eq 2.66
-  double void_fraction_floor = 0.1;   // deposited void fractions below it are raised to it (counted per step)
+  CouplingMode coupling = CouplingMode::TwoWay;
+  DragLaw drag = DragLaw::ErgunWenYu;  // the drag law of eq 2.66
+  double void_fraction_floor = 0.1;    // deposited void fractions below it are raised to it (counted per step)
+  // rho_g at the reference pressure (eq 3.3), kg/m^3
+  double reference_density() const { return ideal_gas_density(pressure, molar_mass, temperature); }
 };
 
 // The largest dt for which the explicit viscous term is stable on the grid

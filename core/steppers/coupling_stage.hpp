@@ -40,8 +40,8 @@ class GasCoupling {
 
  public:
   GasCoupling(const Scene& s, const ParticleViews<Space, D>& p, bool parallel_host)
-      : floor_(s.gas.void_fraction_floor), two_way_(s.gas.two_way), probes_(s.probes),
-        gas_(s.gas, s.width, s.height, s.dt, s.gravity ? s.gravity_acceleration : 0.0, parallel_host) {
+      : floor_(s.gas.void_fraction_floor), two_way_(s.gas.coupling == CouplingMode::TwoWay), probes_(s.probes),
+        gas_(s.gas, s.domain.width, s.domain.height, s.time.dt, s.effects.g(), parallel_host) {
     const long n = p.size();
     g_.nx = gas_.nx();
     g_.ny = gas_.ny();
@@ -49,15 +49,15 @@ class GasCoupling {
     g_.dy = gas_.dy();
     g_.inv_dx = 1.0 / g_.dx;
     g_.inv_dy = 1.0 / g_.dy;
-    g_.depth = D == 3 ? s.depth : 0.0;
+    g_.depth = D == 3 ? s.domain.depth : 0.0;
     laws_.viscosity = s.gas.viscosity;
-    laws_.riser = s.gas.drag == "richardson-zaki";
-    lift_.saffman = s.lift_saffman;
-    lift_.magnus = s.lift_magnus;
-    lift_.torque = s.rotational_drag;
+    laws_.drag_law = s.gas.drag;
+    lift_.saffman = s.effects.lift_saffman;
+    lift_.magnus = s.effects.lift_magnus;
+    lift_.torque = s.effects.rotational_drag;
     lift_.viscosity = s.gas.viscosity;
-    laws_.drag = s.drag;
-    laws_.pressure = s.pressure_gradient;
+    laws_.drag = s.effects.drag;
+    laws_.pressure = s.effects.pressure_gradient;
     f_.allocate(g_);
     if (lift_.any()) {  // only a scene with a lift effect holds its fields
       f_.allocate_curl(g_);

@@ -17,7 +17,7 @@ namespace {
 class GasOnlySimulation final : public Simulation {
  public:
   GasOnlySimulation(const Scene& s, bool parallel)
-      : gas_(s.gas, s.width, s.height, s.dt, s.gravity ? s.gravity_acceleration : 0.0, parallel),
+      : gas_(s.gas, s.domain.width, s.domain.height, s.time.dt, s.effects.g(), parallel),
         backend_(parallel ? "host" : "serial"), dim_(s.dimension), probes_(s.probes) {
     stages_["gas"] = StageStat{};
   }

@@ -78,24 +78,23 @@ class HardSphereStepper final : public Simulation {
     recs_.allocate(n);
     per_particle_.assign(static_cast<size_t>(n), 0);
     diss_ = Kokkos::View<double**, mem>("dpm::hard_sphere::dissipated", n, 2);
-    parallel_ = s.hs_processor == "parallel" ||
-                (s.hs_processor == "auto" && n >= kAutoParallelParticles && HostExec().concurrency() >= 2);
+    parallel_ = s.hard_sphere.parallel(n, HostExec().concurrency());
     if (parallel_) w0_ = Kokkos::View<double* [R], mem>("dpm::hard_sphere::w0", n);
     const int S = s.species_count();
     S_ = S;
     for (int a = 0; a < S; ++a)
-      for (int b = 0; b < S; ++b) pair_.push_back(params(s.pair[a * S + b]));
-    for (int a = 0; a < S; ++a) wall_.push_back(params(s.wall[a]));
-    box_.length[0] = s.width;
-    box_.length[1] = s.height;
-    box_.length[2] = D == 3 ? s.depth : 0.0;
+      for (int b = 0; b < S; ++b) pair_.push_back(params(s.collisions.pair[a * S + b]));
+    for (int a = 0; a < S; ++a) wall_.push_back(params(s.collisions.wall[a]));
+    box_.length[0] = s.domain.width;
+    box_.length[1] = s.domain.height;
+    box_.length[2] = D == 3 ? s.domain.depth : 0.0;
     double rmax = 0.0, rmin = std::numeric_limits<double>::infinity();
     for (long i = 0; i < n; ++i) {
       rmax = std::max(rmax, hp.radius[i]);
       rmin = std::min(rmin, hp.radius[i]);
     }
     if (n == 0) rmax = rmin = 0.5 * s.max_diameter();
-    half_side_ = 0.5 * s.hs_neighbor_list_size;
+    half_side_ = 0.5 * s.hard_sphere.neighbor_list_size;
     margin_ = (half_side_ - 1.0) * 2.0 * rmin;
     rmax_ = rmax;
     // cells 2/3 as wide as the list's reach (for_each_in_block: the fastest
@@ -107,13 +106,13 @@ class HardSphereStepper final : public Simulation {
     // so one of the two has moved by half of it (slack for round-off)
     moved_ = std::max(
         0.0, 0.5 * margin_ * (1.0 - 1e-9) - 1e-12 * std::max({box_.length[0], box_.length[1], box_.length[2]}));
-    g_ = s.gravity ? s.gravity_acceleration : 0.0;
-    dt_ = s.dt;
-    split_ = s.integrator != Integrator::Euler;
+    g_ = s.effects.g();
+    dt_ = s.time.dt;
+    split_ = s.time.integrator != Integrator::Euler;
     if (s.coupled()) gas_ = std::make_unique<GasCoupling<Space, D>>(s, p_, backend_ != "serial");
     rebuild();
-    const OverlapScan o = list_overlaps<Space, D>(p_.x, p_.radius, nl_, box_, s.hs_overlap_tolerance);
-    if (o.max_overlap > s.hs_overlap_tolerance) fail_overlap(o.max_overlap, false, 0.0, true);
+    const OverlapScan o = list_overlaps<Space, D>(p_.x, p_.radius, nl_, box_, s.hard_sphere.overlap_tolerance);
+    if (o.max_overlap > s.hard_sphere.overlap_tolerance) fail_overlap(o.max_overlap, false, 0.0, true);
   }
 
   void advance() override {
@@ -179,7 +178,7 @@ class HardSphereStepper final : public Simulation {
     }
     timed("checks", [&] {
       const double ov_list = list_max_overlap<Space, D>(p_.x, p_.radius, nl_, box_);
-      if (ov_list > scene_.hs_overlap_tolerance) fail_overlap(ov_list, false);
+      if (ov_list > scene_.hard_sphere.overlap_tolerance) fail_overlap(ov_list, false);
       if (2.0 * end.max_displacement >= margin_) {
         // a pair outside the list may have met: look at all pairs of the
         // particles that moved by half the margin (the rebuild below, which
@@ -188,10 +187,10 @@ class HardSphereStepper final : public Simulation {
         binned_ = true;
         const double ov = all_pair_overlap<Space, D>(p_.x, p_.radius, nl_.x_build, moved_, rmax_, grid_, cl_);
         ++missed_checks_;
-        if (ov > scene_.hs_overlap_tolerance) fail_overlap(ov, true, end.max_displacement);
+        if (ov > scene_.hard_sphere.overlap_tolerance) fail_overlap(ov, true, end.max_displacement);
       }
     });
-    const int every = scene_.hs_neighbor_list_interval;  // 0: no fixed schedule
+    const int every = scene_.hard_sphere.neighbor_list_interval;  // 0: no fixed schedule
     if ((every > 0 && since_build_ >= every) || 2.0 * end.max_displacement >= 0.25 * margin_) rebuild();
   }
 
@@ -236,7 +235,7 @@ class HardSphereStepper final : public Simulation {
     Ledger l;
     timed("diagnostics", [&] {
       const std::vector<double> e = energies();
-      const OverlapScan o = list_overlaps<Space, D>(p_.x, p_.radius, nl_, box_, scene_.hs_overlap_tolerance);
+      const OverlapScan o = list_overlaps<Space, D>(p_.x, p_.radius, nl_, box_, scene_.hard_sphere.overlap_tolerance);
       l.kinetic = e[0];
       l.rotational = e[1];
       l.potential = e[2];
@@ -311,7 +310,7 @@ class HardSphereStepper final : public Simulation {
     p.restitution = c.restitution;
     p.friction = c.friction;
     p.tangential_restitution = c.tangential_restitution;
-    p.elastic_below = scene_.hs_elastic_below;
+    p.elastic_below = scene_.hard_sphere.elastic_below;
     return p;
   }
 
@@ -372,9 +371,9 @@ class HardSphereStepper final : public Simulation {
       if (!region_buffers_) region_buffers_ = std::make_shared<Buffers>();
       Buffers& buffers = *static_cast<Buffers*>(region_buffers_.get());
       Proc proc(in, w, mass, sp, pair_, wall_, S_, diss, buffers);
-      const int K = scene_.hs_regions;
+      const int K = scene_.hard_sphere.regions;
       std::vector<double> cuts;
-      if (K > 1 && scene_.hs_region_cuts == "balanced") {
+      if (K > 1 && scene_.hard_sphere.region_cuts == RegionCuts::Balanced) {
         // the buffers still hold each particle's collisions of the last
         // step (none before the first; a step stopped at the collision
         // limit ends the run)
@@ -383,26 +382,20 @@ class HardSphereStepper final : public Simulation {
         cuts = balanced_slab_cuts(
             in.n, [&](long i) { return rec(i).x[0]; }, [&](long i) { return have ? last[i] : 0L; }, box_.length[0], K);
       }
-      stats = proc.run(scene_.hs_max_collisions_per_particle, K, tally_, cuts);
+      stats = proc.run(scene_.hard_sphere.max_collisions_per_particle, K, tally_, cuts);
       cuts_ = cuts;
       if (!stats.limit)  // (else the step is redone by the serial reference, which counts it)
         for (size_t i = 0; i < buffers.count.size(); ++i) per_particle_[i] += buffers.count[i];
     } else {
-      SerialEventProcessor<D, WV, SV, IV, DV> proc(in, w, mass, sp, pair_, wall_, S_, event_search(), diss,
-                                                   &workspace_);
-      proc.run(scene_.hs_max_collisions_per_particle, tally_, limit);
+      SerialEventProcessor<D, WV, SV, IV, DV> proc(in, w, mass, sp, pair_, wall_, S_, scene_.hard_sphere.event_search,
+                                                   diss, &workspace_);
+      proc.run(scene_.hard_sphere.max_collisions_per_particle, tally_, limit);
       workspace_.for_each_count([&](int i, long c) { per_particle_[i] += c; });
     }
     Kokkos::deep_copy(recs_.rec, rec);
     Kokkos::deep_copy(p_.w, w);
     Kokkos::deep_copy(diss_, diss);
     return stats;
-  }
-
-  EventSearch event_search() const {
-    return scene_.hs_event_search == "heap"       ? EventSearch::Heap
-           : scene_.hs_event_search == "calendar" ? EventSearch::Calendar
-                                                  : EventSearch::Tree;
   }
 
   void rebuild() {
@@ -419,13 +412,13 @@ class HardSphereStepper final : public Simulation {
 
   static void check_depth(const Scene& s, const HostParticles& hp) {
     double d = 0.0;  // the largest species diameter (count median)
-    for (const SpeciesSpec& sp : s.species) d = std::max(d, sp.diameter);
+    for (const SpeciesSpec& sp : s.particles.species) d = std::max(d, sp.diameter);
     (void)hp;
-    if (s.depth < 5.0 * d) {
+    if (s.domain.depth < 5.0 * d) {
       std::ostringstream o;
       o.precision(4);
-      o << "the 3-D bed is " << s.depth / d << " particle diameters deep (domain.depth = " << s.depth << " m, D = " << d
-        << " m): below 5 diameters the hard-sphere model jams between the front and back "
+      o << "the 3-D bed is " << s.domain.depth / d << " particle diameters deep (domain.depth = " << s.domain.depth
+        << " m, D = " << d << " m): below 5 diameters the hard-sphere model jams between the front and back "
         << "walls (thesis ch. 4 §6). Make domain.depth at least " << 5.0 * d
         << " m, or use the soft-sphere model (particles.model = \"soft-sphere\").";
       throw NumericalError(o.str());
@@ -435,7 +428,7 @@ class HardSphereStepper final : public Simulation {
   std::string where(long i, const HostParticles& hp) const {
     std::ostringstream o;
     o.precision(6);
-    o << "particle " << hp.id[i] << " (species \"" << scene_.species[hp.species[i]].name << "\") at (";
+    o << "particle " << hp.id[i] << " (species \"" << scene_.particles.species[hp.species[i]].name << "\") at (";
     for (int k = 0; k < D; ++k) o << (k ? ", " : "") << hp.position[i * D + k];
     o << ") m";
     return o.str();
@@ -450,9 +443,9 @@ class HardSphereStepper final : public Simulation {
     HostParticles hp = snapshot();  // positions at the particles' own reference times
     std::ostringstream o;
     o.precision(6);
-    o << where(h.particle, hp)
-      << " took part in more than hard_sphere.max_collisions_per_particle = " << scene_.hs_max_collisions_per_particle
-      << " collisions within one step DT = " << dt_ << " s, at t = " << step_ * dt_ + h.time << " s (last with ";
+    o << where(h.particle, hp) << " took part in more than hard_sphere.max_collisions_per_particle = "
+      << scene_.hard_sphere.max_collisions_per_particle << " collisions within one step DT = " << dt_
+      << " s, at t = " << step_ * dt_ + h.time << " s (last with ";
     if (h.partner >= 0) o << "particle " << hp.id[h.partner];
     else o << "the " << wall_name(partner_wall(h.partner)) << " wall";
     o << "). This is a static zone or inelastic collapse (thesis ch. 4 §1, ch. 6): particles in lasting contact "
@@ -517,7 +510,7 @@ class HardSphereStepper final : public Simulation {
     std::ostringstream o;
     o.precision(4);
     o << "overlap of " << 100.0 * ov << " % of the diameter at t = " << time_
-      << " s exceeds hard_sphere.overlap_tolerance = " << 100.0 * scene_.hs_overlap_tolerance << " %: ";
+      << " s exceeds hard_sphere.overlap_tolerance = " << 100.0 * scene_.hard_sphere.overlap_tolerance << " %: ";
     if (a >= 0) {
       o << where(a, hp);
       if (b >= 0) o << " and " << where(b, hp);
@@ -532,9 +525,10 @@ class HardSphereStepper final : public Simulation {
       o << ". The pair was not in the neighbour list: a collision was missed because the list is too small for "
            "the particle speeds (a particle moved up to "
         << (moved > 0 ? moved : margin_) << " m on one axis since the list build; the list margin is " << margin_
-        << " m). Raise hard_sphere.neighbor_list_size (now " << scene_.hs_neighbor_list_size
-        << "), rebuild it every step (hard_sphere.neighbor_list_interval = 1; now " << scene_.hs_neighbor_list_interval
-        << (scene_.hs_neighbor_list_interval == 0 ? ", by displacement only" : "") << "), or shorten time.dt.";
+        << " m). Raise hard_sphere.neighbor_list_size (now " << scene_.hard_sphere.neighbor_list_size
+        << "), rebuild it every step (hard_sphere.neighbor_list_interval = 1; now "
+        << scene_.hard_sphere.neighbor_list_interval
+        << (scene_.hard_sphere.neighbor_list_interval == 0 ? ", by displacement only" : "") << "), or shorten time.dt.";
     } else {
       o << ". The collision was lost to round-off, typically in a static zone where particles rest on each other "
            "(thesis ch. 4 §1): use the soft-sphere model (particles.model = \"soft-sphere\").";

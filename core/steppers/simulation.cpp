@@ -45,7 +45,7 @@ std::unique_ptr<Simulation> make_simulation(const Scene& scene, const HostPartic
     }
     return make_gas_only(scene, backend == "default");
   }
-  const bool hs = scene.hard_sphere();
+  const bool hs = scene.hard_sphere_model();
   if (backend == "default")
     return hs ? make_hard_sphere_default(scene, particles) : make_soft_sphere_default(scene, particles);
 #if defined(DPM_HAVE_SERIAL_BACKEND)
@@ -70,13 +70,13 @@ std::size_t estimate_bytes(const Scene& s) {
 std::size_t particle_bytes(const Scene& s) {
   const double n = static_cast<double>(s.particle_count());
   const int D = s.dimension, R = D == 2 ? 1 : 3;
-  if (s.hard_sphere()) {
+  if (s.hard_sphere_model()) {
     // state: x, v, f (D), w, t (R), radius, mass, work, t_ref, event time
     // (double), species, id, event partner, cell, slot (int), x at the build
     // (D); list entries: the particles of a dense packing in the square of
     // side D_nblist (about 0.9 D_nblist^2 in 2-D, 0.74 D_nblist^3 in 3-D)
     const double state = sizeof(double) * (4 * D + 2 * R + 5) + 5 * sizeof(int);
-    const double L = s.hs_neighbor_list_size;
+    const double L = s.hard_sphere.neighbor_list_size;
     const double entries = D == 2 ? 0.9 * L * L : 0.74 * L * L * L;
     return static_cast<std::size_t>(n * (state + 1.2 * entries * sizeof(int)));
   }

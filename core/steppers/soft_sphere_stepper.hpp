@@ -36,30 +36,31 @@ class SoftSphereStepper final : public Simulation {
     tab_.wall = Kokkos::View<SoftSphereParams*, typename Space::memory_space>("dpm::contact::wall", S);
     auto hpair = Kokkos::create_mirror_view(tab_.pair);
     auto hwall = Kokkos::create_mirror_view(tab_.wall);
-    const double kn = s.normal_stiffness, kt = s.tangential_stiffness_ratio * s.normal_stiffness;
+    const double kn = s.soft_sphere.normal_stiffness,
+                 kt = s.soft_sphere.tangential_stiffness_ratio * s.soft_sphere.normal_stiffness;
     for (int a = 0; a < S; ++a) {
       for (int b = 0; b < S; ++b) {
-        const CollisionSpec& c = s.pair[a * S + b];
+        const CollisionSpec& c = s.collisions.pair[a * S + b];
         hpair(a * S + b) = make_soft_sphere_params(c.restitution, c.friction, c.tangential_restitution, kn, kt);
       }
-      const CollisionSpec& c = s.wall[a];
+      const CollisionSpec& c = s.collisions.wall[a];
       hwall(a) = make_soft_sphere_params(c.restitution, c.friction, c.tangential_restitution, kn, kt);
     }
     Kokkos::deep_copy(tab_.pair, hpair);
     Kokkos::deep_copy(tab_.wall, hwall);
 
-    box_.length[0] = s.width;
-    box_.length[1] = s.height;
-    box_.length[2] = D == 3 ? s.depth : 0.0;
+    box_.length[0] = s.domain.width;
+    box_.length[1] = s.domain.height;
+    box_.length[2] = D == 3 ? s.domain.depth : 0.0;
     double dmax = 0.0;
     for (long i = 0; i < n; ++i) dmax = std::max(dmax, 2.0 * hp.radius[i]);
     if (n == 0) dmax = s.max_diameter();
-    skin_ = s.neighbor_skin * dmax;
+    skin_ = s.soft_sphere.neighbor_skin * dmax;
     grid_ = make_cell_grid<D>(box_.length, dmax + skin_);
-    g_ = s.gravity ? s.gravity_acceleration : 0.0;
-    dt_ = s.dt;
-    dtc_ = s.contact_dt();
-    if (s.integrator == Integrator::DiscreteGradient) {  // its state exists only when it is used
+    g_ = s.effects.g();
+    dt_ = s.time.dt;
+    dtc_ = s.time.contact_dt();
+    if (s.time.integrator == Integrator::DiscreteGradient) {  // its state exists only when it is used
       dg_.x0 = decltype(dg_.x0)("dpm::dg::x0", n);
       dg_.v0 = decltype(dg_.v0)("dpm::dg::v0", n);
       dg_.w0 = decltype(dg_.w0)("dpm::dg::w0", n);
@@ -69,7 +70,7 @@ class SoftSphereStepper final : public Simulation {
       double m_min = std::numeric_limits<double>::infinity(), k_max = 0.0, len = 0.0;
       for (long i = 0; i < n; ++i) m_min = std::min(m_min, hp.mass[i]);
       for (int k = 0; k < D; ++k) len = std::max(len, box_.length[k]);
-      k_max = s.normal_stiffness * std::max(1.0, s.tangential_stiffness_ratio);
+      k_max = s.soft_sphere.normal_stiffness * std::max(1.0, s.soft_sphere.tangential_stiffness_ratio);
       if (n > 0) dg_floor_ = 4.0 * std::numeric_limits<double>::epsilon() * len * k_max * dtc_ / m_min;
     }
     if (s.coupled()) gas_ = std::make_unique<GasCoupling<Space, D>>(s, p_, backend_ != "serial");
@@ -80,13 +81,13 @@ class SoftSphereStepper final : public Simulation {
   }
 
   void advance() override {
-    const bool verlet = scene_.integrator == Integrator::Verlet;
+    const bool verlet = scene_.time.integrator == Integrator::Verlet;
     const double half_skin2 = 0.25 * skin_ * skin_;
     // the gas force, held constant over DT: one impulse of DT at its start
     // ("euler", with gravity in the same kick), or half of it at the start
     // and half at the end (the others apply gravity in every sub-step)
     auto timer = [this](const char* st, auto&& f) { timed(st, f); };
-    const bool euler = scene_.integrator == Integrator::Euler;
+    const bool euler = scene_.time.integrator == Integrator::Euler;
     const double h_gas = euler ? dt_ : 0.5 * dt_;
     if (gas_) gas_->begin_step(p_, h_gas, euler ? g_ : 0.0, timer);
     // euler (thesis): external impulse once per DT; verlet and
@@ -99,17 +100,17 @@ class SoftSphereStepper final : public Simulation {
       // gathered per particle and integrated (kernels/contact_sweep.hpp)
       double d2;
       timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, 0.5 * dtc_, dtc_, 0.5, false, ga); });
-      for (int s = 0; s < scene_.contact_substeps; ++s) {
+      for (int s = 0; s < scene_.time.contact_substeps; ++s) {
         if (d2 > half_skin2) rebuild();
-        const bool last = s + 1 == scene_.contact_substeps;
+        const bool last = s + 1 == scene_.time.contact_substeps;
         timed("contact", [&] {
           contact_pairs<Space, D>(p_, nl_, tab_, box_, dtc_);
           d2 = contact_step<Space, D>(p_, nl_, dtc_, ga, last);
         });
         ++substeps_;
       }
-    } else if (scene_.integrator == Integrator::DiscreteGradient) {
-      for (int s = 0; s < scene_.contact_substeps; ++s) {
+    } else if (scene_.time.integrator == Integrator::DiscreteGradient) {
+      for (int s = 0; s < scene_.time.contact_substeps; ++s) {
         double d2 = 0.0, vmax = 0.0;
         timed("contact", [&] { d2 = dg_substep(vmax); });
         // the list must hold every pair that can touch during the next
@@ -119,7 +120,7 @@ class SoftSphereStepper final : public Simulation {
         ++substeps_;
       }
     } else {
-      for (int s = 0; s < scene_.contact_substeps; ++s) {
+      for (int s = 0; s < scene_.time.contact_substeps; ++s) {
         double d2;
         timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, dtc_); });
         timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, dtc_, dtc_, 1.0, true, 0.0); });
@@ -162,7 +163,7 @@ class SoftSphereStepper final : public Simulation {
     l.list_rebuilds = rebuilds_;
     l.iterations = iterations_;
     if (!s.finite) fail_nonfinite();
-    if (s.max_overlap > scene_.max_overlap) fail_overlap(s.max_overlap);
+    if (s.max_overlap > scene_.soft_sphere.max_overlap) fail_overlap(s.max_overlap);
     return l;
   }
 
@@ -192,14 +193,14 @@ class SoftSphereStepper final : public Simulation {
   }
 
   // One discrete-gradient contact sub-step (kernels/discrete_gradient.hpp):
-  // fixed-point iteration to scene.iteration_tolerance of the largest speed.
+  // fixed-point iteration to scene.time.iteration_tolerance of the largest speed.
   // Returns the largest squared displacement since the list build and sets
   // vmax to the largest speed at the start of the sub-step.
   double dg_substep(double& vmax) {
     vmax = dg_begin<Space, D>(p_, dg_, dtc_, g_);
-    const double tol = std::max(scene_.iteration_tolerance * (vmax + std::abs(g_) * dtc_), dg_floor_);
+    const double tol = std::max(scene_.time.iteration_tolerance * (vmax + std::abs(g_) * dtc_), dg_floor_);
     double change = 0.0;
-    for (int it = 0; it < scene_.max_iterations; ++it) {
+    for (int it = 0; it < scene_.time.max_iterations; ++it) {
       dg_contact_pairs<Space, D>(p_, dg_, nl_, tab_, box_, dtc_, it == 0);
       change = dg_update<Space, D>(p_, dg_, nl_, dtc_, g_);
       ++iterations_;
@@ -211,7 +212,7 @@ class SoftSphereStepper final : public Simulation {
     }
     std::ostringstream o;
     o.precision(4);
-    o << "the discrete-gradient iteration did not converge in time.max_iterations = " << scene_.max_iterations
+    o << "the discrete-gradient iteration did not converge in time.max_iterations = " << scene_.time.max_iterations
       << " iterations at t = " << time_ << " s (last velocity change " << change << " m/s, tolerance " << tol
       << " m/s). The contact sub-step is too long for the stiffness: raise "
       << "time.contact_substeps (or time.max_iterations), or use integrator = \"verlet\".";
@@ -222,7 +223,7 @@ class SoftSphereStepper final : public Simulation {
   std::string where(long i, const HostParticles& hp) const {
     std::ostringstream o;
     o.precision(5);
-    o << "particle " << hp.id[i] << " (species \"" << scene_.species[hp.species[i]].name << "\") at (";
+    o << "particle " << hp.id[i] << " (species \"" << scene_.particles.species[hp.species[i]].name << "\") at (";
     for (int k = 0; k < D; ++k) o << (k ? ", " : "") << hp.position[i * D + k];
     o << ") m";
     return o.str();
@@ -280,7 +281,7 @@ class SoftSphereStepper final : public Simulation {
     std::ostringstream o;
     o.precision(4);
     o << "overlap of " << 100.0 * ov << " % of the diameter at t = " << time_
-      << " s exceeds soft_sphere.max_overlap = " << 100.0 * scene_.max_overlap << " %";
+      << " s exceeds soft_sphere.max_overlap = " << 100.0 * scene_.soft_sphere.max_overlap << " %";
     if (a >= 0) {
       o << ": " << where(a, hp);
       if (b >= 0) o << " and " << where(b, hp);

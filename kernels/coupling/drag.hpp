@@ -6,6 +6,7 @@
 
 #include "kernels/common/binning.hpp"
 #include "kernels/common/particle_views.hpp"
+#include "kernels/coupling/drag_law.hpp"
 #include "kernels/coupling/fields.hpp"
 #include "kernels/coupling/grid.hpp"
 #include "kernels/laws/drag.hpp"
@@ -39,10 +40,10 @@ KOKKOS_INLINE_FUNCTION double face_weight(int ki, int kj, double fx, double fy, 
 }
 
 struct GasLaws {
-  double viscosity = 1.8e-5;  // mu_g, Pa s
-  bool riser = false;         // the drag law: Ergun / Wen & Yu (eqs 2.67-2.70), or the riser's eq 7.2
-  bool drag = true;           // the drag term of eq 2.66
-  bool pressure = true;       // the -V_p grad p term of eq 2.66
+  double viscosity = 1.8e-5;               // mu_g, Pa s
+  DragLaw drag_law = DragLaw::ErgunWenYu;  // Ergun / Wen & Yu (eqs 2.67-2.70), or the riser's eq 7.2
+  bool drag = true;                        // the drag term of eq 2.66
+  bool pressure = true;                    // the -V_p grad p term of eq 2.66
 };
 
 // Volume of the particle (a sphere in both dimensions, as its mass) and the
@@ -75,7 +76,7 @@ void drag_coefficients(const ParticleViews<Space, D>& p, const CellList<Space>& 
   auto v = f.v;
   const CouplingGrid G = g;
   const double mu = laws.viscosity;
-  const bool riser = laws.riser;
+  const bool riser = laws.drag_law == DragLaw::RichardsonZaki;
   Kokkos::parallel_for(
       "dpm::coupling::drag_coefficients", Kokkos::RangePolicy<Space>(0, p.size()), KOKKOS_LAMBDA(const long e) {
         const int a = sorted(e);

@@ -10,13 +10,12 @@
 #include <vector>
 
 #include "kernels/hard_sphere/event_core.hpp"
+#include "kernels/hard_sphere/event_search.hpp"
 #include "kernels/hard_sphere/key_calendar.hpp"
 #include "kernels/hard_sphere/key_tree.hpp"
 
 namespace dpm {
 
-// How the serial processor finds the next event (hard_sphere.event_search).
-enum class EventSearch { Tree, Heap, Calendar };
 // What stopped a step: a particle above the collision limit.
 struct CollisionLimitHit {
   bool hit = false;

@@ -75,4 +75,19 @@ KOKKOS_INLINE_FUNCTION double riser_drag_factor(double eps, double slip, double 
   return 0.75 * drag_coefficient(re) * gas_density * slip / diameter * correction;
 }
 
+// Wen & Yu's (1966) minimum-fluidisation velocity of a bed of spheres of
+// diameter d and density rho_p in a gas of density rho_g and viscosity mu_g
+// (the correlation behind eq 2.68): Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7
+// with Ar = rho_g (rho_p - rho_g) g d^3 / mu_g^2 and u_mf = Re_mf mu_g /
+// (rho_g d), m/s. For 4 mm particles of 2700, 1800 and 900 kg/m^3 in air it
+// gives the 1.78, 1.42 and 0.98 m/s of thesis chapters 4 and 6.
+KOKKOS_INLINE_FUNCTION double wen_yu_minimum_fluidisation_velocity(double diameter, double particle_density,
+                                                                   double gas_density, double gas_viscosity,
+                                                                   double gravity) {
+  const double ar = gas_density * (particle_density - gas_density) * gravity * diameter * diameter * diameter /
+                    (gas_viscosity * gas_viscosity);
+  const double re = ::sqrt(33.7 * 33.7 + 0.0408 * ar) - 33.7;
+  return re * gas_viscosity / (gas_density * diameter);
+}
+
 }  // namespace dpm

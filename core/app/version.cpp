@@ -1,0 +1,14 @@
+// The version and source revision of the build (cmake/git_hash.cmake).
+#include "core/app/commands.hpp"
+#include "dpm_git_hash.hpp"
+
+#ifndef DPM_VERSION
+#define DPM_VERSION "0.0.0"
+#endif
+
+namespace dpm {
+
+std::string dpm_version() { return DPM_VERSION; }
+std::string dpm_git_hash() { return DPM_GIT_HASH; }
+
+}  // namespace dpm
