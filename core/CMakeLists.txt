@@ -3,7 +3,8 @@ add_library(dpm_core
   scene/read_run.cpp scene/read_particles.cpp scene/read_collisions.cpp scene/read_contact_models.cpp
   scene/read_effects.cpp scene/read_gas.cpp scene/read_probes.cpp
   placement/placement.cpp
-  gas/gas_solver.cpp gas/bubbles.cpp
+  gas/gas_solver.cpp gas/boundaries.cpp gas/momentum.cpp gas/pressure_correction.cpp gas/pressure_system.cpp
+  gas/bubbles.cpp
   steppers/simulation.cpp steppers/gas_only.cpp
   steppers/instance_default.cpp steppers/instance_serial.cpp
   steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp

@@ -1,17 +1,18 @@
 #pragma once
-// The gas phase (thesis ch. 3 §2-5, issue #4): volume-averaged compressible
+// The gas phase (thesis ch. 3 §2-5): volume-averaged compressible
 // Navier-Stokes equations (eqs 3.1-3.2) of an ideal gas (eq 3.3) with
 // Newtonian stress (eq 3.4, zero bulk viscosity) and gravity, on a 2-D
 // staggered grid with one ghost layer and a flag per cell (table 3.1).
 //
-// Grid. nx x ny interior cells of dx x dy on [0, width] x [0, height]; cell
-// (i, j), i = 1..nx, j = 1..ny, has its centre at ((i - 1/2) dx, (j - 1/2) dy).
-// Cells i = 0, nx + 1 and j = 0, ny + 1 are the ghost layer: their flags
-// (walls, influx, pressure, outflow, corners) are the boundary conditions.
-// p, rho and eps live at cell centres; u(i, j) on the vertical face
-// x = i dx of row j (between cells i and i + 1), v(i, j) on the horizontal
-// face y = j dy of column i (between cells j and j + 1). Velocities are
-// interstitial gas velocities; the superficial velocity is eps u.
+// Grid (kernels/common/gas_grid.hpp). nx x ny interior cells of dx x dy on
+// [0, width] x [0, height]; cell (i, j), i = 1..nx, j = 1..ny, has its
+// centre at ((i - 1/2) dx, (j - 1/2) dy). Cells i = 0, nx + 1 and j = 0,
+// ny + 1 are the ghost layer: their flags (walls, influx, pressure, outflow,
+// corners) are the boundary conditions. p, rho and eps live at cell
+// centres; u(i, j) on the vertical face x = i dx of row j (between cells i
+// and i + 1), v(i, j) on the horizontal face y = j dy of column i (between
+// cells j and j + 1). Velocities are interstitial gas velocities; the
+// superficial velocity is eps u.
 //
 // Time step (in the spirit of Kuipers et al. 1992/1993). Convection (in the
 // advective form, first-order upwind or van Leer TVD) and the viscous
@@ -29,12 +30,14 @@
 // velocities, repeat until the largest relative mass residual of a cell,
 // |D_c| dt / (eps rho V)_c, is below `tolerance`.
 //
-// Coupling interface (for the particle side, issue #5): per interior cell
-// the void fraction eps, an implicit exchange coefficient beta (kg/(m^3 s);
-// the gas feels -beta u) and an explicit momentum source (N/m^3, e.g.
-// beta times the local particle velocity). Face values are the averages of
-// the two adjacent cells. Out come u, v, p and grad p on faces and, for the
-// area-weighted interpolation of eq 2.71, at the grid nodes.
+// Coupling interface (for the particle side): per interior cell the void
+// fraction eps, an implicit exchange coefficient beta (kg/(m^3 s); the gas
+// feels -beta u) and an explicit momentum source (N/m^3, e.g. beta times
+// the local particle velocity); face values are the averages of the two
+// adjacent cells, plus the per-face values the particle coupling spreads.
+// Out come u, v, p and grad p on faces and, for the area-weighted
+// interpolation of eq 2.71, at the grid nodes. The stages of the step are
+// described in core/gas/gas_state.hpp.
 //
 // All quantities are per unit depth (the gas grid is 2-D): masses in kg/m,
 // mass flows in kg/(m s). Host code; cell loops run in parallel over rows
@@ -46,6 +49,7 @@
 
 #include "core/common/errors.hpp"
 #include "core/scene/gas_spec.hpp"
+#include "kernels/common/gas_grid.hpp"
 
 namespace dpm {
 
@@ -97,15 +101,24 @@ class GasSolver {
   double& exchange_coefficient(int i, int j);  // beta, kg/(m^3 s), implicit
   double& source_x(int i, int j);              // explicit momentum source, N/m^3
   double& source_y(int i, int j);
-  // The same per face, added to the face averages of the cell fields: u face
-  // (i, j), i = 0..nx, j = 1..ny, and v face (i, j), i = 1..nx, j = 0..ny. The
-  // particle coupling (core/gas_coupling.hpp) spreads its reaction onto the
-  // faces directly. Values on faces whose velocity is prescribed (walls,
-  // influx) have no effect.
-  double& face_exchange_u(int i, int j);
-  double& face_source_u(int i, int j);
-  double& face_exchange_v(int i, int j);
-  double& face_source_v(int i, int j);
+
+  // Whole fields in the index space of grid() (kernels/common/gas_grid.hpp),
+  // for the particle coupling's copies to and from its memory space
+  // (core/steppers/coupling_stage.hpp): the void fraction (cells; the
+  // ghost layer is set at the start of each step), and per face normal to
+  // `axis` (0: u, 1: v) the particles' implicit exchange coefficient
+  // (kg/(m^3 s)) and explicit source (N/m^3), added to the face averages of
+  // the cell fields (values on faces whose velocity is prescribed, walls and
+  // influx, have no effect); the density (cells), the velocities with their
+  // ghost values (faces), and the gauge pressure p - gas.pressure (cells:
+  // its differences keep their precision).
+  const GasGrid& grid() const;
+  double* void_fraction_field();
+  double* face_exchange_field(int axis);
+  double* face_source_field(int axis);
+  const double* density_field() const;
+  const double* velocity_field(int axis) const;
+  const double* gauge_pressure_field() const;
 
   // Resets the state to rest: hydrostatic pressure for the current void
   // fractions with the reference pressure at the top (y = height), zero
@@ -160,8 +173,10 @@ class GasSolver {
   // that starts at time t (the rule used by step(): from <= t < until).
   double influx_velocity(std::size_t segment, double t) const;
 
- private:
+  // The solver's state and the stages of its step (core/gas/gas_state.hpp).
   struct Impl;
+
+ private:
   std::unique_ptr<Impl> m_;
 };
 

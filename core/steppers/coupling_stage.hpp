@@ -1,20 +1,23 @@
 #pragma once
-// The particle-gas coupling stage (thesis ch. 2 §6, ch. 3 §6; DESIGN §2),
-// owned by a stepper when its scene has particles and an enabled [gas]. Once
-// per DT, before the particle interactions of the step:
+// The particle-gas coupling stage (thesis ch. 2 §6, ch. 3 §6;
+// docs/architecture.md), owned by a stepper when its scene has particles
+// and an enabled [gas]. Once per DT, before the particle interactions of
+// the step:
 //   1. bin the particles into the gas cells; deposit the void fraction
-//      (kernels/coupling.hpp)                                   [coupling]
+//      (kernels/coupling/deposition.hpp)                        [coupling]
 //   2. each particle's drag coefficient K = V_p beta/(1 - eps) from the
 //      void fraction just deposited and the gas velocity of the last gas
 //      step; its reaction spread onto the gas faces as an implicit
-//      coefficient and an explicit source (two-way coupling)   [coupling]
-//   3. the gas step with these inputs (core/gas_solver.hpp)     [gas]
+//      coefficient and an explicit source (two-way coupling;
+//      kernels/coupling/drag.hpp, reaction.hpp)                 [coupling]
+//   3. the gas step with these inputs (core/gas/gas_solver.hpp)  [gas]
 //   4. the gas force on each particle, eq 2.66 without gravity, from the
 //      new gas state; applied as one impulse per DT (in the same pass
 //      unless a lift effect adds to it first), its work booked per
-//      particle (eq 4.11)                                      [coupling]
-// Fields cross between the host solver and the particles' memory space by
-// deep copies of mirrors, once per use.
+//      particle (eq 4.11; kernels/coupling/gas_forces.hpp)       [coupling]
+// The gas solver and the coupling kernels share one index space
+// (kernels/common/gas_grid.hpp): fields cross between the host solver and
+// the particles' memory space as whole arrays, once per use.
 #include <Kokkos_Core.hpp>
 #include <cmath>
 #include <sstream>
@@ -37,47 +40,31 @@ namespace dpm {
 template <class Space, int D>
 class GasCoupling {
   using mem = typename Space::memory_space;
+  using HostArray = Kokkos::View<double*, Kokkos::HostSpace, Kokkos::MemoryUnmanaged>;
 
  public:
   GasCoupling(const Scene& s, const ParticleViews<Space, D>& p, bool parallel_host)
       : floor_(s.gas.void_fraction_floor), two_way_(s.gas.coupling == CouplingMode::TwoWay), probes_(s.probes),
         gas_(s.gas, s.domain.width, s.domain.height, s.time.dt, s.effects.g(), parallel_host) {
     const long n = p.size();
-    g_.nx = gas_.nx();
-    g_.ny = gas_.ny();
-    g_.dx = gas_.dx();
-    g_.dy = gas_.dy();
+    static_cast<GasGrid&>(g_) = gas_.grid();
     g_.inv_dx = 1.0 / g_.dx;
     g_.inv_dy = 1.0 / g_.dy;
     g_.depth = D == 3 ? s.domain.depth : 0.0;
     laws_.viscosity = s.gas.viscosity;
     laws_.drag_law = s.gas.drag;
+    laws_.drag = s.effects.drag;
+    laws_.pressure = s.effects.pressure_gradient;
     lift_.saffman = s.effects.lift_saffman;
     lift_.magnus = s.effects.lift_magnus;
     lift_.torque = s.effects.rotational_drag;
     lift_.viscosity = s.gas.viscosity;
-    laws_.drag = s.effects.drag;
-    laws_.pressure = s.effects.pressure_gradient;
     f_.allocate(g_);
-    if (lift_.any()) {  // only a scene with a lift effect holds its fields
-      f_.allocate_curl(g_);
-      h_curl_ = Kokkos::create_mirror_view(f_.curl);
-    }
     if (lift_.torque) text_ = Kokkos::View<double * [SpinDim<D>::value], mem>("dpm::coupling::torque", n);
     K_ = Kokkos::View<double*, mem>("dpm::coupling::K", n);
     fw_.allocate(n);
     fext_ = Kokkos::View<double* [D], mem>("dpm::coupling::force", n);
     work_ = Kokkos::View<double*, mem>("dpm::coupling::gas_work", n);
-    h_eps_ = Kokkos::create_mirror_view(f_.eps);
-    h_rho_ = Kokkos::create_mirror_view(f_.rho);
-    h_u_ = Kokkos::create_mirror_view(f_.u);
-    h_v_ = Kokkos::create_mirror_view(f_.v);
-    h_dpdx_ = Kokkos::create_mirror_view(f_.dpdx);
-    h_dpdy_ = Kokkos::create_mirror_view(f_.dpdy);
-    h_bu_ = Kokkos::create_mirror_view(f_.bu);
-    h_su_ = Kokkos::create_mirror_view(f_.su);
-    h_bv_ = Kokkos::create_mirror_view(f_.bv);
-    h_sv_ = Kokkos::create_mirror_view(f_.sv);
     // the initial gas state: hydrostatic for the particles' void fraction
     deposit(p);
     gas_.initialize();
@@ -93,33 +80,19 @@ class GasCoupling {
       if (laws_.drag) drag_coefficients<Space, D>(p, cl_, g_, laws_, f_, K_, fw_);
       if (laws_.drag && two_way_) {
         spread_reaction<Space>(cl_, g_, fw_, f_);
-        Kokkos::deep_copy(h_bu_, f_.bu);
-        Kokkos::deep_copy(h_su_, f_.su);
-        Kokkos::deep_copy(h_bv_, f_.bv);
-        Kokkos::deep_copy(h_sv_, f_.sv);
-        for (int j = 1; j <= g_.ny; ++j)
-          for (int i = 0; i <= g_.nx; ++i) {
-            gas_.face_exchange_u(i, j) = h_bu_(g_.uface(i, j));
-            gas_.face_source_u(i, j) = h_su_(g_.uface(i, j));
-          }
-        for (int j = 0; j <= g_.ny; ++j)
-          for (int i = 1; i <= g_.nx; ++i) {
-            gas_.face_exchange_v(i, j) = h_bv_(g_.vface(i, j));
-            gas_.face_source_v(i, j) = h_sv_(g_.vface(i, j));
-          }
+        download(gas_.face_exchange_field(0), f_.bu);
+        download(gas_.face_source_field(0), f_.su);
+        download(gas_.face_exchange_field(1), f_.bv);
+        download(gas_.face_source_field(1), f_.sv);
       }
     });
     timed("gas", [&] { gas_.step(); });
     timed("coupling", [&] {
       upload_velocities();
-      if (laws_.pressure) upload_gradients();
+      if (laws_.pressure) Kokkos::deep_copy(f_.p, host(gas_.gauge_pressure_field(), f_.p));
       gas_forces<Space, D>(p, cl_, g_, laws_, f_, K_, fw_, fext_, kick);
     });
-    if (lift_.any())
-      timed("lift", [&] {
-        upload_curl();
-        gas_lift<Space, D>(p, g_, lift_, f_, fext_, text_);
-      });
+    if (lift_.any()) timed("lift", [&] { gas_lift<Space, D>(p, g_, lift_, f_, fext_, text_); });
   }
 
   // step(), then the gas force as an impulse of h on every particle, its
@@ -187,13 +160,23 @@ class GasCoupling {
   }
 
  private:
+  // A host array of the solver in the shape of a device field.
+  template <class V>
+  static HostArray host(const double* data, const V& like) {
+    return HostArray(const_cast<double*>(data), like.extent(0));
+  }
+  template <class V>
+  static void download(double* to, const V& from) {
+    Kokkos::deep_copy(host(to, from), from);
+  }
+  // The void fraction into the gas solver, checked.
   void deposit(const ParticleViews<Space, D>& p) {
     clipped_last_ = bin_and_deposit<Space, D>(p, g_, floor_, f_, cl_);
-    Kokkos::deep_copy(h_eps_, f_.eps);
+    download(gas_.void_fraction_field(), f_.eps);
     double emin = 1.0;
     for (int j = 1; j <= g_.ny; ++j)
       for (int i = 1; i <= g_.nx; ++i) {
-        const double e = h_eps_(g_.cell(i, j));
+        const double e = gas_.void_fraction_at(i, j);
         if (!(e > 0.0 && e <= 1.0)) {
           std::ostringstream o;
           o << "void fraction " << e << " in gas cell (" << i << ", " << j << ") at t = " << gas_.time()
@@ -201,36 +184,13 @@ class GasCoupling {
           throw NumericalError(o.str());
         }
         emin = std::min(emin, e);
-        gas_.void_fraction(i, j) = e;
       }
     eps_min_ = emin;
   }
   void upload_velocities() {
-    for (int j = 1; j <= g_.ny; ++j)
-      for (int i = 1; i <= g_.nx; ++i) h_rho_(g_.cell(i, j)) = gas_.density(i, j);
-    for (int j = 1; j <= g_.ny; ++j)
-      for (int i = 0; i <= g_.nx; ++i) h_u_(g_.uface(i, j)) = gas_.u(i, j);
-    for (int j = 0; j <= g_.ny; ++j)
-      for (int i = 1; i <= g_.nx; ++i) h_v_(g_.vface(i, j)) = gas_.v(i, j);
-    Kokkos::deep_copy(f_.rho, h_rho_);
-    Kokkos::deep_copy(f_.u, h_u_);
-    Kokkos::deep_copy(f_.v, h_v_);
-  }
-  // the gas vorticity dv/dx - du/dy at the grid nodes (the ghost velocities
-  // carry the wall conditions)
-  void upload_curl() {
-    for (int j = 0; j <= g_.ny; ++j)
-      for (int i = 0; i <= g_.nx; ++i)
-        h_curl_(g_.node(i, j)) = (gas_.v(i + 1, j) - gas_.v(i, j)) / g_.dx - (gas_.u(i, j + 1) - gas_.u(i, j)) / g_.dy;
-    Kokkos::deep_copy(f_.curl, h_curl_);
-  }
-  void upload_gradients() {
-    for (int j = 1; j <= g_.ny; ++j)
-      for (int i = 0; i <= g_.nx; ++i) h_dpdx_(g_.uface(i, j)) = gas_.dpdx(i, j);
-    for (int j = 0; j <= g_.ny; ++j)
-      for (int i = 1; i <= g_.nx; ++i) h_dpdy_(g_.vface(i, j)) = gas_.dpdy(i, j);
-    Kokkos::deep_copy(f_.dpdx, h_dpdx_);
-    Kokkos::deep_copy(f_.dpdy, h_dpdy_);
+    Kokkos::deep_copy(f_.rho, host(gas_.density_field(), f_.rho));
+    Kokkos::deep_copy(f_.u, host(gas_.velocity_field(0), f_.u));
+    Kokkos::deep_copy(f_.v, host(gas_.velocity_field(1), f_.v));
   }
 
   double floor_;
@@ -242,13 +202,10 @@ class GasCoupling {
   GasLaws laws_;
   LiftLaws lift_;
   Kokkos::View<double * [SpinDim<D>::value], mem> text_;  // rotational drag torque (empty unless switched on)
-  typename Kokkos::View<double*, mem>::HostMirror h_curl_;
   GasFields<Space> f_;
   FaceWeights<Space> fw_;
   Kokkos::View<double*, mem> K_, work_;
   Kokkos::View<double* [D], mem> fext_;
-  typename Kokkos::View<double*, mem>::HostMirror h_eps_, h_rho_, h_u_, h_v_, h_dpdx_, h_dpdy_, h_bu_, h_su_, h_bv_,
-      h_sv_;
   long clipped_last_ = 0;
   double eps_min_ = 1.0;
 };

@@ -38,8 +38,7 @@ void gas_forces(const ParticleViews<Space, D>& p, const CellList<Space>& cl, con
   auto mass = p.mass;
   auto u = f.u;
   auto v = f.v;
-  auto dpdx = f.dpdx;
-  auto dpdy = f.dpdy;
+  auto pg = f.p;
   auto wk = fw.k;
   auto wf = fw.f;
   auto work = kick.work;
@@ -70,8 +69,9 @@ void gas_forces(const ParticleViews<Space, D>& p, const CellList<Space>& cl, con
         }
         if (pressure) {
           const double vp = particle_volume(rad(a));
-          F[0] -= vp * interpolate(wu, [&](int i, int j) { return dpdx(G.uface(i, j)); });
-          F[1] -= vp * interpolate(wv, [&](int i, int j) { return dpdy(G.vface(i, j)); });
+          // grad p on the faces, from the cells on either side
+          F[0] -= vp * interpolate(wu, [&](int i, int j) { return (pg(G.cell(i + 1, j)) - pg(G.cell(i, j))) / G.dx; });
+          F[1] -= vp * interpolate(wv, [&](int i, int j) { return (pg(G.cell(i, j + 1)) - pg(G.cell(i, j))) / G.dy; });
         }
         for (int k = 0; k < D; ++k) fext(a, k) = F[k];
         if (apply) {  // gas_kick without a torque

@@ -5,7 +5,8 @@
 // The gas grid has nx x ny interior cells of dx x dy (cell (i, j),
 // i = 1..nx, j = 1..ny, centre ((i - 1/2) dx, (j - 1/2) dy)); u lives on the
 // vertical faces x = i dx of row j, v on the horizontal faces y = j dy of
-// column i (core/gas/gas_solver.hpp). Each quantity is interpolated from, and
+// column i, in the gas solver's index space (kernels/common/gas_grid.hpp),
+// so that the fields cross as whole arrays. Each quantity is interpolated from, and
 // the reaction spread to, the grid of points it lives on, by the area
 // weights of eqs 2.71-2.72 (kernels/laws/void_fraction.hpp, axis_weight):
 //   eps, rho_g   cell centres   i = 1..nx,     j = 1..ny
@@ -18,13 +19,15 @@
 #include <math.h>
 #include <Kokkos_Macros.hpp>
 
+#include "kernels/common/gas_grid.hpp"
 #include "kernels/laws/void_fraction.hpp"
 
 namespace dpm {
-// Geometry of the gas grid as the kernels see it.
-struct CouplingGrid {
-  int nx = 2, ny = 2;
-  double dx = 1.0, dy = 1.0, inv_dx = 1.0, inv_dy = 1.0;
+
+// The gas grid (its cell, face and node indices) with what the
+// interpolation and the deposition need.
+struct CouplingGrid : GasGrid {
+  double inv_dx = 1.0, inv_dy = 1.0;
   double depth = 0.0;  // 3-D: the bed depth (cell volume dx dy depth); 2-D: 0 (virtual depth per particle, eq 3.12)
 
   // the axes (laws/void_fraction.hpp): centres and inner faces in x and y
@@ -51,18 +54,9 @@ struct CouplingGrid {
     return clamp_cell(static_cast<int>(::floor(y * inv_dy)) + 1, ny);
   }
   KOKKOS_INLINE_FUNCTION static int clamp_cell(int c, int n) { return c < 1 ? 1 : (c > n ? n : c); }
-  // flat indices of the device fields
-  KOKKOS_INLINE_FUNCTION int cell(int i, int j) const { return (j - 1) * nx + (i - 1); }   // i 1..nx, j 1..ny
-  KOKKOS_INLINE_FUNCTION int uface(int i, int j) const { return (j - 1) * (nx + 1) + i; }  // i 0..nx, j 1..ny
-  KOKKOS_INLINE_FUNCTION int vface(int i, int j) const { return j * nx + (i - 1); }        // i 1..nx, j 0..ny
-  KOKKOS_INLINE_FUNCTION int node(int i, int j) const { return j * (nx + 1) + i; }         // i 0..nx, j 0..ny
   KOKKOS_INLINE_FUNCTION GridWeights node_weights(double x, double y) const {
     return grid_weights(axis_weight(x, 0.0, inv_dx, 0, nx), axis_weight(y, 0.0, inv_dy, 0, ny));
   }
-  int nodes() const { return (nx + 1) * (ny + 1); }
-  int cells() const { return nx * ny; }
-  int ufaces() const { return (nx + 1) * ny; }
-  int vfaces() const { return nx * (ny + 1); }
 };
 
 template <class Field>

@@ -14,7 +14,7 @@ namespace dpm {
 // (eq 7.5), Magnus (rotation) lift with the spin relative to the gas (eqs
 // 7.6-7.7), both added to fext, and the rotational drag torque (eq 7.8) into
 // text. The slip, rho_g and the vorticity are interpolated to the particle
-// (vorticity from the grid nodes). The thesis spreads only the drag onto the
+// (vorticity at the grid nodes from the face velocities). The thesis spreads only the drag onto the
 // gas (eq 3.11); these forces have no reaction there.
 struct LiftLaws {
   bool saffman = false, magnus = false, torque = false;
@@ -33,7 +33,6 @@ void gas_lift(const ParticleViews<Space, D>& p, const CouplingGrid& g, const Lif
   auto rho = f.rho;
   auto u = f.u;
   auto v = f.v;
-  auto curl = f.curl;
   const CouplingGrid G = g;
   const LiftLaws L = laws;
   Kokkos::parallel_for(
@@ -45,7 +44,11 @@ void gas_lift(const ParticleViews<Space, D>& p, const CouplingGrid& g, const Lif
         slip[0] = interpolate(G.u_weights(px, py), [&](int i, int j) { return u(G.uface(i, j)); }) - vel(a, 0);
         slip[1] = interpolate(G.v_weights(px, py), [&](int i, int j) { return v(G.vface(i, j)); }) - vel(a, 1);
         if (D == 3) slip[D - 1] = -vel(a, D - 1);
-        const double wz = interpolate(G.node_weights(px, py), [&](int i, int j) { return curl(G.node(i, j)); });
+        // the gas vorticity dv/dx - du/dy at the grid nodes (the ghost
+        // velocities carry the wall conditions)
+        const double wz = interpolate(G.node_weights(px, py), [&](int i, int j) {
+          return (v(G.vface(i + 1, j)) - v(G.vface(i, j))) / G.dx - (u(G.uface(i, j + 1)) - u(G.uface(i, j))) / G.dy;
+        });
         Spin<D> wg = Spin<D>::zero();  // the 2-D gas vorticity is along z
         wg[R - 1] = wz;
         Spin<D> wp;

@@ -61,22 +61,24 @@ void spread_reaction(const CellList<Space>& cl, const CouplingGrid& g, const Fac
   const CouplingGrid G = g;
   // u face (i, j): the particles whose u-grid points include it lie in the
   // cells i..i+1 (x) and j-1..j+1 (y); v face (i, j): cells i-1..i+1, j..j+1.
-  // One kernel over the u faces, then the v faces.
-  const int nu = g.ufaces();
+  // One kernel over the normal faces of the interior cells: the u faces
+  // i = 0..nx, j = 1..ny, then the v faces i = 1..nx, j = 0..ny (the
+  // boundary faces get 0).
+  const int nu = (g.nx + 1) * g.ny;
   Kokkos::parallel_for(
-      "dpm::coupling::spread", Kokkos::RangePolicy<Space>(0, nu + g.vfaces()), KOKKOS_LAMBDA(const int k) {
+      "dpm::coupling::spread", Kokkos::RangePolicy<Space>(0, nu + g.nx * (g.ny + 1)), KOKKOS_LAMBDA(const int k) {
         double b = 0.0, s = 0.0;
         if (k < nu) {
           const int i = k % (G.nx + 1), j = k / (G.nx + 1) + 1;
           if (i >= 1 && i <= G.nx - 1) gather_face(G, start, wk, wf, wr, 0, 0, i, j, i, i + 1, j - 1, j + 1, b, s);
-          bu(k) = b;
-          su(k) = s;
+          bu(G.uface(i, j)) = b;
+          su(G.uface(i, j)) = s;
         } else {
           const int fi = k - nu;
           const int i = fi % G.nx + 1, j = fi / G.nx;
           if (j >= 1 && j <= G.ny - 1) gather_face(G, start, wk, wf, wr, 2, 1, i, j, i - 1, i + 1, j, j + 1, b, s);
-          bv(fi) = b;
-          sv(fi) = s;
+          bv(G.vface(i, j)) = b;
+          sv(G.vface(i, j)) = s;
         }
       });
 }
