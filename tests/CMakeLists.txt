@@ -30,6 +30,12 @@ foreach(src ${DPM_TEST_SOURCES})
     # parallel processor vs serial reference on the default space with two threads
     set(threads 2)
   endif()
+  if(name STREQUAL "test_layouts")
+    # the two layouts are two compilations of the same IEEE operations; with
+    # floating-point contraction (DPM_NATIVE on an FMA machine) the compiler
+    # may fuse them differently in the two (as test_kernels below)
+    target_compile_options(${name} PRIVATE -ffp-contract=off)
+  endif()
   if(name STREQUAL "test_kernels")
     set(threads 2)
     # The half-list == full-list tests compare two evaluation orders of the

@@ -79,7 +79,7 @@ class HardSphereStepper final : public Simulation {
     per_particle_.assign(static_cast<size_t>(n), 0);
     diss_ = Kokkos::View<double**, mem>("dpm::hard_sphere::dissipated", n, 2);
     parallel_ = s.hard_sphere.parallel(n, HostExec().concurrency());
-    if (parallel_) w0_ = Kokkos::View<double* [R], mem>("dpm::hard_sphere::w0", n);
+    if (parallel_) w0_ = decltype(w0_)("dpm::hard_sphere::w0", n);
     const int S = s.species_count();
     S_ = S;
     for (int a = 0; a < S; ++a)
@@ -558,8 +558,8 @@ class HardSphereStepper final : public Simulation {
   Kokkos::View<double**, mem> diss_;            // dissipated energy of the step per particle (normal, tangential)
   Kokkos::View<double**, mem> sum_scratch_;     // block sums of diss_ (block_column_sums), kept from step to step
   bool parallel_ = false;
-  std::shared_ptr<void> region_buffers_;  // the parallel processor's buffers, kept across steps
-  Kokkos::View<double* [R], mem> w0_;     // the spins at the start of the step (collision-limit restart)
+  std::shared_ptr<void> region_buffers_;     // the parallel processor's buffers, kept across steps
+  decltype(ParticleViews<Space, D>::w) w0_;  // the spins at the start of the step (collision-limit restart)
   long step_segments_ = 0, step_border_events_ = 0, step_undone_ = 0;
   int regions_ = 0, threads_ = 0;
   long total_segments_ = 0, total_border_events_ = 0, total_undone_ = 0, rollbacks_ = 0;

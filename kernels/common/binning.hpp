@@ -207,9 +207,9 @@ void bin_particles(const XView& x, long n, const Grid& grid, CellList<Space>& cl
 // rows when its size differs.
 template <class Space, int D, class XView, class RView>
 void copy_in_cell_order(const XView& x, const RView& r, long n, const CellList<Space>& cl,
-                        Kokkos::View<double * [D + 1], typename Space::memory_space>& xr) {
+                        Kokkos::View<double * [D + 1], Kokkos::LayoutRight, typename Space::memory_space>& xr) {
   if (xr.extent(0) != static_cast<size_t>(n))
-    xr = Kokkos::View<double * [D + 1], typename Space::memory_space>(
+    xr = Kokkos::View<double * [D + 1], Kokkos::LayoutRight, typename Space::memory_space>(
         Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string("dpm::binning::cell_xr")), n);
   auto out = xr;
   auto sorted = cl.sorted;

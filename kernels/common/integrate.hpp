@@ -29,9 +29,9 @@ namespace dpm {
 // Work: work += weight * (F.u + T.u_w) * dt_drift, with u as in kick_one
 // (verlet: the half-step velocity that drives the drift; euler, with
 // `midpoint`: then the kick's kinetic-energy change equals the booked work).
-template <class Space, int D, class XB>
-double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h, double dt_drift, double work_weight,
-                  bool midpoint, double g) {
+template <class Space, int D, class Layout, class XB>
+double kick_drift(const ParticleViews<Space, D, Layout>& p, const XB& x_build, double h, double dt_drift,
+                  double work_weight, bool midpoint, double g) {
   constexpr int R = SpinDim<D>::value;
   auto x = p.x;
   auto v = p.v;
@@ -67,8 +67,8 @@ double kick_drift(const ParticleViews<Space, D>& p, const XB& x_build, double h,
 
 // Second half kick of the verlet scheme: work += (F.v_half) work_dt first,
 // then the kick.
-template <class Space, int D>
-void kick(const ParticleViews<Space, D>& p, double h, double work_dt, double g) {
+template <class Space, int D, class Layout>
+void kick(const ParticleViews<Space, D, Layout>& p, double h, double work_dt, double g) {
   constexpr int R = SpinDim<D>::value;
   auto v = p.v;
   auto w = p.w;
@@ -91,8 +91,8 @@ void kick(const ParticleViews<Space, D>& p, double h, double work_dt, double g) 
 }
 
 // External body force: gravity along -y, v_y -= g h.
-template <class Space, int D>
-void gravity_kick(const ParticleViews<Space, D>& p, double g, double h) {
+template <class Space, int D, class Layout>
+void gravity_kick(const ParticleViews<Space, D, Layout>& p, double g, double h) {
   auto v = p.v;
   Kokkos::parallel_for(
       "dpm::integrate::gravity", Kokkos::RangePolicy<Space>(0, p.size()),

@@ -38,8 +38,8 @@ namespace dpm {
 // that orders each cell's particles turns the sums into void fractions and
 // leaves the sums 0 for the next deposit. Four kernels in all.
 constexpr double kSolidScale = 1125899906842624.0;  // 2^50
-template <class Space, int D>
-long bin_and_deposit(const ParticleViews<Space, D>& p, const CouplingGrid& g, double floor, GasFields<Space>& f,
+template <class Space, int D, class Layout>
+long bin_and_deposit(const ParticleViews<Space, D, Layout>& p, const CouplingGrid& g, double floor, GasFields<Space>& f,
                      CellList<Space>& cl) {
   const long n = p.size();
   const int nc = g.cells();

@@ -59,8 +59,8 @@ KOKKOS_INLINE_FUNCTION double reaction_volume(const CouplingGrid& g, double r) {
 // void fraction just deposited, the gas velocity of the last gas step), and
 // the weights and reaction terms of FaceWeights in the order of cl (the
 // binning of bin_and_deposit for the same positions).
-template <class Space, int D>
-void drag_coefficients(const ParticleViews<Space, D>& p, const CellList<Space>& cl, const CouplingGrid& g,
+template <class Space, int D, class Layout>
+void drag_coefficients(const ParticleViews<Space, D, Layout>& p, const CellList<Space>& cl, const CouplingGrid& g,
                        const GasLaws& laws, const GasFields<Space>& f,
                        const Kokkos::View<double*, typename Space::memory_space>& K, const FaceWeights<Space>& fw) {
   auto wk = fw.k;

@@ -26,10 +26,11 @@ struct FusedKick {
 // the drag on, the u and v weights are those drag_coefficients kept in fw
 // for the same positions (the same bits as computing them again); with
 // kick.apply the kick of gas_kick follows in the same pass.
-template <class Space, int D>
-void gas_forces(const ParticleViews<Space, D>& p, const CellList<Space>& cl, const CouplingGrid& g, const GasLaws& laws,
-                const GasFields<Space>& f, const Kokkos::View<double*, typename Space::memory_space>& K,
-                const FaceWeights<Space>& fw, const Kokkos::View<double* [D], typename Space::memory_space>& fext,
+template <class Space, int D, class Layout>
+void gas_forces(const ParticleViews<Space, D, Layout>& p, const CellList<Space>& cl, const CouplingGrid& g,
+                const GasLaws& laws, const GasFields<Space>& f,
+                const Kokkos::View<double*, typename Space::memory_space>& K, const FaceWeights<Space>& fw,
+                const Kokkos::View<double* [D], typename Space::memory_space>& fext,
                 const FusedKick<Space>& kick = {}) {
   auto sorted = cl.sorted;
   auto x = p.x;
@@ -98,9 +99,10 @@ void gas_forces(const ParticleViews<Space, D>& p, const CellList<Space>& cl, con
 // kick would leave -m g a h^2 per step in the ledger).
 // With a torque (rotational drag; text non-empty) the spin gets T/I h and
 // the torque's work T . (w_before + w_after)/2 h is booked as well.
-template <class Space, int D>
-void gas_kick(const ParticleViews<Space, D>& p, const Kokkos::View<double* [D], typename Space::memory_space>& fext,
-              double h, double g, const Kokkos::View<double*, typename Space::memory_space>& gas_work,
+template <class Space, int D, class Layout>
+void gas_kick(const ParticleViews<Space, D, Layout>& p,
+              const Kokkos::View<double* [D], typename Space::memory_space>& fext, double h, double g,
+              const Kokkos::View<double*, typename Space::memory_space>& gas_work,
               const Kokkos::View<double * [SpinDim<D>::value], typename Space::memory_space>& text = {}) {
   constexpr int R = SpinDim<D>::value;
   auto v = p.v;

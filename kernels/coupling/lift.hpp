@@ -21,9 +21,9 @@ struct LiftLaws {
   double viscosity = 1.8e-5;
   bool any() const { return saffman || magnus || torque; }
 };
-template <class Space, int D>
-void gas_lift(const ParticleViews<Space, D>& p, const CouplingGrid& g, const LiftLaws& laws, const GasFields<Space>& f,
-              const Kokkos::View<double* [D], typename Space::memory_space>& fext,
+template <class Space, int D, class Layout>
+void gas_lift(const ParticleViews<Space, D, Layout>& p, const CouplingGrid& g, const LiftLaws& laws,
+              const GasFields<Space>& f, const Kokkos::View<double* [D], typename Space::memory_space>& fext,
               const Kokkos::View<double * [SpinDim<D>::value], typename Space::memory_space>& text) {
   constexpr int R = SpinDim<D>::value;
   auto x = p.x;

@@ -16,11 +16,9 @@ struct StepEnd {
 
 // Moves every particle to the end of the step (t = horizon): the state x, v
 // from the records.
-template <class Space, int D>
-StepEnd drift_to_end(const HardSphereRecords<Space, D>& records,
-                     const Kokkos::View<double* [D], typename Space::memory_space>& x,
-                     const Kokkos::View<double* [D], typename Space::memory_space>& v,
-                     const Kokkos::View<double* [D], typename Space::memory_space>& x_build, double horizon) {
+template <class Space, int D, class XV, class VV, class XB>
+StepEnd drift_to_end(const HardSphereRecords<Space, D>& records, const XV& x, const VV& v, const XB& x_build,
+                     double horizon) {
   auto rec = records.rec;
   const long n = static_cast<long>(rec.extent(0));
   double dmax = 0.0;

@@ -21,13 +21,14 @@ namespace dpm {
 template <class Space, int D>
 struct HardSphereList {
   using mem = typename Space::memory_space;
-  Kokkos::View<int*, mem> offset;               // [N + 1]
-  Kokkos::View<int*, mem> partner;              // particle indices, ascending per particle
-  Kokkos::View<double* [D], mem> x_build;       // positions at the build
-  Kokkos::View<int*, mem> counts;               // [N], entries per particle (scratch of the build)
-  Kokkos::View<int*, mem> scratch;              // [N * capacity], the build's entries before sorting
-  Kokkos::View<double * [D + 1], mem> cell_xr;  // [N], positions and radii in the cell list's order (build scratch)
-  int capacity = 16;                            // entries per particle in `scratch`; grows when a build needs more
+  Kokkos::View<int*, mem> offset;                               // [N + 1]
+  Kokkos::View<int*, mem> partner;                              // particle indices, ascending per particle
+  Kokkos::View<double* [D], Kokkos::LayoutRight, mem> x_build;  // positions at the build
+  Kokkos::View<int*, mem> counts;                               // [N], entries per particle (scratch of the build)
+  Kokkos::View<int*, mem> scratch;                              // [N * capacity], the build's entries before sorting
+  Kokkos::View<double * [D + 1], Kokkos::LayoutRight, mem>
+      cell_xr;        // [N], positions and radii in the cell list's order (build scratch)
+  int capacity = 16;  // entries per particle in `scratch`; grows when a build needs more
   std::size_t bytes() const {
     return (offset.span() + partner.span() + counts.span() + scratch.span()) * sizeof(int) +
            (x_build.span() + cell_xr.span()) * sizeof(double);
@@ -134,7 +135,7 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
   using mem = typename Space::memory_space;
   if (nl.offset.extent(0) != static_cast<size_t>(n + 1)) {
     nl.offset = Kokkos::View<int*, mem>("dpm::hard_sphere::offset", n + 1);
-    nl.x_build = Kokkos::View<double* [D], mem>("dpm::hard_sphere::x_build", n);
+    nl.x_build = Kokkos::View<double* [D], Kokkos::LayoutRight, mem>("dpm::hard_sphere::x_build", n);
     nl.counts = Kokkos::View<int*, mem>("dpm::hard_sphere::counts", n);
     nl.scratch = Kokkos::View<int*, mem>();
   }

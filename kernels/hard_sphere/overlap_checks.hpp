@@ -50,10 +50,9 @@ struct OverlapScan {
 };
 
 // Overlaps of the list pairs and of the walls, all particles at one time.
-template <class Space, int D>
-OverlapScan list_overlaps(const Kokkos::View<double* [D], typename Space::memory_space>& x,
-                          const Kokkos::View<double*, typename Space::memory_space>& r,
-                          const HardSphereList<Space, D>& nl, const BoxGeometry& box, double touch_tol) {
+template <class Space, int D, class XV, class RV>
+OverlapScan list_overlaps(const XV& x, const RV& r, const HardSphereList<Space, D>& nl, const BoxGeometry& box,
+                          double touch_tol) {
   using mem = typename Space::memory_space;
   const long n = static_cast<long>(r.extent(0));
   auto off = nl.offset;
@@ -92,10 +91,8 @@ OverlapScan list_overlaps(const Kokkos::View<double* [D], typename Space::memory
 
 // The largest overlap of list pairs and walls (list_overlaps without the
 // touching counts): the per-step check.
-template <class Space, int D>
-double list_max_overlap(const Kokkos::View<double* [D], typename Space::memory_space>& x,
-                        const Kokkos::View<double*, typename Space::memory_space>& r,
-                        const HardSphereList<Space, D>& nl, const BoxGeometry& box) {
+template <class Space, int D, class XV, class RV>
+double list_max_overlap(const XV& x, const RV& r, const HardSphereList<Space, D>& nl, const BoxGeometry& box) {
   const long n = static_cast<long>(r.extent(0));
   auto off = nl.offset;
   auto partner = nl.partner;
@@ -131,11 +128,10 @@ double list_max_overlap(const Kokkos::View<double* [D], typename Space::memory_s
 // little below half the margin this is the largest overlap of all pairs
 // outside the list (and of some list pairs, which list_max_overlap has
 // checked), with moved = 0 the largest over all pairs.
-template <class Space, int D>
-double all_pair_overlap(const Kokkos::View<double* [D], typename Space::memory_space>& x,
-                        const Kokkos::View<double*, typename Space::memory_space>& r,
-                        const Kokkos::View<double* [D], typename Space::memory_space>& x_build, double moved,
-                        double r_max, const CellGrid<D>& grid, const CellList<Space>& cl) {
+template <class Space, int D, class XV, class RV>
+double all_pair_overlap(const XV& x, const RV& r,
+                        const Kokkos::View<double* [D], Kokkos::LayoutRight, typename Space::memory_space>& x_build,
+                        double moved, double r_max, const CellGrid<D>& grid, const CellList<Space>& cl) {
   const long n = static_cast<long>(r.extent(0));
   auto cell_start = cl.cell_start;
   auto sorted = cl.sorted;

@@ -63,11 +63,8 @@ KOKKOS_INLINE_FUNCTION Vec<D> record_velocity(const HardSphereRecord<D>& r) {
 // The records at the start of a step: the state after the external forces,
 // reference time 0, no event yet; and, when given, the step's per-particle
 // dissipated energies (n x 2) set to 0 in the same pass.
-template <class Space, int D>
-void pack_records(const Kokkos::View<double* [D], typename Space::memory_space>& x,
-                  const Kokkos::View<double* [D], typename Space::memory_space>& v,
-                  const Kokkos::View<double*, typename Space::memory_space>& radius,
-                  const HardSphereRecords<Space, D>& records,
+template <class Space, int D, class XV, class VV, class RV>
+void pack_records(const XV& x, const VV& v, const RV& radius, const HardSphereRecords<Space, D>& records,
                   const Kokkos::View<double**, typename Space::memory_space>& dissipated = {}) {
   auto rec = records.rec;
   auto diss = dissipated;
@@ -90,10 +87,8 @@ void pack_records(const Kokkos::View<double* [D], typename Space::memory_space>&
 
 // The state at the particles' own reference times (the failure report of a
 // step stopped early).
-template <class Space, int D>
-void unpack_records(const HardSphereRecords<Space, D>& records,
-                    const Kokkos::View<double* [D], typename Space::memory_space>& x,
-                    const Kokkos::View<double* [D], typename Space::memory_space>& v) {
+template <class Space, int D, class XV, class VV>
+void unpack_records(const HardSphereRecords<Space, D>& records, const XV& x, const VV& v) {
   auto rec = records.rec;
   Kokkos::parallel_for(
       "dpm::hard_sphere::unpack", Kokkos::RangePolicy<Space>(0, static_cast<long>(rec.extent(0))),

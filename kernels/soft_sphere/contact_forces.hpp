@@ -39,12 +39,12 @@ struct ContactTables {
 // n x F_t (the torque on i is R_i times the arm, on a partner particle R_j
 // times the same arm); it returns false when the pair does not touch
 // (history reset).
-template <class Space, int D>
+template <class Space, int D, class Layout>
 struct ContactGather {
   static constexpr int R = SpinDim<D>::value;
   using mem = typename Space::memory_space;
-  Rows<double, D> x, v;
-  Rows<double, R> w;
+  Rows<double, D, Layout> x, v;
+  Rows<double, R, Layout> w;
   Kokkos::View<double*, mem> rad;
   Kokkos::View<int*, mem> sp;
   Kokkos::View<int*, mem> off, partner, slot;
@@ -53,8 +53,8 @@ struct ContactGather {
   int S;
   BoxGeometry box;
 
-  ContactGather(const ParticleViews<Space, D>& p, const ContactList<Space, D>& nl, const ContactTables<Space>& tab,
-                const BoxGeometry& b)
+  ContactGather(const ParticleViews<Space, D, Layout>& p, const ContactList<Space, D>& nl,
+                const ContactTables<Space>& tab, const BoxGeometry& b)
       : x(p.x), v(p.v), w(p.w), rad(p.radius), sp(p.species), off(nl.offset), partner(nl.partner), slot(nl.slot),
         sqrt_meff(nl.sqrt_meff), pair(tab.pair), wall(tab.wall), S(tab.species), box(b) {}
 
@@ -109,12 +109,12 @@ struct ContactGather {
 // with its own tangential displacement in `entry_hist` (one per list entry,
 // zero at the start of a test). Used by the tests as the oracle of the
 // half-list evaluation; the stepper does not use it.
-template <class Space, int D>
-void contact_forces_reference(const ParticleViews<Space, D>& p, const ContactList<Space, D>& nl,
+template <class Space, int D, class Layout>
+void contact_forces_reference(const ParticleViews<Space, D, Layout>& p, const ContactList<Space, D>& nl,
                               const ContactTables<Space>& tab, const BoxGeometry& box, double dt,
                               const Kokkos::View<double* [D], typename Space::memory_space>& entry_hist) {
   constexpr int R = SpinDim<D>::value;
-  const ContactGather<Space, D> gather(p, nl, tab, box);
+  const ContactGather<Space, D, Layout> gather(p, nl, tab, box);
   auto x = p.x;
   auto v = p.v;
   auto w = p.w;
@@ -149,13 +149,15 @@ void contact_forces_reference(const ParticleViews<Space, D>& p, const ContactLis
 // history of its slot; the force on the owner and the arm n x F_t go to the
 // slot (zeros when the pair does not touch), and the owner's sums over its
 // owned entries, in list order, to own_force and own_torque.
-template <class Space, int D>
-void contact_pairs(const ParticleViews<Space, D>& p, const ContactList<Space, D>& nl, const ContactTables<Space>& tab,
-                   const BoxGeometry& box, double dt) {
+template <class Space, int D, class Layout>
+void contact_pairs(const ParticleViews<Space, D, Layout>& p, const ContactList<Space, D>& nl,
+                   const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
   constexpr int R = SpinDim<D>::value;
-  const ContactGather<Space, D> gather(p, nl, tab, box);
-  const Rows<double, D> x(p.x), v(p.v), hist(nl.xi), force(nl.force), own_force(nl.own_force);
-  const Rows<double, R> w(p.w), arm(nl.arm), own_torque(nl.own_torque);
+  const ContactGather<Space, D, Layout> gather(p, nl, tab, box);
+  const Rows<double, D, Layout> x(p.x), v(p.v);
+  const Rows<double, R, Layout> w(p.w);
+  const Rows<double, D> hist(nl.xi), force(nl.force), own_force(nl.own_force);
+  const Rows<double, R> arm(nl.arm), own_torque(nl.own_torque);
   auto rad = p.radius;
   auto sp = p.species;
   auto off = nl.offset;
@@ -233,9 +235,9 @@ struct SlotGather {
 
 // Contact force and torque of every particle into f, t (euler integrator,
 // the first forces of a run): contact_pairs() followed by this gather.
-template <class Space, int D>
-void contact_forces(const ParticleViews<Space, D>& p, const ContactList<Space, D>& nl, const ContactTables<Space>& tab,
-                    const BoxGeometry& box, double dt) {
+template <class Space, int D, class Layout>
+void contact_forces(const ParticleViews<Space, D, Layout>& p, const ContactList<Space, D>& nl,
+                    const ContactTables<Space>& tab, const BoxGeometry& box, double dt) {
   constexpr int R = SpinDim<D>::value;
   contact_pairs<Space, D>(p, nl, tab, box, dt);
   const SlotGather<Space, D> gather(nl);

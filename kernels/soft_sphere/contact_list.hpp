@@ -39,25 +39,25 @@ template <class Space, int D>
 struct ContactList {
   using mem = typename Space::memory_space;
   static constexpr int R = SpinDim<D>::value;
-  Kokkos::View<int*, mem> offset;          // [N + 1]
-  Kokkos::View<int*, mem> partner;         // per entry: particle index, or -1 - wall
-  Kokkos::View<int*, mem> slot;            // per entry: slot of the contact
-  Kokkos::View<int*, mem> first_slot;      // [N + 1]: slot of particle i's first owned entry
-  Kokkos::View<double* [D], mem> xi;       // per slot: tangential displacement (eq 2.46)
-  Kokkos::View<double*, mem> sqrt_meff;    // per slot: sqrt(1/B2) of the pair (eq 2.16)
-  Kokkos::View<double* [D], mem> force;    // per slot: force on the owner, last evaluation
-  Kokkos::View<double* [R], mem> arm;      // per slot: n x F_t of the last evaluation
-  Kokkos::View<double* [D], mem> x_build;  // positions at the last build
+  Kokkos::View<int*, mem> offset;                               // [N + 1]
+  Kokkos::View<int*, mem> partner;                              // per entry: particle index, or -1 - wall
+  Kokkos::View<int*, mem> slot;                                 // per entry: slot of the contact
+  Kokkos::View<int*, mem> first_slot;                           // [N + 1]: slot of particle i's first owned entry
+  Kokkos::View<double* [D], Kokkos::LayoutRight, mem> xi;       // per slot: tangential displacement (eq 2.46)
+  Kokkos::View<double*, mem> sqrt_meff;                         // per slot: sqrt(1/B2) of the pair (eq 2.16)
+  Kokkos::View<double* [D], Kokkos::LayoutRight, mem> force;    // per slot: force on the owner, last evaluation
+  Kokkos::View<double* [R], Kokkos::LayoutRight, mem> arm;      // per slot: n x F_t of the last evaluation
+  Kokkos::View<double* [D], Kokkos::LayoutRight, mem> x_build;  // positions at the last build
   // per particle: sum of its owned entries' forces and torques of the last
   // contact pass, in list order (the gather adds the mirrors to it)
-  Kokkos::View<double* [D], mem> own_force;
-  Kokkos::View<double* [R], mem> own_torque;
+  Kokkos::View<double* [D], Kokkos::LayoutRight, mem> own_force;
+  Kokkos::View<double* [R], Kokkos::LayoutRight, mem> own_torque;
   int owned = 0;  // slots (owned entries)
   int total = 0;  // entries, offset(N)
   // the build's working buffers, kept from build to build: the positions
   // and radii in cell order, and each particle's candidates (a row of
   // `capacity` entries) found by the counting search for the fill pass
-  Kokkos::View<double * [D + 1], mem> cell_xr;
+  Kokkos::View<double * [D + 1], Kokkos::LayoutRight, mem> cell_xr;
   Kokkos::View<int*, mem> scratch;
   int capacity = 16;                             // grows when a build needs more
   Kokkos::View<int*, mem> counts, owned_counts;  // [N], the build's counts
@@ -69,7 +69,7 @@ struct ContactList {
   // longer than the list: its entries are `total`, its slots `owned`.
   struct Spare {
     Kokkos::View<int*, mem> offset, partner, slot;
-    Kokkos::View<double* [D], mem> xi;
+    Kokkos::View<double* [D], Kokkos::LayoutRight, mem> xi;
   } spare;
   std::size_t bytes() const {
     return (offset.span() + partner.span() + slot.span() + first_slot.span() + scratch.span() + counts.span() +
@@ -163,9 +163,12 @@ void build_contact_list(const XView& x, const RView& r, const RView& mass, long 
   const size_t np = static_cast<size_t>(n);
   fresh.offset = reuse_exact(old.spare.offset, np + 1, "dpm::neighbor::offset");
   const bool same_n = old.x_build.extent(0) == static_cast<size_t>(n);
-  fresh.x_build = same_n ? old.x_build : Kokkos::View<double* [D], mem>("dpm::neighbor::x_build", n);
-  fresh.own_force = same_n ? old.own_force : Kokkos::View<double* [D], mem>("dpm::neighbor::own_force", n);
-  fresh.own_torque = same_n ? old.own_torque : Kokkos::View<double* [R], mem>("dpm::neighbor::own_torque", n);
+  fresh.x_build =
+      same_n ? old.x_build : Kokkos::View<double* [D], Kokkos::LayoutRight, mem>("dpm::neighbor::x_build", n);
+  fresh.own_force =
+      same_n ? old.own_force : Kokkos::View<double* [D], Kokkos::LayoutRight, mem>("dpm::neighbor::own_force", n);
+  fresh.own_torque =
+      same_n ? old.own_torque : Kokkos::View<double* [R], Kokkos::LayoutRight, mem>("dpm::neighbor::own_torque", n);
   fresh.capacity = old.capacity > 0 ? old.capacity : 16;
   const int cap = fresh.capacity;
   fresh.cell_xr = old.cell_xr;

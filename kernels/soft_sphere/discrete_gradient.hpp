@@ -76,10 +76,10 @@ template <class Space, int D>
 struct DgState {
   static constexpr int R = SpinDim<D>::value;
   using mem = typename Space::memory_space;
-  Kokkos::View<double*[D], mem> x0, v0;
-  Kokkos::View<double* [R], mem> w0;
-  Kokkos::View<double* [D], mem> xi_new;  // per slot: history after the sub-step
-  Kokkos::View<double* [D], mem> f_t;     // per slot: tangential force of the sub-step
+  Kokkos::View<double*[D], Kokkos::LayoutRight, mem> x0, v0;
+  Kokkos::View<double* [R], Kokkos::LayoutRight, mem> w0;
+  Kokkos::View<double* [D], Kokkos::LayoutRight, mem> xi_new;  // per slot: history after the sub-step
+  Kokkos::View<double* [D], Kokkos::LayoutRight, mem> f_t;     // per slot: tangential force of the sub-step
   std::size_t bytes() const {
     return (x0.span() + v0.span() + w0.span() + xi_new.span() + f_t.span()) * sizeof(double);
   }
@@ -89,9 +89,10 @@ struct DgState {
 // state (x0) and the current iterate (x, v, w hold x', v', w'); force on the
 // owner into the slot. In the `first` iteration also the tangential force,
 // its arm and the advanced history; later iterations keep those.
-template <class Space, int D>
-void dg_contact_pairs(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, const ContactList<Space, D>& nl,
-                      const ContactTables<Space>& tab, const BoxGeometry& box, double h, bool first) {
+template <class Space, int D, class Layout>
+void dg_contact_pairs(const ParticleViews<Space, D, Layout>& p, const DgState<Space, D>& s,
+                      const ContactList<Space, D>& nl, const ContactTables<Space>& tab, const BoxGeometry& box,
+                      double h, bool first) {
   constexpr int R = SpinDim<D>::value;
   auto x = p.x;
   auto v = p.v;
@@ -188,14 +189,16 @@ void dg_contact_pairs(const ParticleViews<Space, D>& p, const DgState<Space, D>&
 // T: v' = v0 + h (F / m - g e_y), x' = x0 + h (v0 + v') / 2,
 // w' = w0 + h T / I. Returns the largest change of a velocity component
 // (and of R w) against the previous iterate.
-template <class Space, int D>
+template <class Space, int D, class Layout>
 struct DgIterate {
   static constexpr int R = SpinDim<D>::value;
   using mem = typename Space::memory_space;
-  Kokkos::View<double*[D], mem> x, v, x0, v0;
-  Kokkos::View<double*[R], mem> w, w0;
+  Kokkos::View<double*[D], Layout, mem> x, v;
+  Kokkos::View<double*[D], Kokkos::LayoutRight, mem> x0, v0;
+  Kokkos::View<double* [R], Layout, mem> w;
+  Kokkos::View<double* [R], Kokkos::LayoutRight, mem> w0;
   Kokkos::View<double*, mem> rad, mass;
-  DgIterate(const ParticleViews<Space, D>& p, const DgState<Space, D>& s)
+  DgIterate(const ParticleViews<Space, D, Layout>& p, const DgState<Space, D>& s)
       : x(p.x), v(p.v), x0(s.x0), v0(s.v0), w(p.w), w0(s.w0), rad(p.radius), mass(p.mass) {}
   KOKKOS_FORCEINLINE_FUNCTION double operator()(const int i, const Vec<D>& F, const Spin<D>& T, const double h,
                                                 const double g) const {
@@ -222,11 +225,11 @@ struct DgIterate {
 // Pass 2 of an iteration: each particle gathers its slots and updates its
 // iterate v', w', x' from the start state. Returns the largest change of a
 // velocity component (and of R w) against the previous iterate.
-template <class Space, int D>
-double dg_update(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, const ContactList<Space, D>& nl,
+template <class Space, int D, class Layout>
+double dg_update(const ParticleViews<Space, D, Layout>& p, const DgState<Space, D>& s, const ContactList<Space, D>& nl,
                  double h, double g) {
   constexpr int R = SpinDim<D>::value;
-  const DgIterate<Space, D> iterate(p, s);
+  const DgIterate<Space, D, Layout> iterate(p, s);
   const SlotGather<Space, D> gather(nl);
   auto f = p.f;
   auto t = p.t;
@@ -251,10 +254,10 @@ double dg_update(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, c
 // Before the first iteration: save the start state and make the first
 // iterate from the forces of the last step, v' = v + h (F / m - g e_y).
 // Returns the largest speed (scale of the convergence test).
-template <class Space, int D>
-double dg_begin(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, double h, double g) {
+template <class Space, int D, class Layout>
+double dg_begin(const ParticleViews<Space, D, Layout>& p, const DgState<Space, D>& s, double h, double g) {
   constexpr int R = SpinDim<D>::value;
-  const DgIterate<Space, D> iterate(p, s);
+  const DgIterate<Space, D, Layout> iterate(p, s);
   auto x = p.x;
   auto v = p.v;
   auto w = p.w;
@@ -289,8 +292,8 @@ double dg_begin(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, do
 // After convergence: book the work h (F . v_m + T . w_m) of the contact
 // forces and return the largest squared displacement since the list build.
 // (The stepper then takes the new histories, s.xi_new, into the list.)
-template <class Space, int D>
-double dg_finish(const ParticleViews<Space, D>& p, const DgState<Space, D>& s, const ContactList<Space, D>& nl,
+template <class Space, int D, class Layout>
+double dg_finish(const ParticleViews<Space, D, Layout>& p, const DgState<Space, D>& s, const ContactList<Space, D>& nl,
                  double h) {
   constexpr int R = SpinDim<D>::value;
   auto x = p.x;

@@ -17,8 +17,8 @@ struct LedgerSums {
   bool finite = true;
 };
 
-template <class Space, int D>
-LedgerSums ledger_sums(const ParticleViews<Space, D>& p, const ContactList<Space, D>& nl,
+template <class Space, int D, class Layout>
+LedgerSums ledger_sums(const ParticleViews<Space, D, Layout>& p, const ContactList<Space, D>& nl,
                        const ContactTables<Space>& tab, const BoxGeometry& box, double g) {
   constexpr int R = SpinDim<D>::value;
   using mem = typename Space::memory_space;

@@ -21,11 +21,13 @@ namespace dpm {
 // DT's first kick. The operations and their order are those of contact
 // forces + kick() + kick_drift() (kernels/integrate.hpp): the same bits.
 // Returns the largest squared displacement since the list build.
-template <class Space, int D>
-double contact_step(const ParticleViews<Space, D>& p, const ContactList<Space, D>& nl, double dt, double g, bool last) {
+template <class Space, int D, class Layout>
+double contact_step(const ParticleViews<Space, D, Layout>& p, const ContactList<Space, D>& nl, double dt, double g,
+                    bool last) {
   constexpr int R = SpinDim<D>::value;
-  const Rows<double, D> x(p.x), v(p.v), f(p.f), x_build(nl.x_build);
-  const Rows<double, R> w(p.w), t(p.t);
+  const Rows<double, D, Layout> x(p.x), v(p.v), f(p.f);
+  const Rows<double, D> x_build(nl.x_build);
+  const Rows<double, R, Layout> w(p.w), t(p.t);
   auto rad = p.radius;
   auto mass = p.mass;
   auto work = p.work;
