@@ -26,7 +26,7 @@
 //          e = 0.9, mu = 0.3 and no gas to feed it the bed cools: the rate
 //          falls from 0.15 to 0.04 per particle and step within 100 steps.)
 //
-// The same bits come out of every search (tests/test_hard_sphere.cpp);
+// The same bits come out of every search (tests/physics/test_hard_sphere.cpp);
 // this reports their speed, the stage timers of the timed part, and
 // appends JSON lines to perf/results/hard_sphere.jsonl.
 //
@@ -70,7 +70,7 @@ struct System {
 
 int g_regions = 2;  // hard_sphere.regions of the "parallel" configuration
 // "tree", "heap", "calendar": the serial reference with that search; "parallel": the
-// cell-parallel processor (kernels/hard_sphere_regions.hpp).
+// cell-parallel processor (kernels/hard_sphere/region_processor.hpp).
 std::string search_toml(const char* search) {
   if (std::string(search) == "parallel")
     return "[hard_sphere]\nprocessor = \"parallel\"\nregions = " + std::to_string(g_regions) + "\n";

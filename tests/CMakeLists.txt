@@ -1,15 +1,25 @@
-# One executable per tests/test_*.cpp, all sharing a Catch2 main that
-# initialises Kokkos. Tests that need the dpm binary or the Python tools get
-# their paths through compile definitions.
+# One executable per tests/<group>/test_*.cpp, grouped by what they test:
+# laws/ (the pure laws), kernels/ (Kokkos kernels against brute-force
+# references and each other), model/ (the parts of core/: gas solver,
+# scene parsing, placement, coupling stage, series), physics/ (runs of the
+# models against analytic results and the thesis), scenes/ (runs of the dpm
+# binary), tools/ (the Python tools); all sharing a Catch2 main that
+# initialises Kokkos (support/). Tests that need the dpm binary or the
+# Python tools get their paths through compile definitions.
+# Catch2's test discovery runs each test executable after it is built; a
+# build on a machine without the backend's runtime (a CUDA build on a host
+# without a GPU driver) cannot run them, and registers one ctest test per
+# executable instead.
+option(DPM_DISCOVER_TESTS "register each Catch2 test case with ctest (runs the test executables at build time)" ON)
 find_package(Catch2 REQUIRED)
 include(Catch)
 find_package(Python3 COMPONENTS Interpreter)
 
-add_library(dpm_test_main OBJECT test_main.cpp)
+add_library(dpm_test_main OBJECT support/test_main.cpp)
 target_link_libraries(dpm_test_main PUBLIC dpm_core Catch2::Catch2)
 
-file(GLOB DPM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-list(REMOVE_ITEM DPM_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
+file(GLOB DPM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+list(REMOVE_ITEM DPM_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
 foreach(src ${DPM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} $<TARGET_OBJECTS:dpm_test_main>)
@@ -18,7 +28,7 @@ foreach(src ${DPM_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     DPM_BINARY="$<TARGET_FILE:dpm>"
     DPM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    DPM_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/scenes"
+    DPM_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/data/scenes"
     DPM_PYTHON="/usr/bin/python3")
   add_dependencies(${name} dpm)
   # ctest runs two tests at a time on two cores: one OpenMP thread each, and
@@ -55,6 +65,13 @@ foreach(src ${DPM_TEST_SOURCES})
      AND NOT CMAKE_CXX_COMPILER MATCHES "nvcc_wrapper")
     target_compile_options(${name} PRIVATE -fno-math-errno -ffp-contract=off)
   endif()
+  set(env "OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive;OMP_NUM_THREADS=${threads}")
+  if(NOT DPM_DISCOVER_TESTS)
+    # one ctest test per executable (its Catch2 cases run in one process)
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "${env}")
+    continue()
+  endif()
   # The environment is set on the discovered tests by a script of our own:
   # catch_discover_tests(... PROPERTIES ENVIRONMENT "a;b;c") flattens the
   # list on its way to the discovery script and sets only "a" (the others
@@ -64,8 +81,7 @@ foreach(src ${DPM_TEST_SOURCES})
   set(env_script "${CMAKE_CURRENT_BINARY_DIR}/${name}_environment.cmake")
   file(WRITE "${env_script}"
     "foreach(test IN LISTS ${name}_TESTS)\n"
-    "  set_tests_properties(\"\${test}\" PROPERTIES ENVIRONMENT "
-    "\"OMP_PROC_BIND=false;OMP_WAIT_POLICY=passive;OMP_NUM_THREADS=${threads}\")\n"
+    "  set_tests_properties(\"\${test}\" PROPERTIES ENVIRONMENT \"${env}\")\n"
     "endforeach()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${env_script}")
 endforeach()

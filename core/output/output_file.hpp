@@ -1,6 +1,6 @@
 #pragma once
-// HDF5 output (+ XDMF for ParaView) and the snapshot reader used by
-// placement kind = "file".
+// HDF5 output (+ XDMF for ParaView; core/output/xdmf.cpp). The snapshot
+// reader of placement kind = "file" is core/output/snapshot_reader.hpp.
 //
 // Layout of OUT/<name>.h5 (format "dpm-1"):
 //   /                      attributes: format, dpm_version, git_hash, scene_name,
@@ -27,6 +27,7 @@
 // structure.
 #include <hdf5.h>
 
+#include <iosfwd>
 #include <string>
 #include <vector>
 
@@ -42,14 +43,6 @@ struct RunInfo {
   std::string git_hash;
   std::string backend;
   int threads = 1;
-};
-
-struct SnapshotData {
-  int dimension = 2;
-  double time = 0.0;
-  std::vector<double> position, velocity, angular_velocity, radius;
-  std::vector<int> species, id;
-  long count() const { return static_cast<long>(radius.size()); }
 };
 
 class OutputFile {
@@ -71,7 +64,14 @@ class OutputFile {
   const std::string& xdmf_path() const { return xdmf_path_; }
 
  private:
+  void write_run_attributes(const Scene& s, const RunInfo& info);
+  void create_species(const Scene& s);
+  void create_snapshots();
+  void create_gas(const Scene& s);
+  void create_series();
   void write_xdmf() const;
+  void write_xdmf_particles(std::ostream& x) const;
+  void write_xdmf_gas(std::ostream& x) const;
   void write_gas(const GasSolver& gas);
   std::string path_, xdmf_path_, h5_name_;
   bool gas_ = false;
@@ -86,9 +86,5 @@ class OutputFile {
   std::vector<std::vector<double>> pending_;
   std::vector<double> snap_times_;
 };
-
-// Reads snapshot `index` (-1: the last written) of `file`, keeping only the
-// particles of species `species_name`. Throws SceneError on any problem.
-SnapshotData read_snapshot(const std::string& file, long index, const std::string& species_name, int dimension);
 
 }  // namespace dpm

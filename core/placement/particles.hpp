@@ -1,6 +1,6 @@
 #pragma once
 // Host-side initial particle set, built from the scene's species and
-// placements before it is copied into Kokkos Views (core/state.hpp).
+// placements before it is copied into Kokkos Views (core/steppers/particle_transfer.hpp).
 #include <cstdint>
 #include <string>
 #include <vector>

@@ -1,7 +1,7 @@
 #pragma once
 // The validated [gas] table of a scene (docs/scenes.md): the gas grid, the
 // gas properties, the boundary segments and the solver settings. Host-only,
-// no Kokkos or Eigen, so that core/scene.cpp (toml++) compiles with the host
+// no Kokkos or Eigen, so that core/scene/parse_scene.cpp (toml++) compiles with the host
 // compiler alone.
 #include <limits>
 #include <string>

@@ -1,5 +1,5 @@
 // A single-phase gas flow (a scene with an enabled [gas] and no particles):
-// the stepper is the gas solver alone (core/gas_solver.hpp), advanced once
+// the stepper is the gas solver alone (core/gas/gas_solver.hpp), advanced once
 // per DT. Host code: with the default backend its cell loops run on Kokkos'
 // default host space, with "serial" on the calling thread.
 #include <chrono>

@@ -1,6 +1,6 @@
 #pragma once
 // Hard-sphere stepper (thesis ch. 2 §2.3-2.4, Fig 2.6): in each step DT
-//   0. with [gas]: the coupling stage (core/gas_coupling.hpp): void
+//   0. with [gas]: the coupling stage (core/steppers/coupling_stage.hpp): void
 //      fraction, gas step, the gas force on every particle        [kernels]
 //   1. external forces (gravity, gas) as one impulse of DT
 //      (time.integrator = "euler", the thesis' scheme) or of DT/2, the
@@ -14,7 +14,7 @@
 //      "parallel": slabs of the domain process their interior events
 //      concurrently, border events serially, with an undo log; the slab
 //      borders balanced by the last step's collisions
-//      (kernels/hard_sphere_regions.hpp)                       [host, threads]
+//      (kernels/hard_sphere/region_processor.hpp)                       [host, threads]
 //      "auto" (default): "parallel" from kAutoParallelParticles particles
 //      on 2 or more threads, else "serial"
 //   4. every particle moved to the end of DT (state from records)  [kernel]
@@ -29,8 +29,8 @@
 //      the schedule does not change the trajectory, see docs/scenes.md):
 //      a pair outside the list then cannot meet within the next step
 //      unless the two close in by 3/4 of the margin in that step   [kernels]
-// The data layout and the event order are described in
-// kernels/hard_sphere_events.hpp. Step 3 runs on host views: with a host
+// The records are described in kernels/hard_sphere/records.hpp, the event
+// order in kernels/hard_sphere/event_order.hpp. Step 3 runs on host views: with a host
 // execution space these alias the records, with a device space the records
 // are copied to host mirrors and back around it.
 #include <algorithm>
@@ -46,6 +46,7 @@
 #include "core/steppers/coupling_stage.hpp"
 #include "core/steppers/particle_transfer.hpp"
 #include "core/steppers/simulation.hpp"
+#include "core/steppers/stepper_support.hpp"
 #include "kernels/common/integrate.hpp"
 #include "kernels/hard_sphere/drift.hpp"
 #include "kernels/hard_sphere/neighbor_list.hpp"
@@ -120,17 +121,16 @@ class HardSphereStepper final : public Simulation {
     // external forces: one impulse of DT at the start ("euler", the thesis'
     // scheme), or half of it at the start and half at the end (the others)
     const double h = split_ ? 0.5 * dt_ : dt_;
-    auto timer = [this](const char* st, auto&& f) { timed(st, f); };
-    if (gas_) gas_->begin_step(p_, h, g_, timer);  // gravity in the same kick
-    else if (g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, h); });
-    timed("predict", [&] {
+    if (gas_) gas_->begin_step(p_, h, g_, timer_);  // gravity in the same kick
+    else if (g_ != 0.0) timer_("gravity", [&] { gravity_kick<Space, D>(p_, g_, h); });
+    timer_("predict", [&] {
       pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_);  // diss_ = 0 for the step
       predict_all<Space, D>(device_inputs());
     });
     CollisionLimitHit limit;
     step_segments_ = step_border_events_ = step_undone_ = 0;
     if (parallel_) {
-      timed("events", [&] {
+      timer_("events", [&] {
         Kokkos::deep_copy(w0_, p_.w);
         const CollisionTally before = tally_;
         const RegionStats r = process_events(limit, true);
@@ -152,7 +152,7 @@ class HardSphereStepper final : public Simulation {
         }
       });
     } else {
-      timed("events", [&] { process_events(limit, false); });
+      timer_("events", [&] { process_events(limit, false); });
     }
     {
       const std::vector<double> ds = block_column_sums<Space>(diss_, sum_scratch_);
@@ -167,16 +167,16 @@ class HardSphereStepper final : public Simulation {
       fail_limit(limit);
     }
     StepEnd end;
-    timed("drift", [&] { end = drift_to_end<Space, D>(recs_, p_.x, p_.v, nl_.x_build, dt_); });
+    timer_("drift", [&] { end = drift_to_end<Space, D>(recs_, p_.x, p_.v, nl_.x_build, dt_); });
     ++step_;
     time_ = step_ * dt_;
     ++since_build_;
     if (!end.finite) fail_nonfinite();
     if (split_) {
-      if (gas_) gas_->kick(p_, h, g_, timer);
-      else if (g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, h); });
+      if (gas_) gas_->kick(p_, h, g_, timer_);
+      else if (g_ != 0.0) timer_("gravity", [&] { gravity_kick<Space, D>(p_, g_, h); });
     }
-    timed("checks", [&] {
+    timer_("checks", [&] {
       const double ov_list = list_max_overlap<Space, D>(p_.x, p_.radius, nl_, box_);
       if (ov_list > scene_.hard_sphere.overlap_tolerance) fail_overlap(ov_list, false);
       if (2.0 * end.max_displacement >= margin_) {
@@ -224,7 +224,7 @@ class HardSphereStepper final : public Simulation {
   }
   std::string backend() const override { return backend_; }
   std::string event_processor() const override { return parallel_ ? "parallel" : "serial"; }
-  const std::map<std::string, StageStat>& stages() const override { return stages_; }
+  const std::map<std::string, StageStat>& stages() const override { return timer_.stages(); }
   std::size_t bytes() const override {
     return p_.bytes() + nl_.bytes() + cl_.bytes() + recs_.bytes() + (diss_.span() + w0_.span()) * sizeof(double) +
            (gas_ ? gas_->bytes() : 0);
@@ -233,7 +233,7 @@ class HardSphereStepper final : public Simulation {
 
   Ledger ledger() override {
     Ledger l;
-    timed("diagnostics", [&] {
+    timer_("diagnostics", [&] {
       const std::vector<double> e = energies();
       const OverlapScan o = list_overlaps<Space, D>(p_.x, p_.radius, nl_, box_, scene_.hard_sphere.overlap_tolerance);
       l.kinetic = e[0];
@@ -314,16 +314,6 @@ class HardSphereStepper final : public Simulation {
     return p;
   }
 
-  template <class F>
-  void timed(const char* stage, F&& f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    Kokkos::fence();
-    StageStat& st = stages_[stage];
-    st.calls += 1;
-    st.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-
   DevicePredictInputs<Space, D> device_inputs() const {
     DevicePredictInputs<Space, D> in;
     in.rec = recs_.rec.data();
@@ -399,7 +389,7 @@ class HardSphereStepper final : public Simulation {
   }
 
   void rebuild() {
-    timed("neighbor", [&] {
+    timer_("neighbor", [&] {
       if (!binned_) bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
       binned_ = false;
       build_hard_sphere_list<Space, D>(p_.x, p_.radius, p_.size(), half_side_, rmax_, grid_, cl_, nl_);
@@ -425,14 +415,7 @@ class HardSphereStepper final : public Simulation {
     }
   }
 
-  std::string where(long i, const HostParticles& hp) const {
-    std::ostringstream o;
-    o.precision(6);
-    o << "particle " << hp.id[i] << " (species \"" << scene_.particles.species[hp.species[i]].name << "\") at (";
-    for (int k = 0; k < D; ++k) o << (k ? ", " : "") << hp.position[i * D + k];
-    o << ") m";
-    return o.str();
-  }
+  std::string where(long i, const HostParticles& hp) const { return particle_where(scene_, hp, i, 6); }
   static const char* wall_name(int w) {
     static const char* names[] = {"left (x = 0)",     "right (x = width)", "bottom (y = 0)",
                                   "top (y = height)", "back (z = 0)",      "front (z = depth)"};
@@ -456,10 +439,7 @@ class HardSphereStepper final : public Simulation {
 
   [[noreturn]] void fail_nonfinite() const {
     HostParticles hp = snapshot();
-    long bad = -1;
-    for (long i = 0; i < hp.size() && bad < 0; ++i)
-      for (int k = 0; k < D; ++k)
-        if (!std::isfinite(hp.position[i * D + k]) || !std::isfinite(hp.velocity[i * D + k])) bad = i;
+    const long bad = first_nonfinite(hp);
     std::ostringstream o;
     o << "the particle state became non-finite (NaN or infinity) at t = " << time_ << " s";
     if (bad >= 0) o << ", first at particle " << hp.id[bad];
@@ -563,7 +543,7 @@ class HardSphereStepper final : public Simulation {
   long step_segments_ = 0, step_border_events_ = 0, step_undone_ = 0;
   int regions_ = 0, threads_ = 0;
   long total_segments_ = 0, total_border_events_ = 0, total_undone_ = 0, rollbacks_ = 0;
-  std::map<std::string, StageStat> stages_;
+  StageTimer timer_;
 };
 
 }  // namespace dpm

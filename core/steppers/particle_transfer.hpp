@@ -1,6 +1,6 @@
 #pragma once
-// Host particles (core/particles.hpp) to and from the Kokkos state
-// (kernels/particle_views.hpp), shared by the steppers.
+// Host particles (core/placement/particles.hpp) to and from the Kokkos state
+// (kernels/common/particle_views.hpp), shared by the steppers.
 #include "core/placement/particles.hpp"
 #include "kernels/common/particle_views.hpp"
 

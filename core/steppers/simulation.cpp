@@ -10,7 +10,7 @@ std::size_t particle_bytes(const Scene& s);
 // Defined in the instance files, one per execution space.
 std::unique_ptr<Simulation> make_soft_sphere_default(const Scene&, const HostParticles&);
 std::unique_ptr<Simulation> make_hard_sphere_default(const Scene&, const HostParticles&);
-std::unique_ptr<Simulation> make_gas_only(const Scene&, bool parallel);  // core/gas_simulation.cpp
+std::unique_ptr<Simulation> make_gas_only(const Scene&, bool parallel);  // core/steppers/gas_only.cpp
 #if defined(DPM_HAVE_SERIAL_BACKEND)
 std::unique_ptr<Simulation> make_soft_sphere_serial(const Scene&, const HostParticles&);
 std::unique_ptr<Simulation> make_hard_sphere_serial(const Scene&, const HostParticles&);

@@ -2,7 +2,7 @@
 // The stepper behind `dpm run`: composes the enabled stages into a time step
 // DT (DESIGN §2). Host code sees this type-erased interface; the Kokkos
 // implementation is templated on execution space and dimension
-// (core/soft_sphere_stepper.hpp) and instantiated once per combination.
+// (core/steppers/soft_sphere_stepper.hpp) and instantiated once per combination.
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -31,7 +31,7 @@ struct Ledger {
   long step_collisions = 0;                                 // collisions (pairs + walls) in the last step DT
   long step_max_per_particle = 0;                           // most collisions of one particle in the last step DT
   // parallel hard-sphere processor (0 with the serial one)
-  // hard sphere, parallel processor (kernels/hard_sphere_regions.hpp), last step DT and cumulative:
+  // hard sphere, parallel processor (kernels/hard_sphere/region_processor.hpp), last step DT and cumulative:
   long step_segments = 0, step_border_events = 0, step_undone = 0;  // segments, serial border events, undone events
   long segments = 0, border_events = 0, undone = 0;
   long rollbacks = 0;               // steps redone by the serial reference (collision limit), cumulative

@@ -12,6 +12,7 @@
 #include "core/steppers/coupling_stage.hpp"
 #include "core/steppers/particle_transfer.hpp"
 #include "core/steppers/simulation.hpp"
+#include "core/steppers/stepper_support.hpp"
 #include "kernels/common/integrate.hpp"
 #include "kernels/soft_sphere/contact_forces.hpp"
 #include "kernels/soft_sphere/discrete_gradient.hpp"
@@ -75,7 +76,7 @@ class SoftSphereStepper final : public Simulation {
     }
     if (s.coupled()) gas_ = std::make_unique<GasCoupling<Space, D>>(s, p_, backend_ != "serial");
     rebuild();
-    timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, 0.0); });
+    timer_("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, 0.0); });
     Ledger l0 = ledger();
     elastic0_ = l0.elastic;
   }
@@ -86,24 +87,23 @@ class SoftSphereStepper final : public Simulation {
     // the gas force, held constant over DT: one impulse of DT at its start
     // ("euler", with gravity in the same kick), or half of it at the start
     // and half at the end (the others apply gravity in every sub-step)
-    auto timer = [this](const char* st, auto&& f) { timed(st, f); };
     const bool euler = scene_.time.integrator == Integrator::Euler;
     const double h_gas = euler ? dt_ : 0.5 * dt_;
-    if (gas_) gas_->begin_step(p_, h_gas, euler ? g_ : 0.0, timer);
+    if (gas_) gas_->begin_step(p_, h_gas, euler ? g_ : 0.0, timer_);
     // euler (thesis): external impulse once per DT; verlet and
     // discrete-gradient: the external acceleration enters every sub-step
-    if (euler && !gas_ && g_ != 0.0) timed("gravity", [&] { gravity_kick<Space, D>(p_, g_, dt_); });
+    if (euler && !gas_ && g_ != 0.0) timer_("gravity", [&] { gravity_kick<Space, D>(p_, g_, dt_); });
     const double ga = verlet ? g_ : 0.0;
     if (verlet) {
       // first half kick and drift with the forces of the last evaluation,
       // then per contact sub-step: every contact evaluated once (half list),
-      // gathered per particle and integrated (kernels/contact_sweep.hpp)
+      // gathered per particle and integrated (kernels/soft_sphere/contact_forces.hpp)
       double d2;
-      timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, 0.5 * dtc_, dtc_, 0.5, false, ga); });
+      timer_("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, 0.5 * dtc_, dtc_, 0.5, false, ga); });
       for (int s = 0; s < scene_.time.contact_substeps; ++s) {
         if (d2 > half_skin2) rebuild();
         const bool last = s + 1 == scene_.time.contact_substeps;
-        timed("contact", [&] {
+        timer_("contact", [&] {
           contact_pairs<Space, D>(p_, nl_, tab_, box_, dtc_);
           d2 = contact_step<Space, D>(p_, nl_, dtc_, ga, last);
         });
@@ -112,7 +112,7 @@ class SoftSphereStepper final : public Simulation {
     } else if (scene_.time.integrator == Integrator::DiscreteGradient) {
       for (int s = 0; s < scene_.time.contact_substeps; ++s) {
         double d2 = 0.0, vmax = 0.0;
-        timed("contact", [&] { d2 = dg_substep(vmax); });
+        timer_("contact", [&] { d2 = dg_substep(vmax); });
         // the list must hold every pair that can touch during the next
         // sub-step, which moves a particle by at most about dt vmax
         const double reach = 0.5 * skin_ - 2.0 * dtc_ * vmax;
@@ -122,13 +122,13 @@ class SoftSphereStepper final : public Simulation {
     } else {
       for (int s = 0; s < scene_.time.contact_substeps; ++s) {
         double d2;
-        timed("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, dtc_); });
-        timed("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, dtc_, dtc_, 1.0, true, 0.0); });
+        timer_("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, dtc_); });
+        timer_("integrate", [&] { d2 = kick_drift<Space, D>(p_, nl_.x_build, dtc_, dtc_, 1.0, true, 0.0); });
         if (d2 > half_skin2) rebuild();
         ++substeps_;
       }
     }
-    if (gas_ && !euler) gas_->kick(p_, h_gas, 0.0, timer);
+    if (gas_ && !euler) gas_->kick(p_, h_gas, 0.0, timer_);
     ++step_;
     time_ = step_ * dt_;
   }
@@ -138,7 +138,7 @@ class SoftSphereStepper final : public Simulation {
   long particle_count() const override { return p_.size(); }
   long substeps_done() const override { return substeps_; }
   std::string backend() const override { return backend_; }
-  const std::map<std::string, StageStat>& stages() const override { return stages_; }
+  const std::map<std::string, StageStat>& stages() const override { return timer_.stages(); }
   std::size_t bytes() const override {
     return p_.bytes() + nl_.bytes() + cl_.bytes() + dg_.bytes() + (gas_ ? gas_->bytes() : 0);
   }
@@ -147,7 +147,7 @@ class SoftSphereStepper final : public Simulation {
 
   Ledger ledger() override {
     LedgerSums s;
-    timed("diagnostics", [&] { s = ledger_sums<Space, D>(p_, nl_, tab_, box_, g_); });
+    timer_("diagnostics", [&] { s = ledger_sums<Space, D>(p_, nl_, tab_, box_, g_); });
     Ledger l;
     l.time = time_;
     l.kinetic = s.kinetic;
@@ -170,18 +170,8 @@ class SoftSphereStepper final : public Simulation {
   HostParticles snapshot() const override { return download_particles<Space, D>(p_); }
 
  private:
-  template <class F>
-  void timed(const char* stage, F&& f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    f();
-    Kokkos::fence();
-    StageStat& st = stages_[stage];
-    st.calls += 1;
-    st.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-
   void rebuild() {
-    timed("neighbor", [&] {
+    timer_("neighbor", [&] {
       bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
       build_contact_list<Space, D>(p_.x, p_.radius, p_.mass, p_.size(), skin_, box_, grid_, cl_, nl_);
       if (dg_.x0.extent(0) > 0 && dg_.xi_new.extent(0) != nl_.xi.extent(0)) {
@@ -192,7 +182,7 @@ class SoftSphereStepper final : public Simulation {
     ++rebuilds_;
   }
 
-  // One discrete-gradient contact sub-step (kernels/discrete_gradient.hpp):
+  // One discrete-gradient contact sub-step (kernels/soft_sphere/discrete_gradient.hpp):
   // fixed-point iteration to scene.time.iteration_tolerance of the largest speed.
   // Returns the largest squared displacement since the list build and sets
   // vmax to the largest speed at the start of the sub-step.
@@ -220,21 +210,11 @@ class SoftSphereStepper final : public Simulation {
     throw NumericalError(o.str());
   }
 
-  std::string where(long i, const HostParticles& hp) const {
-    std::ostringstream o;
-    o.precision(5);
-    o << "particle " << hp.id[i] << " (species \"" << scene_.particles.species[hp.species[i]].name << "\") at (";
-    for (int k = 0; k < D; ++k) o << (k ? ", " : "") << hp.position[i * D + k];
-    o << ") m";
-    return o.str();
-  }
+  std::string where(long i, const HostParticles& hp) const { return particle_where(scene_, hp, i, 5); }
 
   [[noreturn]] void fail_nonfinite() const {
     HostParticles hp = snapshot();
-    long bad = -1;
-    for (long i = 0; i < hp.size() && bad < 0; ++i)
-      for (int k = 0; k < D; ++k)
-        if (!std::isfinite(hp.position[i * D + k]) || !std::isfinite(hp.velocity[i * D + k])) bad = i;
+    const long bad = first_nonfinite(hp);
     std::ostringstream o;
     o << "the particle state became non-finite (NaN or infinity) at t = " << time_ << " s";
     if (bad >= 0) o << ", first at particle " << hp.id[bad];
@@ -305,7 +285,7 @@ class SoftSphereStepper final : public Simulation {
   std::unique_ptr<GasCoupling<Space, D>> gas_;  // a coupled scene's gas and coupling stage, else null
   double dg_floor_ = 0.0;                       // round-off floor of the iteration's velocity change
   long step_ = 0, substeps_ = 0, rebuilds_ = 0, iterations_ = 0;
-  std::map<std::string, StageStat> stages_;
+  StageTimer timer_;
 };
 
 }  // namespace dpm

@@ -6,7 +6,7 @@
 // The particles are taken in chunks (bin_chunks). On a host backend there is
 // one chunk per thread, of consecutive particles, each with its own row of
 // counters: the counts, the slots and the void-fraction sums of
-// kernels/coupling.hpp are plain adds, with no locked instructions (which
+// kernels/coupling/deposition.hpp are plain adds, with no locked instructions (which
 // cost about half of the counting pass), and chunk t's particles of a cell
 // follow chunk t-1's, so the cells come out in ascending order already. On a
 // GPU every particle is a chunk of its own, the counters have one row and
@@ -89,7 +89,7 @@ struct CellList {
 };
 
 // The pieces of bin_particles, for kernels that bin while they do other work
-// per particle or per cell (kernels/coupling.hpp). Between two binnings the
+// per particle or per cell (kernels/coupling/deposition.hpp). Between two binnings the
 // counters cl.counts are all 0 (zero when allocated, cleared by the per-cell
 // pass): a binning needs no separate fill of its counters.
 //   1. per chunk t, per particle i of it: cell_of(i) = c, bin_count(t, c)

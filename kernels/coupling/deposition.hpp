@@ -17,7 +17,7 @@
 
 namespace dpm {
 // Steps 1 and 2a: the particles binned into the gas cells (cl, stable
-// order inside a cell: kernels/binning.hpp) and the void fraction per gas
+// order inside a cell: kernels/common/binning.hpp) and the void fraction per gas
 // cell: 2-D the exact disc-cell areas (eqs 3.5-3.7) converted by eq 3.8,
 // 3-D the sphere-cell volumes of eqs 3.9-3.10 over the cell volume
 // dx dy depth. Cells below `floor` are raised to it; the return value
@@ -27,7 +27,7 @@ namespace dpm {
 // bins it (one pass over the particles, no candidate search). The shares
 // are summed as integers: a share is rounded to a multiple of 2^-50 of the
 // cell's area (volume) and added to its chunk's row of sums (a plain add on
-// the host, an integer atomic on a GPU: kernels/binning.hpp), and integer
+// the host, an integer atomic on a GPU: kernels/common/binning.hpp), and integer
 // sums do not depend on their order, so the result is the same bits on any
 // thread count and on a GPU (DESIGN §4: no floating-point atomics). The
 // rounding is at most 4.4e-16 of the cell per share, below the round-off

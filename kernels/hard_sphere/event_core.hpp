@@ -41,7 +41,7 @@ struct EventScratch {
 };
 
 // The work of one event, shared by the serial reference (below) and the
-// parallel processor (kernels/hard_sphere_regions.hpp): advance the
+// parallel processor (kernels/hard_sphere/region_processor.hpp): advance the
 // particles to the event (lazy update), apply the collision law, book the
 // dissipated energy on the event's lower particle index (diss(i, 0):
 // normal, diss(i, 1): tangential; in that particle's event order, which

@@ -120,18 +120,12 @@ KOKKOS_INLINE_FUNCTION void for_each_near(const int i, const XView& x, const RVi
   });
 }
 
-// Builds the list; `half_side` = D_nblist / 2 (the square's half side in
-// units of R_i + R_j), r_max the largest radius; any cell width (2/3 of the
-// reach is fastest here). One search per particle: its entries go
-// (without branches) to a scratch row of nl.capacity entries, which the
-// fill pass then sorts into the CSR list; a particle with capacity entries or
-// more is searched again by the fill pass, and the capacity grows for the
-// next build. Entries of each particle are sorted by index (insertion sort:
-// a list holds tens of entries), so the list depends neither on the cell size
-// nor on the capacity.
-template <class Space, int D, class XView, class RView>
-void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_side, double r_max,
-                            const CellGrid<D>& grid, const CellList<Space>& cl, HardSphereList<Space, D>& nl) {
+// The pieces of build_hard_sphere_list, in the order it calls them.
+namespace hard_sphere_list_build {
+
+// The list's per-particle arrays, (re)allocated when n changed.
+template <class Space, int D>
+void arrays(long n, HardSphereList<Space, D>& nl) {
   using mem = typename Space::memory_space;
   if (nl.offset.extent(0) != static_cast<size_t>(n + 1)) {
     nl.offset = Kokkos::View<int*, mem>("dpm::hard_sphere::offset", n + 1);
@@ -141,15 +135,19 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
   }
   if (nl.scratch.extent(0) != static_cast<size_t>(n) * nl.capacity)
     nl.scratch = Kokkos::View<int*, mem>("dpm::hard_sphere::list_scratch", static_cast<size_t>(n) * nl.capacity);
-  auto offset = nl.offset;
+}
+
+// The search: every particle's candidates into its scratch row (branch-free:
+// a candidate outside the square is overwritten by the next), its entries
+// counted.
+template <class Space, int D, class XView, class RView>
+void search(const XView& x, const RView& r, long n, double half_side, double r_max, const CellGrid<D>& grid,
+            const CellList<Space>& cl, const HardSphereList<Space, D>& nl) {
   auto cell_start = cl.cell_start;
   auto sorted = cl.sorted;
   auto scratch = nl.scratch;
   auto counts = nl.counts;
   const int cap = nl.capacity;
-  // positions and radii in cell order: the search reads its candidates in
-  // sequence instead of by index
-  copy_in_cell_order<Space, D>(x, r, n, cl, nl.cell_xr);
   const Rows<const double, D + 1> xr(nl.cell_xr);
   Kokkos::parallel_for(
       "dpm::hard_sphere::list_search", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
@@ -172,6 +170,13 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
         });
         counts(i) = cnt;
       });
+}
+
+// The offsets; returns the most entries of a particle and sets `total`.
+template <class Space, int D>
+int offsets(long n, const HardSphereList<Space, D>& nl, int& total) {
+  auto offset = nl.offset;
+  auto counts = nl.counts;
   int most = 0;
   Kokkos::parallel_reduce(
       "dpm::hard_sphere::list_most", Kokkos::RangePolicy<Space>(0, n),
@@ -186,12 +191,23 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
         if (final) offset(i) = acc;
         acc += c;
       });
-  int total = 0;
+  total = 0;
   Kokkos::deep_copy(total, Kokkos::subview(offset, n));
-  if (nl.partner.extent(0) < static_cast<size_t>(total) || nl.partner.extent(0) > 2 * static_cast<size_t>(total) + 64)
-    nl.partner = Kokkos::View<int*, mem>("dpm::hard_sphere::partner", total + total / 8 + 16);
+  return most;
+}
+
+// The fill: each particle's entries in ascending order, from its scratch
+// row, or from a second search when the row was full.
+template <class Space, int D, class XView, class RView>
+void fill(const XView& x, const RView& r, long n, double half_side, double r_max, const CellGrid<D>& grid,
+          const CellList<Space>& cl, const HardSphereList<Space, D>& nl) {
+  auto offset = nl.offset;
+  auto cell_start = cl.cell_start;
+  auto sorted = cl.sorted;
+  auto scratch = nl.scratch;
   auto partner = nl.partner;
   auto x_build = nl.x_build;
+  const int cap = nl.capacity;
   Kokkos::parallel_for(
       "dpm::hard_sphere::list_fill", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
@@ -219,9 +235,38 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
         } else for_each_near<D>(i, x, r, half_side, r_max, grid, cell_start, sorted, insert);
         for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
       });
+}
+
+}  // namespace hard_sphere_list_build
+
+// Builds the list; `half_side` = D_nblist / 2 (the square's half side in
+// units of R_i + R_j), r_max the largest radius; any cell width (2/3 of the
+// reach is fastest here). One search per particle: its entries go
+// (without branches) to a scratch row of nl.capacity entries, which the
+// fill pass then sorts into the CSR list; a particle with capacity entries or
+// more is searched again by the fill pass, and the capacity grows for the
+// next build. Entries of each particle are sorted by index (insertion sort:
+// a list holds tens of entries), so the list depends neither on the cell size
+// nor on the capacity.
+template <class Space, int D, class XView, class RView>
+void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_side, double r_max,
+                            const CellGrid<D>& grid, const CellList<Space>& cl, HardSphereList<Space, D>& nl) {
+  namespace b = hard_sphere_list_build;
+  using mem = typename Space::memory_space;
+  b::arrays(n, nl);
+  // positions and radii in cell order: the search reads its candidates in
+  // sequence instead of by index
+  copy_in_cell_order<Space, D>(x, r, n, cl, nl.cell_xr);
+  b::search<Space, D>(x, r, n, half_side, r_max, grid, cl, nl);
+  int total = 0;
+  const int most = b::offsets(n, nl, total);
+  if (nl.partner.extent(0) < static_cast<size_t>(total) || nl.partner.extent(0) > 2 * static_cast<size_t>(total) + 64)
+    nl.partner = Kokkos::View<int*, mem>("dpm::hard_sphere::partner", total + total / 8 + 16);
+  b::fill<Space, D>(x, r, n, half_side, r_max, grid, cl, nl);
   // the next build keeps all in its scratch, unless a few particles have
   // far more entries than the others (a size mixture): those are searched
   // twice rather than every particle given their room
+  const int cap = nl.capacity;
   if (most >= cap) {
     const long mean = n > 0 ? (total + n - 1) / n : 0;
     nl.capacity = static_cast<int>(std::max<long>(cap, std::min<long>(most + most / 4 + 4, 3 * mean + 16)));

@@ -3,7 +3,7 @@
 // of the domain process their own events concurrently; events whose
 // neighbourhood crosses a region border are conflicts, serialised; events
 // processed too far ahead are rolled back. The result is bitwise the serial
-// reference's (SerialEventProcessor, kernels/hard_sphere_events.hpp), which
+// reference's (SerialEventProcessor, kernels/hard_sphere/serial_processor.hpp), which
 // stays in the code as the oracle. Scene key hard_sphere.processor =
 // "parallel", hard_sphere.regions = K. Label family: dpm::hard_sphere::regions.
 //
@@ -27,7 +27,7 @@
 //    writes only that slab's particles: an *interior event*;
 //  - any event that involves a border particle is a *border event*.
 // Each slab keeps a search structure (Slab::search, a KeyCalendar,
-// kernels/hard_sphere_events.hpp; "tree" below) over its interior
+// kernels/hard_sphere/key_calendar.hpp; "tree" below) over its interior
 // particles' stored events; one more holds the border particles. The key
 // order is the serial one, (time, low index, high index), and each particle
 // stores the exact minimum of its candidates, as in the serial processor.
@@ -144,65 +144,22 @@ class RegionEventProcessor {
   // `cuts`: the regions - 1 slab borders along x, ascending
   // (balanced_slab_cuts), or none for slabs of equal width.
   RegionStats run(long max_per_particle, int regions, CollisionTally& tally, const std::vector<double>& cuts = {}) {
-    const long n = in_.n;
-    max_per_particle_ = max_per_particle;
     using Policy = Kokkos::TeamPolicy<Exec>;
     using Member = typename Policy::member_type;
-    int T = Exec().concurrency();
-    {
-      const Policy probe(1, 1);
-      const int tmax = probe.team_size_max([](const Member&) {}, Kokkos::ParallelForTag());
-      if (T > tmax) T = tmax;
-      if (T < 1) T = 1;
-    }
+    const long n = in_.n;
+    const int T = team_size();
     const int K = regions > 0 ? regions : 1;
-    log_ = K > 1;  // one slab: nothing stops it early, nothing is undone
-    slabs_.resize(static_cast<size_t>(K));
-    for (Slab& sl : slabs_) sl.reset(this);
-    border_slab_.reset(this);
-    serial_search_.owner = this;
-    region_.resize(static_cast<size_t>(n));
-    border_.resize(static_cast<size_t>(n));
-    leaf_.resize(static_cast<size_t>(n));
-    count_.assign(static_cast<size_t>(n), 0);
-    stats_ = RegionStats();
-    stats_.regions = K;
-    stats_.threads = T;
-    abort_.store(false);
-    done_ = false;
-    const double width = in_.length[0];
+    reset(max_per_particle, K, T);
     const bool by_cuts = K > 1 && cuts.size() == static_cast<size_t>(K - 1);
-
     SpinBarrier barrier(T);
     Kokkos::parallel_for("dpm::hard_sphere::regions::run", Policy(1, T), [&](const Member& m) {
       const int rank = m.team_rank(), size = m.team_size();
       const long chunk = (n + size - 1) / size, i0 = rank * chunk, i1 = i0 + chunk < n ? i0 + chunk : n;
-      if (by_cuts)
-        for (long i = i0; i < i1; ++i) {
-          const double xi = in_.rec[i].x[0];
-          int r = 0;
-          while (r < K - 1 && !(xi < cuts[static_cast<size_t>(r)])) ++r;
-          region_[i] = r;
-        }
-      else
-        for (long i = i0; i < i1; ++i) {
-          const int r = static_cast<int>(std::floor(in_.rec[i].x[0] / width * K));
-          region_[i] = r < 0 ? 0 : r >= K ? K - 1 : r;
-        }
+      assign_regions(i0, i1, K, by_cuts ? &cuts : nullptr);
       barrier.wait();
-      for (long i = i0; i < i1; ++i) {
-        char b = 0;
-        for (int e = in_.offset(i); e < in_.offset(i + 1) && !b; ++e)
-          if (region_[in_.partner(e)] != region_[i]) b = 1;
-        border_[i] = b;
-      }
+      mark_borders(i0, i1);
       barrier.wait();
-      for (int r = rank; r < K; r += size) {
-        Slab& s = slabs_[r];
-        for (long i = 0; i < n; ++i)
-          if (region_[i] == r && !border_[i]) s.members.push_back(static_cast<int>(i));
-        build(s);
-      }
+      for (int r = rank; r < K; r += size) collect_slab(r);
       if (rank == 0) {
         for (long i = 0; i < n; ++i)
           if (border_[i]) border_slab_.members.push_back(static_cast<int>(i));
@@ -225,22 +182,7 @@ class RegionEventProcessor {
       }
     });
     Kokkos::fence();
-
-    long events = 0, mx = 0;
-    auto add = [&](const CollisionTally& t) {
-      tally.pair += t.pair;
-      tally.wall += t.wall;
-      tally.sliding += t.sliding;
-      tally.sticking += t.sticking;
-      tally.elastic += t.elastic;
-      events += t.pair + t.wall;
-    };
-    for (const Slab& s : slabs_) add(s.tally);
-    add(border_slab_.tally);
-    for (long i = 0; i < n; ++i)
-      if (count_[i] > mx) mx = count_[i];
-    tally.step_collisions = events;
-    tally.step_max_per_particle = mx;
+    add_tallies(tally);
     stats_.limit = abort_.load();
     return stats_;
   }
@@ -296,6 +238,86 @@ class RegionEventProcessor {
   };
 
  private:
+  // ---- set-up and tallies ----
+  // the threads of the team: all of Exec's, at most the largest team
+  int team_size() const {
+    using Policy = Kokkos::TeamPolicy<Exec>;
+    using Member = typename Policy::member_type;
+    int T = Exec().concurrency();
+    const Policy probe(1, 1);
+    const int tmax = probe.team_size_max([](const Member&) {}, Kokkos::ParallelForTag());
+    if (T > tmax) T = tmax;
+    return T < 1 ? 1 : T;
+  }
+  void reset(long max_per_particle, int K, int T) {
+    const size_t n = static_cast<size_t>(in_.n);
+    max_per_particle_ = max_per_particle;
+    log_ = K > 1;  // one slab: nothing stops it early, nothing is undone
+    slabs_.resize(static_cast<size_t>(K));
+    for (Slab& sl : slabs_) sl.reset(this);
+    border_slab_.reset(this);
+    serial_search_.owner = this;
+    region_.resize(n);
+    border_.resize(n);
+    leaf_.resize(n);
+    count_.assign(n, 0);
+    stats_ = RegionStats();
+    stats_.regions = K;
+    stats_.threads = T;
+    abort_.store(false);
+    done_ = false;
+  }
+  // the slab of particles i0..i1-1: by the cuts, or by equal widths
+  void assign_regions(long i0, long i1, int K, const std::vector<double>* cuts) {
+    const double width = in_.length[0];
+    if (cuts)
+      for (long i = i0; i < i1; ++i) {
+        const double xi = in_.rec[i].x[0];
+        int r = 0;
+        while (r < K - 1 && !(xi < (*cuts)[static_cast<size_t>(r)])) ++r;
+        region_[i] = r;
+      }
+    else
+      for (long i = i0; i < i1; ++i) {
+        const int r = static_cast<int>(std::floor(in_.rec[i].x[0] / width * K));
+        region_[i] = r < 0 ? 0 : r >= K ? K - 1 : r;
+      }
+  }
+  // a border particle has a list partner in another slab
+  void mark_borders(long i0, long i1) {
+    for (long i = i0; i < i1; ++i) {
+      char b = 0;
+      for (int e = in_.offset(i); e < in_.offset(i + 1) && !b; ++e)
+        if (region_[in_.partner(e)] != region_[i]) b = 1;
+      border_[i] = b;
+    }
+  }
+  // slab r's interior particles, ascending, and its search
+  void collect_slab(int r) {
+    Slab& s = slabs_[r];
+    for (long i = 0; i < in_.n; ++i)
+      if (region_[i] == r && !border_[i]) s.members.push_back(static_cast<int>(i));
+    build(s);
+  }
+  // the slabs' counters into the step's tally
+  void add_tallies(CollisionTally& tally) const {
+    long events = 0, mx = 0;
+    auto add = [&](const CollisionTally& t) {
+      tally.pair += t.pair;
+      tally.wall += t.wall;
+      tally.sliding += t.sliding;
+      tally.sticking += t.sticking;
+      tally.elastic += t.elastic;
+      events += t.pair + t.wall;
+    };
+    for (const Slab& s : slabs_) add(s.tally);
+    add(border_slab_.tally);
+    for (long i = 0; i < in_.n; ++i)
+      if (count_[i] > mx) mx = count_[i];
+    tally.step_collisions = events;
+    tally.step_max_per_particle = mx;
+  }
+
   // ---- trees ----
   void build(Slab& s) {
     for (size_t k = 0; k < s.members.size(); ++k) leaf_[s.members[k]] = static_cast<int>(k);

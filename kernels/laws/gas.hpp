@@ -3,9 +3,9 @@
 // the face values of the convection scheme (first-order upwind, and the
 // van Leer TVD limiter as the second-order option) and the upwind side of
 // the mass fluxes in the pressure correction. No state, no loops;
-// tested on the host against analytic values (tests/test_gas_laws.cpp).
+// tested on the host against analytic values (tests/laws/test_gas_laws.cpp).
 // Plain constexpr functions without Kokkos, so that host-only code
-// (core/scene.cpp) can use them; Kokkos' CUDA builds allow constexpr
+// (core/scene/) can use them; Kokkos' CUDA builds allow constexpr
 // functions on the device.
 
 namespace dpm {

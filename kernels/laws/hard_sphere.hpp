@@ -21,7 +21,7 @@
 //     R n x J / I, as in eq 2.7.
 // A wall is a partner with 1/m = 0, 1/I = 0 and radius 0 (at rest, as in all
 // simulations of the thesis), and n points from the particle into the wall,
-// as for the soft-sphere wall contact (kernels/contact_sweep.hpp, wall_normal).
+// as for the soft-sphere wall contact (kernels/soft_sphere/contact_forces.hpp, wall_normal).
 //
 // B1 and B2 for unequal bodies (eqs 2.14-2.16)
 // --------------------------------------------
@@ -33,7 +33,7 @@
 // radius, so B1 = 7/2 B2 (eq 2.15) holds for unequal radii and for walls.
 // In 2-D the thesis keeps spheres (§2: "perfect, homogeneous spheres"; only
 // the z-components vanish and only rotation about z is considered), and so
-// does the soft-sphere integrator (kernels/integrate.hpp, inverse_inertia):
+// does the soft-sphere integrator (kernels/common/integrate.hpp, inverse_inertia):
 // solid_sphere() below uses the same I in 2-D and 3-D.
 //
 // Signs and readings of the thesis text
@@ -72,7 +72,7 @@ struct HardSphereBody {
 };
 
 // A solid sphere, I = 2/5 m R^2 (eq 2.8), in 2-D and 3-D. The inverse inertia
-// is the same expression as inverse_inertia() in kernels/integrate.hpp.
+// is the same expression as inverse_inertia() in kernels/common/integrate.hpp.
 KOKKOS_INLINE_FUNCTION HardSphereBody solid_sphere(double mass, double radius) {
   HardSphereBody b;
   b.inv_mass = 1.0 / mass;

@@ -2,7 +2,7 @@
 // Host-side part of the hard-sphere collision law (kernels/laws/hard_sphere.hpp):
 // the three collision parameters of one pair kind (species-species or
 // species-wall, thesis ch. 2 §2.1) and the elastic threshold MINCO. No Kokkos,
-// so that host-only code (core/scene.cpp, toml++) can include it.
+// so that host-only code (core/scene/, toml++) can include it.
 
 namespace dpm {
 

@@ -73,7 +73,7 @@ KOKKOS_INLINE_FUNCTION double predict_pair(int id_a, const Vec<D>& x_a, const Ve
 // the TUs of the hard-sphere stepper are built so). `b` gives lane q's
 // partner: b.id(q), b.x(q, k), b.v(q, k), b.t(q) and b.r_sum(q) (= R_a +
 // R_b), read inside the lane loop (gathered, not staged through memory).
-// The bits are those of predict_pair (tests/test_hard_sphere_law.cpp): the
+// The bits are those of predict_pair (tests/laws/test_hard_sphere_law.cpp): the
 // sqrt and the division of a lane whose outcome is another case are
 // computed but not used.
 template <int D, int B, class Partners>

@@ -4,7 +4,7 @@
 // lift and the fluid torque on a spinning particle. Pure functions: no
 // Views, no loops; 2-D forms take an in-plane slip Vec<2> and a spin about z
 // (Spin<2> = Vec<1>), 3-D forms a Vec<3> and a spin vector. Tested against
-// the published forms in tests/test_coupling_laws.cpp.
+// the published forms in tests/laws/test_coupling_laws.cpp.
 //
 // Notation: V = u - v_p is the slip (gas minus particle velocity, u the
 // interstitial gas velocity at the particle), D the particle diameter,

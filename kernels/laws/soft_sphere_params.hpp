@@ -1,7 +1,7 @@
 #pragma once
 // Host-only part of the soft-sphere law (kernels/laws/soft_sphere.hpp): the
 // parameters of a pair kind and the formulas that derive them. No Kokkos, so
-// that host-only code (core/scene.cpp, toml++) compiles without the CUDA front end.
+// that host-only code (core/scene/, toml++) compiles without the CUDA front end.
 #include <cmath>
 
 namespace dpm {

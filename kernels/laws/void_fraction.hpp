@@ -11,7 +11,7 @@
 //     functor that both interpolates gas fields to a particle and spreads the
 //     particle's reaction force back (so that the two cannot drift apart).
 // No Views, no loops over particles; tested against quadrature and analytic
-// values in tests/test_coupling_laws.cpp.
+// values in tests/laws/test_coupling_laws.cpp.
 #include <math.h>
 #include <Kokkos_Macros.hpp>
 

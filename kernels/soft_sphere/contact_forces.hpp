@@ -13,7 +13,7 @@
 //   and integrates itself in place (pass 2, reads only its own state and
 //   the slots). No thread reads what another thread writes in the same
 //   pass; the result is bit for bit that of the full list followed by
-//   kick() and kick_drift() (tests/kernels/test_soft_sphere_kernels.cpp).
+//   kick() and kick_drift() (tests/kernels/test_kernels.cpp).
 //   Measured: 1.7x faster than the fused full list on one thread, 1.2-1.65x
 //   on two (docs/performance.md); not yet measured on a GPU.
 #include <Kokkos_Core.hpp>

@@ -130,39 +130,33 @@ KOKKOS_INLINE_FUNCTION void for_each_contact_candidate(const int i, const XView&
   });
 }
 
-// Rebuilds `nl` for positions x (radius r, mass m): pairs with centre
-// distance below r_i + r_j + skin, walls closer than r_i + skin. The
-// tangential displacements of the previous list are carried over. One
-// search per particle: the counting pass keeps the partners in a scratch
-// row of nl.capacity entries, from which the fill pass builds the list; a
-// particle with capacity partners or more is searched again by the fill
-// pass, and the capacity grows for the next build. The list (entries, order, slots) does
-// not depend on the capacity.
-template <class Space, int D, class XView, class RView>
-void build_contact_list(const XView& x, const RView& r, const RView& mass, long n, double skin, const BoxGeometry& box,
-                        const CellGrid<D>& grid, const CellList<Space>& cl, ContactList<Space, D>& nl) {
+// The pieces of build_contact_list, in the order it calls them.
+namespace contact_list_build {
+
+inline auto no_init(const char* label) { return Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label)); }
+// An array of at least `need` entries: `keep` when it is long enough (the
+// spare list's, or one of the old list's that the build does not read),
+// else a new one with room to grow.
+template <class V>
+V reuse(const V& keep, size_t need, const char* label) {
+  return keep.extent(0) >= need ? keep : V(no_init(label), need + need / 8 + 16);
+}
+// The same for the per-particle arrays, which have exactly `need` entries.
+template <class V>
+V reuse_exact(const V& keep, size_t need, const char* label) {
+  return keep.extent(0) == need ? keep : V(no_init(label), need);
+}
+
+// The per-particle arrays of the new list: taken over from the old one when
+// their size fits (the old list's offsets are read by the fill pass: the
+// spare list's are taken), else allocated.
+template <class Space, int D>
+void per_particle_arrays(const ContactList<Space, D>& old, long n, ContactList<Space, D>& fresh) {
   using mem = typename Space::memory_space;
   constexpr int R = SpinDim<D>::value;
-  const auto no_init = [](const char* label) {
-    return Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label));
-  };
-  const ContactList<Space, D> old = nl;
-  ContactList<Space, D> fresh;
-  // an array of at least `need` entries: `keep` when it is long enough (the
-  // spare list's, or one of the old list's that the build does not read),
-  // else a new one with room to grow
-  const auto reuse = [&](const auto& keep, size_t need, const char* label) {
-    using V = std::decay_t<decltype(keep)>;
-    return keep.extent(0) >= need ? keep : V(no_init(label), need + need / 8 + 16);
-  };
-  // the same for the per-particle arrays, which have exactly `need` entries
-  const auto reuse_exact = [&](const auto& keep, size_t need, const char* label) {
-    using V = std::decay_t<decltype(keep)>;
-    return keep.extent(0) == need ? keep : V(no_init(label), need);
-  };
   const size_t np = static_cast<size_t>(n);
   fresh.offset = reuse_exact(old.spare.offset, np + 1, "dpm::neighbor::offset");
-  const bool same_n = old.x_build.extent(0) == static_cast<size_t>(n);
+  const bool same_n = old.x_build.extent(0) == np;
   fresh.x_build =
       same_n ? old.x_build : Kokkos::View<double* [D], Kokkos::LayoutRight, mem>("dpm::neighbor::x_build", n);
   fresh.own_force =
@@ -170,25 +164,29 @@ void build_contact_list(const XView& x, const RView& r, const RView& mass, long 
   fresh.own_torque =
       same_n ? old.own_torque : Kokkos::View<double* [R], Kokkos::LayoutRight, mem>("dpm::neighbor::own_torque", n);
   fresh.capacity = old.capacity > 0 ? old.capacity : 16;
-  const int cap = fresh.capacity;
   fresh.cell_xr = old.cell_xr;
-  fresh.scratch = old.scratch.extent(0) == static_cast<size_t>(n) * cap
+  fresh.scratch = old.scratch.extent(0) == np * fresh.capacity
                       ? old.scratch
-                      : Kokkos::View<int*, mem>(no_init("dpm::neighbor::scratch"), static_cast<size_t>(n) * cap);
-  auto offset = fresh.offset;
+                      : Kokkos::View<int*, mem>(no_init("dpm::neighbor::scratch"), np * fresh.capacity);
+  fresh.counts = reuse_exact(old.counts, np, "dpm::neighbor::counts");
+  fresh.owned_counts = reuse_exact(old.owned_counts, np, "dpm::neighbor::owned_counts");
+  // (the old list's first slots are not read by the build)
+  fresh.first_slot = reuse_exact(old.first_slot, np + 1, "dpm::neighbor::first_slot");
+}
+
+// The counting pass: every particle's candidates into its scratch row, its
+// entries and owned entries counted.
+template <class Space, int D, class XView, class RView>
+void count(const XView& x, const RView& r, long n, double skin, const BoxGeometry& box, const CellGrid<D>& grid,
+           const CellList<Space>& cl, const ContactList<Space, D>& fresh) {
   auto cell_start = cl.cell_start;
   auto sorted = cl.sorted;
   auto scratch = fresh.scratch;
-  const BoxGeometry b = box;
-  // positions and radii in cell order: the searches read a cell in sequence
-  copy_in_cell_order<Space, D>(x, r, n, cl, fresh.cell_xr);
-  const Rows<const double, D + 1> xr(fresh.cell_xr);
-  // counts of entries and of owned entries per particle (the candidates kept
-  // in the particle's scratch row), then offsets
-  fresh.counts = reuse_exact(old.counts, np, "dpm::neighbor::counts");
-  fresh.owned_counts = reuse_exact(old.owned_counts, np, "dpm::neighbor::owned_counts");
   auto counts = fresh.counts;
   auto owned_counts = fresh.owned_counts;
+  const int cap = fresh.capacity;
+  const BoxGeometry b = box;
+  const Rows<const double, D + 1> xr(fresh.cell_xr);
   Kokkos::parallel_for(
       "dpm::neighbor::count", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
@@ -205,9 +203,16 @@ void build_contact_list(const XView& x, const RView& r, const RView& mass, long 
         counts(i) = cnt;
         owned_counts(i) = own;
       });
-  // (the old list's first slots are not read by the build)
-  fresh.first_slot = reuse_exact(old.first_slot, np + 1, "dpm::neighbor::first_slot");
+}
+
+// Offsets of every particle's entries and first slots; the entry and slot
+// totals.
+template <class Space, int D>
+void offsets(long n, ContactList<Space, D>& fresh) {
+  auto offset = fresh.offset;
   auto first_slot = fresh.first_slot;
+  auto counts = fresh.counts;
+  auto owned_counts = fresh.owned_counts;
   Kokkos::parallel_scan(
       "dpm::neighbor::offsets", Kokkos::RangePolicy<Space>(0, n + 1),
       KOKKOS_LAMBDA(const long i, int& acc, const bool final) {
@@ -222,27 +227,44 @@ void build_contact_list(const XView& x, const RView& r, const RView& mass, long 
         if (final) first_slot(i) = acc;
         acc += c;
       });
-  int total = 0, owned = 0;
-  Kokkos::deep_copy(total, Kokkos::subview(offset, n));
-  Kokkos::deep_copy(owned, Kokkos::subview(first_slot, n));
-  fresh.owned = owned;
-  fresh.total = total;
-  // every entry of these is written below; force and arm are written, for
-  // every slot, by the next contact pass before anything reads them
-  // (contact_pairs, and the discrete-gradient pass), so none is zero-filled
-  // (partners, slots and histories are read from the old list: the spare
-  // list's arrays take the new ones; the masses and the forces of the old
-  // list are not read, so its own arrays are reused)
-  fresh.partner = reuse(old.spare.partner, static_cast<size_t>(total), "dpm::neighbor::partner");
-  fresh.slot = reuse(old.spare.slot, static_cast<size_t>(total), "dpm::neighbor::slot");
-  fresh.xi = reuse(old.spare.xi, static_cast<size_t>(owned), "dpm::neighbor::xi");
-  fresh.sqrt_meff = reuse(old.sqrt_meff, static_cast<size_t>(owned), "dpm::neighbor::sqrt_meff");
-  fresh.force = reuse(old.force, static_cast<size_t>(owned), "dpm::neighbor::force");
-  fresh.arm = reuse(old.arm, static_cast<size_t>(owned), "dpm::neighbor::arm");
+  Kokkos::deep_copy(fresh.total, Kokkos::subview(offset, n));
+  Kokkos::deep_copy(fresh.owned, Kokkos::subview(first_slot, n));
+}
+
+// The per-entry and per-slot arrays. Every entry of these is written by
+// the fill pass; force and arm are written, for every slot, by the next
+// contact pass before anything reads them (contact_pairs, and the
+// discrete-gradient pass), so none is zero-filled. Partners, slots and
+// histories are read from the old list: the spare list's arrays take the
+// new ones, and the old ones become the spares; the masses and the forces
+// of the old list are not read, so its own arrays are reused.
+template <class Space, int D>
+void per_entry_arrays(const ContactList<Space, D>& old, ContactList<Space, D>& fresh) {
+  const size_t total = static_cast<size_t>(fresh.total), owned = static_cast<size_t>(fresh.owned);
+  fresh.partner = reuse(old.spare.partner, total, "dpm::neighbor::partner");
+  fresh.slot = reuse(old.spare.slot, total, "dpm::neighbor::slot");
+  fresh.xi = reuse(old.spare.xi, owned, "dpm::neighbor::xi");
+  fresh.sqrt_meff = reuse(old.sqrt_meff, owned, "dpm::neighbor::sqrt_meff");
+  fresh.force = reuse(old.force, owned, "dpm::neighbor::force");
+  fresh.arm = reuse(old.arm, owned, "dpm::neighbor::arm");
   fresh.spare.offset = old.offset;
   fresh.spare.partner = old.partner;
   fresh.spare.slot = old.slot;
   fresh.spare.xi = old.xi;
+}
+
+// The fill pass: owned entries first, then mirrors, each in candidate
+// order; owned entries get their slot, their history from the old list
+// (zero for a new pair) and sqrt(m_eff).
+template <class Space, int D, class XView, class RView>
+void fill(const XView& x, const RView& r, const RView& mass, long n, double skin, const BoxGeometry& box,
+          const CellGrid<D>& grid, const CellList<Space>& cl, const ContactList<Space, D>& old,
+          const ContactList<Space, D>& fresh) {
+  auto cell_start = cl.cell_start;
+  auto sorted = cl.sorted;
+  auto scratch = fresh.scratch;
+  auto offset = fresh.offset;
+  auto first_slot = fresh.first_slot;
   auto partner = fresh.partner;
   auto slot = fresh.slot;
   auto xi = fresh.xi;
@@ -253,8 +275,9 @@ void build_contact_list(const XView& x, const RView& r, const RView& mass, long 
   auto old_partner = old.partner;
   auto old_slot = old.slot;
   auto old_xi = old.xi;
-  // owned entries first, then mirrors, each in candidate order; owned entries
-  // get their slot, history and mass
+  const int cap = fresh.capacity;
+  const BoxGeometry b = box;
+  const Rows<const double, D + 1> xr(fresh.cell_xr);
   Kokkos::parallel_for(
       "dpm::neighbor::fill", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
@@ -285,7 +308,15 @@ void build_contact_list(const XView& x, const RView& r, const RView& mass, long 
         else for_each_contact_candidate<D>(i, x, r(i), xr, skin, b, grid, cell_start, sorted, put);
         for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
       });
-  // each mirror entry (j -> i, j > i) takes the slot of its owner's entry
+}
+
+// Each mirror entry (j -> i, j > i) takes the slot of its owner's entry.
+template <class Space, int D>
+void mirror_slots(long n, const ContactList<Space, D>& fresh) {
+  auto offset = fresh.offset;
+  auto first_slot = fresh.first_slot;
+  auto partner = fresh.partner;
+  auto slot = fresh.slot;
   Kokkos::parallel_for(
       "dpm::neighbor::mirror_slots", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long ii) {
         const int i = static_cast<int>(ii);
@@ -299,9 +330,14 @@ void build_contact_list(const XView& x, const RView& r, const RView& mass, long 
             }
         }
       });
-  // the next build keeps every particle's candidates in its row, unless a
-  // few particles have far more than the others (a size mixture): those
-  // are searched twice rather than every particle given their room
+}
+
+// The next build keeps every particle's candidates in its row, unless a
+// few particles have far more than the others (a size mixture): those are
+// searched twice rather than every particle given their room.
+template <class Space, int D>
+void grow_capacity(long n, ContactList<Space, D>& fresh) {
+  auto offset = fresh.offset;
   int most = 0;
   Kokkos::parallel_reduce(
       "dpm::neighbor::most", Kokkos::RangePolicy<Space>(0, n),
@@ -310,10 +346,38 @@ void build_contact_list(const XView& x, const RView& r, const RView& mass, long 
         if (c > m) m = c;
       },
       Kokkos::Max<int>(most));
+  const int cap = fresh.capacity;
   if (most >= cap) {
-    const long mean = n > 0 ? (total + n - 1) / n : 0;
+    const long mean = n > 0 ? (fresh.total + n - 1) / n : 0;
     fresh.capacity = static_cast<int>(std::max<long>(cap, std::min<long>(most + most / 4 + 4, 3 * mean + 16)));
   }
+}
+
+}  // namespace contact_list_build
+
+// Rebuilds `nl` for positions x (radius r, mass m): pairs with centre
+// distance below r_i + r_j + skin, walls closer than r_i + skin. The
+// tangential displacements of the previous list are carried over. One
+// search per particle: the counting pass keeps the partners in a scratch
+// row of nl.capacity entries, from which the fill pass builds the list; a
+// particle with capacity partners or more is searched again by the fill
+// pass, and the capacity grows for the next build. The list (entries,
+// order, slots) does not depend on the capacity.
+template <class Space, int D, class XView, class RView>
+void build_contact_list(const XView& x, const RView& r, const RView& mass, long n, double skin, const BoxGeometry& box,
+                        const CellGrid<D>& grid, const CellList<Space>& cl, ContactList<Space, D>& nl) {
+  namespace b = contact_list_build;
+  const ContactList<Space, D> old = nl;
+  ContactList<Space, D> fresh;
+  b::per_particle_arrays(old, n, fresh);
+  // positions and radii in cell order: the searches read a cell in sequence
+  copy_in_cell_order<Space, D>(x, r, n, cl, fresh.cell_xr);
+  b::count<Space, D>(x, r, n, skin, box, grid, cl, fresh);
+  b::offsets(n, fresh);
+  b::per_entry_arrays(old, fresh);
+  b::fill<Space, D>(x, r, mass, n, skin, box, grid, cl, old, fresh);
+  b::mirror_slots(n, fresh);
+  b::grow_capacity(n, fresh);
   nl = fresh;  // the old list is released here
 }
 

@@ -19,7 +19,7 @@ namespace dpm {
 //   v' = v_s + (F/m - g) dt/2, x' = x + v' dt       (work += (F.v' + T.w') dt/2).
 // With `last` the state stays synchronised and F, T are stored for the next
 // DT's first kick. The operations and their order are those of contact
-// forces + kick() + kick_drift() (kernels/integrate.hpp): the same bits.
+// forces + kick() + kick_drift() (kernels/common/integrate.hpp): the same bits.
 // Returns the largest squared displacement since the list build.
 template <class Space, int D, class Layout>
 double contact_step(const ParticleViews<Space, D, Layout>& p, const ContactList<Space, D>& nl, double dt, double g,
