@@ -1,4 +1,4 @@
-# Benchmarks (DESIGN §7). Results go to perf/results/ (git-ignored).
+# Benchmarks (docs/performance.md). Results go to perf/results/ (git-ignored).
 add_executable(bench_soft_sphere bench_soft_sphere.cpp)
 target_link_libraries(bench_soft_sphere PRIVATE dpm_core)
 target_compile_options(bench_soft_sphere PRIVATE ${DPM_WARNINGS})

@@ -1,4 +1,4 @@
-// Gas-phase step cost (issue #4, DESIGN §7): wall time per step DT,
+// Gas-phase step cost (docs/performance.md): wall time per step DT,
 // cell-updates per second and the share of the time spent in the linear
 // solver, for the 39 x 60 grid of the bubble-injection scene (thesis ch. 5,
 // table 5.1: 0.195 x 0.30 m, background influx 0.5 m/s, the three central

@@ -1,4 +1,4 @@
-// Hard-sphere throughput benchmark (issue 3, DESIGN §7): collisions per
+// Hard-sphere throughput benchmark (docs/performance.md): collisions per
 // second of the serial event processor, for its event searches
 // (hard_sphere.event_search = "calendar", "tree", "heap"), and of the cell-parallel
 // processor (hard_sphere.processor = "parallel"), on two systems:

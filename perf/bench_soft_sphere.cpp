@@ -1,4 +1,4 @@
-// Soft-sphere throughput benchmark (issue 2, DESIGN §7).
+// Soft-sphere throughput benchmark (docs/performance.md).
 //
 // Builds a dense settled bed of ~45,000 glass particles (850 um, 2930 kg/m^3)
 // in a 0.195 m wide box (2-D: discs; 3-D: a flat bed 10 diameters deep),

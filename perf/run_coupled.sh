@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Coupled-scene benchmark of issue 5 (docs/performance.md): wall seconds per
+# Coupled-scene benchmark (docs/performance.md): wall seconds per
 # simulated second of the thesis scenes with both particle models, and the
 # share of each stage (the stage timers of the run summary), against the
 # issue's targets:

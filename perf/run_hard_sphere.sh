@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Hard-sphere benchmark of issue 3 (docs/performance.md): collisions per
+# Hard-sphere benchmark (docs/performance.md): collisions per
 # second of the serial reference (its default calendar search, and the
 # tournament tree of sessions 3-6) and of the cell-parallel processor
 # (2 slabs), on 1 and 2 OpenMP threads, back to back in one run,

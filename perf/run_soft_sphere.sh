@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Soft-sphere benchmark of issue 2 (docs/performance.md): dpm on 1 and 2
+# Soft-sphere benchmark (docs/performance.md): dpm on 1 and 2
 # OpenMP threads and LAMMPS (gran/hooke/history, 2 MPI ranks, processors
 # 2 1 1) on the identical settled bed, 2-D and 3-D; prints a table against
 # the targets.

@@ -1,6 +1,6 @@
 #pragma once
 // The stepper behind `dpm run`: composes the enabled stages into a time step
-// DT (DESIGN §2). Host code sees this type-erased interface; the Kokkos
+// DT (docs/architecture.md). Host code sees this type-erased interface; the Kokkos
 // implementation is templated on execution space and dimension
 // (core/steppers/soft_sphere_stepper.hpp) and instantiated once per combination.
 #include <map>

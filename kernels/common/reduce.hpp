@@ -1,5 +1,5 @@
 #pragma once
-// Deterministic sums (DESIGN §4): values are summed in fixed blocks whose size
+// Deterministic sums (docs/architecture.md, Determinism): values are summed in fixed blocks whose size
 // does not depend on the thread count, and the block sums are combined on the
 // host in index order. Same bits on Serial, 1 and 2 OpenMP threads, CUDA.
 #include <Kokkos_Core.hpp>

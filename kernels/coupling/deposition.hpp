@@ -29,7 +29,7 @@ namespace dpm {
 // cell's area (volume) and added to its chunk's row of sums (a plain add on
 // the host, an integer atomic on a GPU: kernels/common/binning.hpp), and integer
 // sums do not depend on their order, so the result is the same bits on any
-// thread count and on a GPU (DESIGN §4: no floating-point atomics). The
+// thread count and on a GPU (docs/architecture.md: no floating-point atomics). The
 // rounding is at most 4.4e-16 of the cell per share, below the round-off
 // of a floating-point sum of the same shares; a cell can hold 16,384 times
 // its own volume before the unsigned 64-bit sum would overflow (unsigned:

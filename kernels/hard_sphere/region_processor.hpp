@@ -1,5 +1,5 @@
 #pragma once
-// Cell-parallel hard-sphere event processor (issue 3 item 4): fixed regions
+// Cell-parallel hard-sphere event processor (docs/architecture.md): fixed regions
 // of the domain process their own events concurrently; events whose
 // neighbourhood crosses a region border are conflicts, serialised; events
 // processed too far ahead are rolled back. The result is bitwise the serial
@@ -71,7 +71,7 @@
 // processed, and no new event with a smaller key can appear (new events are
 // never earlier than the event that creates them). Predictions and the
 // collision law are pure functions of the stored states of two particles
-// (DESIGN §3; the hard-sphere code is compiled without floating-point
+// (docs/architecture.md; the hard-sphere code is compiled without floating-point
 // contraction, core/CMakeLists.txt), so each event has the serial outcome.
 // Progress: the globally earliest event is either a border event (phase 4)
 // or an interior event below B and below every published key, which its

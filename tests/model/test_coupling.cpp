@@ -1,4 +1,4 @@
-// Particle-gas coupling (issue #5; thesis ch. 2 §6, ch. 3 §6): the void
+// Particle-gas coupling (thesis ch. 2 §6, ch. 3 §6): the void
 // fraction deposit against a brute-force sum over all particles and cells
 // and against the particles' total area or volume; a hexagonal packing of
 // discs maps to the close packing of spheres through eq 3.8; the reaction

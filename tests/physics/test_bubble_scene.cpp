@@ -36,7 +36,7 @@ using namespace dpm;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kThreshold = 0.8;  // a bubble: void fraction above 0.8 (issue #5, the run summary's measure)
+constexpr double kThreshold = 0.8;  // a bubble: void fraction above 0.8 (the run summary's measure, docs/output.md)
 
 Scene bubble_scene(bool ideal) {
   std::vector<std::string> o = {

@@ -1,8 +1,8 @@
 // The homogeneous-inflow bed of thesis ch. 4 (cases/homogeneous_bed.toml)
 // with both particle models: in the fluidised bed the time-averaged
 // pressure drop from the distributor to the top equals the bed weight per
-// cross-section with the virtual depth of eq 3.12 (the coupling check the
-// thesis stresses, DESIGN §3: a wrong coupling over-predicts it by 1.5x);
+// cross-section with the virtual depth of eq 3.12 (a check of the two-way
+// coupling: the reaction of the drag on the gas carries the bed's weight);
 // the energy ledger of eq 4.12 stays constant while the gas feeds the
 // collisions.
 #include <catch2/catch.hpp>

@@ -1,4 +1,4 @@
-// Equation of state of the event-driven hard-sphere model (issue #3): an
+// Equation of state of the event-driven hard-sphere model: an
 // elastic (e = 1), smooth (mu = 0) hard-disc gas in a closed square box at
 // area fractions 0.1-0.5, and the 3-D analogue, a hard-sphere gas in a closed
 // cube at volume fractions 0.1-0.4; no gravity, box walls, the stepper of

@@ -1,5 +1,5 @@
 // Verification scenes of the soft-sphere stepper (thesis ch. 2 §3-4,
-// Figs 2.13, 2.14, 2.16; DESIGN §3 and §6), run through make_simulation()
+// Figs 2.13, 2.14, 2.16), run through make_simulation()
 // exactly as `dpm run` does. Each test compares with an independent value:
 // an analytic result derived in the comments, or a number of the thesis.
 #include <catch2/catch.hpp>
@@ -422,7 +422,7 @@ TEST_CASE("bouncing particle loses height as e^2 per bounce", "[verification][so
 
 TEST_CASE("sticking oblique wall impact with beta0 = 0 leaves a (nearly) rolling sphere",
           "[verification][soft-sphere]") {
-  // Hard sphere (DESIGN §3): u' = 0, so v_t' = v_t - 2/7 v_t = 5/7 v_t.
+  // Hard sphere (thesis eq 2.22, beta0 = 0): u' = 0, so v_t' = v_t - 2/7 v_t = 5/7 v_t.
   // Soft sphere: beta0 = 0 is a critically damped tangential oscillator
   // (W_t = sqrt(B1 k_t) = sqrt(B2 k_n) for k_t = 2/7 k_n), so at detachment
   // theta = W_t t_c = sqrt(pi^2 + ln^2 e) and u' = u0 (1 - theta) exp(-theta):
