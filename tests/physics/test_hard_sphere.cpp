@@ -142,8 +142,9 @@ TEST_CASE("hard sphere: without gravity a particle between floor and ceiling los
 }
 
 TEST_CASE("hard sphere: bounce heights under gravity fall as e^2 (Fig 2.2)", "[hard-sphere][single]") {
-  // Gravity as one impulse per DT (thesis §2.3): the apex of each bounce
-  // follows h_{k+1} = e^2 h_k up to the O(g DT) error of the impulse scheme.
+  // Gravity in two half impulses per DT (the default integrator): the apex
+  // of each bounce follows h_{k+1} = e^2 h_k up to the O(g DT) error of the
+  // impulses around the collision.
   HsScene d;
   d.e = 0.7;
   d.gravity = true;
