@@ -31,7 +31,7 @@ struct ContactForce {
 // One contact evaluation. `xi` is the tangential displacement (eq 2.46),
 // updated in place: projected onto the current tangent plane (the spring
 // turns with the contact), advanced by v_t dt, and cut back to the slider
-// limit when sliding. `sqrt_meff` is sqrt(1/B2) of the pair (eq 2.16), which
+// force when sliding. `sqrt_meff` is sqrt(1/B2) of the pair (eq 2.16), which
 // the damping coefficients scale with (eqs 2.56, 2.60).
 template <int D>
 KOKKOS_FORCEINLINE_FUNCTION ContactForce<D> soft_sphere_contact_sqrtm(const SoftSphereParams& p, const Vec<D>& n,
@@ -51,10 +51,15 @@ KOKKOS_FORCEINLINE_FUNCTION ContactForce<D> soft_sphere_contact_sqrtm(const Soft
   const double limit = p.friction * (fn_s < 0.0 ? -fn_s : fn_s);
   bool sliding = false;
   if (ft_mag2 > limit * limit) {  // eq 2.49
-    // eq 2.50: |F_t| = mu |F_n|, along the trial force (which points against
-    // the slip); the spring is cut back to carry exactly the slider force.
+    // eq 2.50: F_t = -mu |F_n| t, t = v_t / |v_t| (eq 2.44): against the
+    // slip of this instant, also when the spring still holds the load of a
+    // slip the other way (the trial force then points along the slip).
+    // Without any slip (a loaded spring whose normal load dropped) t is
+    // undefined and the slider holds against the spring: along the trial
+    // force. The spring is cut back to carry exactly the slider force.
     sliding = true;
-    f_t = (limit / sqrt_(ft_mag2)) * f_t;
+    const double vt2 = dot(v_t, v_t);
+    f_t = vt2 > 0.0 ? (-limit / sqrt_(vt2)) * v_t : (limit / sqrt_(ft_mag2)) * f_t;
     xi = p.tangential_stiffness > 0.0 ? (-1.0 / p.tangential_stiffness) * f_t : Vec<D>::zero();
   }
   ContactForce<D> r;

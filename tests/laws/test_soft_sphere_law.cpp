@@ -409,6 +409,31 @@ TEST_CASE("law: the slider limits |F_t| to mu |F_n| (eqs 2.49-2.50)", "[law][sof
     CHECK(std::sqrt(dot(ft3, ft3)) == Approx(mu * std::sqrt(dot(fn3, fn3))).epsilon(1e-13));
     CHECK(std::abs(dot(xi3, n3)) < 1e-14 * std::sqrt(dot(xi3, xi3)));  // history in the tangent plane
   }
+  SECTION("a loaded spring whose slip reverses slides against the new slip (eq 2.50)") {
+    // The spring holds the load of a forward slip (xi along +x: its pull
+    // -k_t xi points backwards), and the contact point now slips backwards.
+    // The trial force (eq 2.48) is dominated by the spring and points
+    // backwards too, along the slip; eq 2.50 gives -mu |F_n| t with
+    // t = v_t / |v_t| (eq 2.44): forwards, against the slip.
+    const Vec<2> n = unit<2>({0.0, -1.0});  // a floor below
+    Vec<2> xi{{1e-4, 0.0}};
+    const Vec<2> v{{-1e-3, -0.01}};  // slipping backwards, approaching
+    const ContactForce<2> c = soft_sphere_contact<2>(p, n, 1e-6, v, m_eff, 2e-3, 1e-6, xi);
+    REQUIRE(c.sliding);
+    const Vec<2> fn = dot(c.force, n) * n, ft = c.force - fn;
+    const double fn_mag = std::sqrt(dot(fn, fn));
+    CHECK(ft[0] == Approx(mu * fn_mag).epsilon(1e-13));  // forwards, |F_t| = mu |F_n|
+    CHECK(ft[1] == 0.0);
+    CHECK(xi[0] == Approx(-ft[0] / p.tangential_stiffness).epsilon(1e-13));  // the spring carries F_t
+    CHECK(xi[1] == 0.0);
+    // no slip at all (the normal load dropped under a loaded spring): the
+    // slider holds against the spring's pull
+    Vec<2> xi0{{1e-4, 0.0}};
+    const ContactForce<2> c0 = soft_sphere_contact<2>(p, n, 1e-6, Vec<2>{{0.0, -0.01}}, m_eff, 2e-3, 1e-6, xi0);
+    REQUIRE(c0.sliding);
+    CHECK(c0.force[0] < 0.0);
+    CHECK(-c0.force[0] == Approx(mu * std::abs(c0.force[1])).epsilon(1e-13));
+  }
   SECTION("an oblique wall impact slides throughout with |F_t| = mu |F_n| at every step") {
     const double tc = contact_time_eq255(0.7, 1.0 / kMass, kn);
     const double dt = tc / 100000.0;
