@@ -2,7 +2,7 @@
 # Coupled-scene benchmark (docs/performance.md): wall seconds per
 # simulated second of the thesis scenes with both particle models, and the
 # share of each stage (the stage timers of the run summary), against the
-# issue's targets:
+# targets (docs/performance.md):
 #   homogeneous bed (cases/homogeneous_bed.toml), hard spheres: faster than
 #     real time (< 1 wall s per simulated s);
 #   bubble injection (cases/bubble_injection.toml), 0.3 s with each model in

@@ -4,7 +4,7 @@
 # tournament tree of sessions 3-6) and of the cell-parallel processor
 # (2 slabs), on 1 and 2 OpenMP threads, back to back in one run,
 # for the 2-D dense disc gas (40,000 discs) and the 3-D flat bed (14,000
-# spheres); prints a table against the targets.
+# spheres); prints a table against the targets (docs/performance.md).
 #
 #   perf/run_hard_sphere.sh                  # the openmp preset's build (build/openmp)
 #   REPEAT=3 STEPS=100 perf/run_hard_sphere.sh

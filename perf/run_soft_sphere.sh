@@ -105,7 +105,7 @@ for dim in $DIMS; do
     "$(awk -v a="${R[$dim,2]}" -v b="${R[$dim,1]}" 'BEGIN{print a / b}')" \
     "${R[$dim,bpp]}" "${R[$dim,rss]}" "${R[$dim,lbpp]}" "${R[$dim,rebuilds]}"
 done
-echo "targets (2-D): dpm 2T >= 3.1e7 particle-substeps/s, 2T/LAMMPS >= 2.0 (issue: LAMMPS 1.57e7), 2T/1T >= 1.7, <= 400 B/particle"
+echo "targets (2-D): dpm 2T >= 3.1e7 particle-substeps/s, 2T/LAMMPS >= 2.0 (2 x the 1.57e7 LAMMPS reference), 2T/1T >= 1.7, <= 400 B/particle"
 if [[ " $DIMS " == *" 2 "* ]]; then
   awk -v r="${R[2,2]}" -v l="${R[2,l]}" -v s1="${R[2,1]}" -v b="${R[2,bpp]}" 'BEGIN {
     printf "2-D: throughput %s, vs LAMMPS %s, speed-up %s, memory %s\n",

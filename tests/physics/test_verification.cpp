@@ -394,7 +394,7 @@ TEST_CASE("bouncing particle loses height as e^2 per bounce", "[verification][so
       const HostParticles hp = bodies(s, {BodyDef{0, {0.05, kR + h0, 0.01}, {0, 0, 0}, {0, 0, 0}}});
       auto sim = make_simulation(s, hp, kBackend);
       std::vector<double> apex{h0};
-      double top = 0, prev_y = kR + h0, prev_vy = 0;
+      double top = 0, prev_vy = 0;
       bool rising = false;
       while (apex.size() < 4 && sim->time() < 1.0) {
         sim->advance();
@@ -407,10 +407,8 @@ TEST_CASE("bouncing particle loses height as e^2 per bounce", "[verification][so
           top = 0;
           rising = false;
         }
-        prev_y = y;
         prev_vy = vy;
       }
-      (void)prev_y;
       REQUIRE(apex.size() == 4);
       for (int i = 1; i < 4; ++i) {
         INFO(dim << "-D " << integ << ": bounce " << i << ": h = " << apex[i] << " m, ratio " << apex[i] / apex[i - 1]);
