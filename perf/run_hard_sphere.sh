@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Hard-sphere benchmark (docs/performance.md): collisions per
 # second of the serial reference (its default calendar search, and the
-# tournament tree of sessions 3-6) and of the cell-parallel processor
+# tournament tree beside it) and of the cell-parallel processor
 # (2 slabs), on 1 and 2 OpenMP threads, back to back in one run,
 # for the 2-D dense disc gas (40,000 discs) and the 3-D flat bed (14,000
 # spheres); prints a table against the targets (docs/performance.md).
