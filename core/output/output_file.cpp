@@ -1,6 +1,8 @@
 // The HDF5 output file of a run (core/output/output_file.hpp).
 #include "core/output/output_file.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
@@ -28,7 +30,7 @@ long fault_kill_snapshot() {
 
 OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& info, long n,
                        const std::vector<std::string>& series_columns)
-    : dim_(s.dimension), n_(n), series_columns_(series_columns) {
+    : scene_name_(s.name), dim_(s.dimension), n_(n), series_columns_(series_columns) {
   std::filesystem::create_directories(dir);
   h5_name_ = s.name + ".h5";
   path_ = (std::filesystem::path(dir) / h5_name_).string();
@@ -39,6 +41,10 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
   H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+  // No sieve buffer: a record is one contiguous write of its own, and with
+  // the default 64 KiB buffer every flush wrote each dataset's whole buffer
+  // (25 times the records of a small scene's snapshot).
+  H5Pset_sieve_buf_size(fapl, 0);
   file_ = H5Fcreate(path_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
   H5Pclose(fapl);
   if (file_ < 0) throw std::runtime_error("cannot create output file " + path_);
@@ -48,7 +54,7 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
   if (s.gas.enabled) create_gas(s);
   create_series();
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
-  write_xdmf();
+  create_xdmf();
 }
 
 void OutputFile::write_run_attributes(const Scene& s, const RunInfo& info) {
@@ -178,6 +184,7 @@ OutputFile::~OutputFile() {
     }
     H5Fclose(file_);
   }
+  if (xdmf_fd_ >= 0) ::close(xdmf_fd_);
 }
 
 void OutputFile::append_series(const std::vector<double>& row) {
@@ -186,8 +193,9 @@ void OutputFile::append_series(const std::vector<double>& row) {
   if (pending_.size() >= 4096) flush_series();
 }
 
-void OutputFile::flush_series() {
-  if (pending_.empty()) return;
+// writes the pending time-series rows (not their count); returns the rows
+long OutputFile::write_pending_series() {
+  if (pending_.empty()) return series_rows_;
   const hsize_t start = static_cast<hsize_t>(series_rows_), cnt = pending_.size();
   std::vector<double> col(cnt);
   for (size_t c = 0; c < series_columns_.size(); ++c) {
@@ -204,6 +212,14 @@ void OutputFile::flush_series() {
   }
   series_rows_ += static_cast<long>(cnt);
   pending_.clear();
+  return series_rows_;
+}
+
+// the rows, a flush, their count, a flush: a counted row is on disk
+void OutputFile::flush_series() {
+  if (pending_.empty()) return;
+  write_pending_series();
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
   write_scalar_long(file_, "series/count", series_rows_);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
 }
@@ -244,7 +260,8 @@ void OutputFile::write_snapshot(double time, long step, const HostParticles& p, 
   if (snapshots_ >= snap_cap_) return;
   if (p.size() != n_) throw std::runtime_error("snapshot particle count changed");
   if (gas_ != (gas != nullptr)) throw std::runtime_error("gas snapshot expected by the file layout");
-  flush_series();
+  const bool rows = !pending_.empty();
+  write_pending_series();
   if (n_ > 0) {
     write_record(file_, "particles/position", H5T_NATIVE_DOUBLE, snapshots_, p.position.data());
     write_record(file_, "particles/velocity", H5T_NATIVE_DOUBLE, snapshots_, p.velocity.data());
@@ -262,12 +279,12 @@ void OutputFile::write_snapshot(double time, long step, const HostParticles& p, 
   }
   write_record(file_, "snapshots/time", H5T_NATIVE_DOUBLE, snapshots_, &time);
   write_record(file_, "snapshots/step", H5T_NATIVE_LONG, snapshots_, &step);
-  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");  // data before the count
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");  // the data before the counts
+  if (rows) write_scalar_long(file_, "series/count", series_rows_);
   ++snapshots_;
   write_scalar_long(file_, "snapshots/count", snapshots_);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
-  snap_times_.push_back(time);
-  write_xdmf();
+  append_xdmf(snapshots_ - 1, time);  // after the count: the index lists counted snapshots only
 }
 
 }  // namespace dpm

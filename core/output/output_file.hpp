@@ -21,10 +21,12 @@
 //                          flags, and per snapshot void_fraction, pressure,
 //                          u, v and cell_velocity (docs/output.md)
 // Every dataset is allocated in full when the file is created and all
-// metadata is flushed then; a snapshot is raw data written in place followed
-// by the count, then a flush. So a snapshot that was reported as written
-// survives a kill -9 of the run: nothing written later touches the file's
-// structure.
+// metadata is flushed then; a snapshot is raw data written in place (with
+// the pending time-series rows), a flush, then the counts, and a flush. So
+// a snapshot that was reported as written survives a kill -9 of the run:
+// nothing written later touches the file's structure. A snapshot writes the
+// same bytes whether it is the first or the ten-thousandth: its records, two
+// counts, and its grid appended to the XDMF index.
 #include <hdf5.h>
 
 #include <iosfwd>
@@ -69,11 +71,15 @@ class OutputFile {
   void create_snapshots();
   void create_gas(const Scene& s);
   void create_series();
-  void write_xdmf() const;
-  void write_xdmf_particles(std::ostream& x) const;
-  void write_xdmf_gas(std::ostream& x) const;
+  void create_xdmf();
+  void append_xdmf(long k, double time);
+  void write_xdmf_particles(std::ostream& x, long k) const;
+  void write_xdmf_gas(std::ostream& x, long k) const;
+  long write_pending_series();
   void write_gas(const GasSolver& gas);
-  std::string path_, xdmf_path_, h5_name_;
+  std::string path_, xdmf_path_, h5_name_, scene_name_;
+  int xdmf_fd_ = -1;
+  long xdmf_end_ = 0;  // where the closing tags of the XDMF document begin
   bool gas_ = false;
   int gnx_ = 0, gny_ = 0;
   double gdx_ = 0.0, gdy_ = 0.0;
@@ -84,7 +90,6 @@ class OutputFile {
   long series_cap_ = 0, series_rows_ = 0;
   std::vector<std::string> series_columns_;
   std::vector<std::vector<double>> pending_;
-  std::vector<double> snap_times_;
 };
 
 }  // namespace dpm

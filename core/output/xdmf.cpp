@@ -1,10 +1,20 @@
 // The XDMF index of an output file (core/output/output_file.hpp), which lets
 // ParaView (or VisIt) open the snapshots of the .h5 file as a time series:
-// the particles as point clouds, the gas as a 2-D co-rectilinear mesh.
-// Rewritten after every snapshot (into a temporary file, then renamed).
+// one temporal collection whose member k is snapshot k, a spatial collection
+// of the particles (a point cloud) and the gas (a 2-D co-rectilinear mesh).
+// The file is written once with no snapshot; each snapshot then appends its
+// grid in place of the closing tags, the grid and the closing tags in one
+// write, so that the file stays a complete document and a snapshot costs
+// the same however many came before it (docs/output.md).
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "core/output/output_file.hpp"
 
@@ -56,84 +66,107 @@ std::string cell_slab(const std::string& file, const std::string& ds, long C, lo
 
 }  // namespace
 
-void OutputFile::write_xdmf_particles(std::ostream& x) const {
+namespace {
+
+const char kXdmfTail[] = "</Grid>\n</Domain>\n</Xdmf>\n";
+
+}  // namespace
+
+// snapshot k's particles: a Polyvertex grid with its point data
+void OutputFile::write_xdmf_particles(std::ostream& x, long k) const {
   const long C = snap_cap_, N = n_, D = dim_, R = dim_ == 2 ? 1 : 3;
-  auto slab = [&](const std::string& ds, long k, long cols, long col, const char* type) {
+  auto slab = [&](const std::string& ds, long cols, long col, const char* type) {
     return particle_slab(h5_name_, ds, C, N, ds == "particles/angular_velocity" ? R : D, k, cols, col, type);
   };
-  x << "<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  for (size_t k = 0; k < snap_times_.size(); ++k) {
-    const long kk = static_cast<long>(k);
-    x << "<Grid Name=\"snapshot_" << k << "\" GridType=\"Uniform\">\n<Time Value=\"" << snap_times_[k] << "\"/>\n"
-      << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N << "\" NodesPerElement=\"1\"/>\n"
-      << "<Geometry GeometryType=\"" << (D == 2 ? "XY" : "XYZ") << "\">\n"
-      << slab("particles/position", kk, -1, 0, "Float") << "</Geometry>\n";
-    if (D == 3) {
-      x << "<Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
-        << slab("particles/velocity", kk, -1, 0, "Float") << "</Attribute>\n"
-        << "<Attribute Name=\"angular_velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
-        << slab("particles/angular_velocity", kk, -1, 0, "Float") << "</Attribute>\n";
-    } else {
-      const char* comp[2] = {"velocity_x", "velocity_y"};
-      for (int c = 0; c < 2; ++c)
-        x << "<Attribute Name=\"" << comp[c] << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-          << slab("particles/velocity", kk, D, c, "Float") << "</Attribute>\n";
-      x << "<Attribute Name=\"angular_velocity\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-        << slab("particles/angular_velocity", kk, 1, 0, "Float") << "</Attribute>\n";
-    }
-    x << "<Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-      << slab("particles/radius", kk, 0, 0, "Float") << "</Attribute>\n"
-      << "<Attribute Name=\"species\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-      << slab("particles/species", kk, 0, 0, "Int") << "</Attribute>\n"
-      << "<Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">\n"
-      << slab("particles/id", kk, 0, 0, "Int") << "</Attribute>\n"
-      << "</Grid>\n";
+  x << "<Grid Name=\"particles\" GridType=\"Uniform\">\n"
+    << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N << "\" NodesPerElement=\"1\"/>\n"
+    << "<Geometry GeometryType=\"" << (D == 2 ? "XY" : "XYZ") << "\">\n"
+    << slab("particles/position", -1, 0, "Float") << "</Geometry>\n";
+  if (D == 3) {
+    x << "<Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
+      << slab("particles/velocity", -1, 0, "Float") << "</Attribute>\n"
+      << "<Attribute Name=\"angular_velocity\" AttributeType=\"Vector\" Center=\"Node\">\n"
+      << slab("particles/angular_velocity", -1, 0, "Float") << "</Attribute>\n";
+  } else {
+    const char* comp[2] = {"velocity_x", "velocity_y"};
+    for (int c = 0; c < 2; ++c)
+      x << "<Attribute Name=\"" << comp[c] << "\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+        << slab("particles/velocity", D, c, "Float") << "</Attribute>\n";
+    x << "<Attribute Name=\"angular_velocity\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+      << slab("particles/angular_velocity", 1, 0, "Float") << "</Attribute>\n";
   }
-  x << "</Grid>\n";
+  x << "<Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+    << slab("particles/radius", 0, 0, "Float") << "</Attribute>\n"
+    << "<Attribute Name=\"species\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+    << slab("particles/species", 0, 0, "Int") << "</Attribute>\n"
+    << "<Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+    << slab("particles/id", 0, 0, "Int") << "</Attribute>\n"
+    << "</Grid>\n";
 }
 
-// the gas grid: a 2-D co-rectilinear mesh of (ny + 1) x (nx + 1) nodes,
+// snapshot k's gas: a 2-D co-rectilinear mesh of (ny + 1) x (nx + 1) nodes,
 // cell-centred void fraction, pressure and velocity components
-void OutputFile::write_xdmf_gas(std::ostream& x) const {
+void OutputFile::write_xdmf_gas(std::ostream& x, long k) const {
   const long C = snap_cap_, NX = gnx_, NY = gny_;
-  auto slab = [&](const std::string& ds, long k, long comps, long comp) {
+  auto slab = [&](const std::string& ds, long comps, long comp) {
     return cell_slab(h5_name_, ds, C, NX, NY, k, comps, comp);
   };
-  x << "<Grid Name=\"gas\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  for (size_t k = 0; k < snap_times_.size(); ++k) {
-    const long kk = static_cast<long>(k);
-    x << "<Grid Name=\"gas_" << k << "\" GridType=\"Uniform\">\n<Time Value=\"" << snap_times_[k] << "\"/>\n"
-      << "<Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << NY + 1 << " " << NX + 1 << "\"/>\n"
-      << "<Geometry GeometryType=\"ORIGIN_DXDY\">\n"
-      << "<DataItem Dimensions=\"2\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">0 0</DataItem>\n"
-      << "<DataItem Dimensions=\"2\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">" << gdy_ << " " << gdx_
-      << "</DataItem>\n</Geometry>\n";
-    x << "<Attribute Name=\"void_fraction\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-      << slab("gas/void_fraction", kk, 0, 0) << "</Attribute>\n"
-      << "<Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-      << slab("gas/pressure", kk, 0, 0) << "</Attribute>\n"
-      << "<Attribute Name=\"gas_velocity_x\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-      << slab("gas/cell_velocity", kk, 2, 0) << "</Attribute>\n"
-      << "<Attribute Name=\"gas_velocity_y\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-      << slab("gas/cell_velocity", kk, 2, 1) << "</Attribute>\n"
-      << "</Grid>\n";
-  }
-  x << "</Grid>\n";
+  x << "<Grid Name=\"gas\" GridType=\"Uniform\">\n"
+    << "<Topology TopologyType=\"2DCoRectMesh\" Dimensions=\"" << NY + 1 << " " << NX + 1 << "\"/>\n"
+    << "<Geometry GeometryType=\"ORIGIN_DXDY\">\n"
+    << "<DataItem Dimensions=\"2\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">0 0</DataItem>\n"
+    << "<DataItem Dimensions=\"2\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">" << gdy_ << " " << gdx_
+    << "</DataItem>\n</Geometry>\n";
+  x << "<Attribute Name=\"void_fraction\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+    << slab("gas/void_fraction", 0, 0) << "</Attribute>\n"
+    << "<Attribute Name=\"pressure\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+    << slab("gas/pressure", 0, 0) << "</Attribute>\n"
+    << "<Attribute Name=\"gas_velocity_x\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+    << slab("gas/cell_velocity", 2, 0) << "</Attribute>\n"
+    << "<Attribute Name=\"gas_velocity_y\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+    << slab("gas/cell_velocity", 2, 1) << "</Attribute>\n"
+    << "</Grid>\n";
 }
 
-void OutputFile::write_xdmf() const {
+// the document without snapshots; keeps it open for the appends
+void OutputFile::create_xdmf() {
   std::ostringstream x;
-  x.precision(17);
-  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n<Domain>\n";
-  if (n_ > 0) write_xdmf_particles(x);
-  if (gas_) write_xdmf_gas(x);
-  x << "</Domain>\n</Xdmf>\n";
+  x << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"2.0\">\n<Domain>\n"
+    << "<Grid Name=\"" << scene_name_ << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  const std::string head = x.str();
   const std::string tmp = xdmf_path_ + ".tmp";
   {
     std::ofstream f(tmp);
-    f << x.str();
+    f << head << kXdmfTail;
+    if (!f) throw std::runtime_error("cannot write " + tmp);
   }
-  std::rename(tmp.c_str(), xdmf_path_.c_str());
+  if (std::rename(tmp.c_str(), xdmf_path_.c_str()) != 0) throw std::runtime_error("cannot write " + xdmf_path_);
+  xdmf_fd_ = ::open(xdmf_path_.c_str(), O_WRONLY | O_CLOEXEC);
+  if (xdmf_fd_ < 0) throw std::runtime_error("cannot open " + xdmf_path_ + ": " + std::strerror(errno));
+  xdmf_end_ = static_cast<long>(head.size());
+}
+
+// snapshot k at `time`, in place of the closing tags, which follow it again
+void OutputFile::append_xdmf(long k, double time) {
+  if (n_ == 0 && !gas_) return;
+  std::ostringstream x;
+  x.precision(17);
+  x << "<Grid Name=\"snapshot_" << k << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n<Time Value=\"" << time
+    << "\"/>\n";
+  if (n_ > 0) write_xdmf_particles(x, k);
+  if (gas_) write_xdmf_gas(x, k);
+  x << "</Grid>\n";
+  const std::string grid = x.str();
+  const std::string out = grid + kXdmfTail;
+  // one write: a reader (or a kill) sees the document before or after it
+  std::size_t done = 0;
+  while (done < out.size()) {
+    const ssize_t w = ::pwrite(xdmf_fd_, out.data() + done, out.size() - done, xdmf_end_ + static_cast<long>(done));
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) throw std::runtime_error("cannot write " + xdmf_path_ + ": " + std::strerror(errno));
+    done += static_cast<std::size_t>(w);
+  }
+  xdmf_end_ += static_cast<long>(grid.size());
 }
 
 }  // namespace dpm

@@ -256,12 +256,15 @@ TEST_CASE("a gas-only scene runs through the CLI and writes the gas fields", "[g
   // the XDMF holds the gas grid next to the (empty) particle set
   std::ifstream xf(dir.file("t1/gas_run.xdmf"));
   std::string xdmf((std::istreambuf_iterator<char>(xf)), std::istreambuf_iterator<char>());
-  CHECK(contains(xdmf, "<Grid Name=\"gas\" GridType=\"Collection\" CollectionType=\"Temporal\">"));
+  CHECK(contains(xdmf, "<Grid Name=\"gas_run\" GridType=\"Collection\" CollectionType=\"Temporal\">"));
+  CHECK(contains(xdmf, "<Grid Name=\"gas\" GridType=\"Uniform\">"));
   CHECK(contains(xdmf, "TopologyType=\"2DCoRectMesh\" Dimensions=\"31 21\""));
   CHECK(contains(xdmf, "gas_run.h5:/gas/pressure"));
   CHECK(contains(xdmf, "Name=\"gas_velocity_y\""));
-  CHECK(contains(xdmf, "<Grid Name=\"gas_4\""));
-  CHECK(!contains(xdmf, "<Grid Name=\"gas_5\""));
+  CHECK(contains(xdmf, "<Grid Name=\"snapshot_4\" GridType=\"Collection\" CollectionType=\"Spatial\">"));
+  CHECK(!contains(xdmf, "<Grid Name=\"snapshot_5\""));
+  CHECK(xdmf.size() > 26);
+  CHECK(xdmf.substr(xdmf.size() - 26) == "</Grid>\n</Domain>\n</Xdmf>\n");
   CHECK(!contains(xdmf, "Polyvertex"));  // no particles
   // the summary reports the gas
   auto r = run_dpm("run " + dir.file("gas_run.toml") + " --out " + dir.file("again"));

@@ -198,6 +198,9 @@ TEST_CASE("a crash while a snapshot is written keeps every counted snapshot (fau
   size_t grids = 0;
   for (size_t at = xdmf.find("<Time "); at != std::string::npos; at = xdmf.find("<Time ", at + 1)) ++grids;
   CHECK(grids == 4);
+  // and is a complete document
+  REQUIRE(xdmf.size() > 26);
+  CHECK(xdmf.substr(xdmf.size() - 26) == "</Grid>\n</Domain>\n</Xdmf>\n");
 }
 
 TEST_CASE("snapshots reported as written survive kill -9", "[output]") {
