@@ -44,9 +44,10 @@ void print_collision_spread(std::ostream& out, const Simulation& sim) {
 // (its undone events depend on thread timing and are not in the series).
 void print_event_processor(std::ostream& out, const Scene& s, const Simulation& sim, const Ledger& last) {
   if (s.hard_sphere.processor == EventProcessor::Auto)
-    out << "  event processor: " << sim.event_processor() << " (hard_sphere.processor = \"auto\": the parallel one "
+    out << "  event processor: " << name_of(sim.event_processor().value_or(EventProcessor::Serial))
+        << " (hard_sphere.processor = \"auto\": the parallel one "
         << "from " << kAutoParallelParticles << " particles on 2 or more threads)\n";
-  if (sim.event_processor() != "parallel") return;
+  if (sim.event_processor() != EventProcessor::Parallel) return;
   const long ev = last.collisions + last.wall_collisions;
   out << "  parallel events: " << last.regions << " slabs on " << last.threads << " threads";
   if (!last.region_cuts.empty()) {

@@ -223,7 +223,9 @@ class HardSphereStepper final : public Simulation {
     return c;
   }
   std::string backend() const override { return backend_; }
-  std::string event_processor() const override { return parallel_ ? "parallel" : "serial"; }
+  std::optional<EventProcessor> event_processor() const override {
+    return parallel_ ? EventProcessor::Parallel : EventProcessor::Serial;
+  }
   const std::map<std::string, StageStat>& stages() const override { return timer_.stages(); }
   std::size_t bytes() const override {
     return p_.bytes() + nl_.bytes() + cl_.bytes() + recs_.bytes() + (diss_.span() + w0_.span()) * sizeof(double) +

@@ -5,6 +5,7 @@
 // (core/steppers/soft_sphere_stepper.hpp) and instantiated once per combination.
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -84,9 +85,9 @@ class Simulation {
   virtual CollisionSpread collision_spread() const { return {}; }
   virtual std::size_t bytes() const = 0;  // device memory held by the state and lists
   virtual std::string backend() const = 0;
-  // The hard-sphere event processor that runs ("serial" or "parallel",
-  // hard_sphere.processor; "" for the soft-sphere model).
-  virtual std::string event_processor() const { return ""; }
+  // The hard-sphere event processor that runs (Serial or Parallel, as
+  // hard_sphere.processor resolved; none for the soft-sphere model).
+  virtual std::optional<EventProcessor> event_processor() const { return std::nullopt; }
   // The gas phase, or nullptr in a dry scene (which never builds one).
   virtual const GasSolver* gas() const { return nullptr; }
 };
