@@ -18,6 +18,7 @@
 #include <string>
 #include <type_traits>
 
+#include "kernels/common/host_device.hpp"
 #include "kernels/laws/vec.hpp"
 
 namespace dpm {
@@ -34,6 +35,31 @@ struct CellGrid {
   KOKKOS_INLINE_FUNCTION int index(int i, int j, int l) const { return (l * n[1] + j) * n[0] + i; }
   int cells() const { return n[0] * n[1] * n[2]; }
 };
+
+// Calls f(c) for every cell c of the 3^D stencil around the point xi (the
+// cells next to xi's cell that exist), in ascending cell index: z, then y,
+// then x. f may be a host lambda (a failure report) or a device one.
+DPM_HOST_DEVICE_CALLBACK
+template <int D, class F>
+KOKKOS_INLINE_FUNCTION void for_each_stencil_cell(const CellGrid<D>& grid, const double* xi, F&& f) {
+  const int cx = grid.coord(xi[0], 0), cy = grid.coord(xi[1], 1), cz = D == 3 ? grid.coord(xi[D - 1], 2) : 0;
+  const int z0 = D == 3 ? (cz > 0 ? cz - 1 : 0) : 0;
+  const int z1 = D == 3 ? (cz + 1 < grid.n[2] ? cz + 1 : cz) : 0;
+  for (int l = z0; l <= z1; ++l)
+    for (int jy = (cy > 0 ? cy - 1 : 0); jy <= (cy + 1 < grid.n[1] ? cy + 1 : cy); ++jy)
+      for (int jx = (cx > 0 ? cx - 1 : 0); jx <= (cx + 1 < grid.n[0] ? cx + 1 : cx); ++jx) f(grid.index(jx, jy, l));
+}
+
+// The scratch row length of the next build of a list kept in per-particle
+// rows (the hard-sphere and the soft-sphere lists): unchanged while every
+// particle's entries fit (`most` < cap), else room for the most entries,
+// unless a few particles have far more than the mean (a size mixture):
+// those are searched twice rather than every particle given their room.
+inline int grown_row_capacity(int cap, int most, long total, long n) {
+  if (most < cap) return cap;
+  const long mean = n > 0 ? (total + n - 1) / n : 0;
+  return static_cast<int>(std::max<long>(cap, std::min<long>(most + most / 4 + 4, 3 * mean + 16)));
+}
 
 // Cells at least min_cell wide (the largest interaction range), so that a
 // 3^D stencil holds every partner. One extra cell per axis takes particles

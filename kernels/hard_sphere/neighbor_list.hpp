@@ -46,25 +46,21 @@ template <int D, class XView, class RView, class CellStart, class Sorted, class 
 KOKKOS_INLINE_FUNCTION void for_each_in_square(const int i, const XView& x, const RView& r, const double half_side,
                                                const CellGrid<D>& grid, const CellStart& cell_start,
                                                const Sorted& sorted, F&& f) {
-  const int cx = grid.coord(x(i, 0), 0), cy = grid.coord(x(i, 1), 1), cz = D == 3 ? grid.coord(x(i, D - 1), 2) : 0;
-  const int z0 = D == 3 ? (cz > 0 ? cz - 1 : 0) : 0;
-  const int z1 = D == 3 ? (cz + 1 < grid.n[2] ? cz + 1 : cz) : 0;
-  for (int l = z0; l <= z1; ++l)
-    for (int jy = (cy > 0 ? cy - 1 : 0); jy <= (cy + 1 < grid.n[1] ? cy + 1 : cy); ++jy)
-      for (int jx = (cx > 0 ? cx - 1 : 0); jx <= (cx + 1 < grid.n[0] ? cx + 1 : cx); ++jx) {
-        const int c = grid.index(jx, jy, l);
-        for (int q = cell_start(c); q < cell_start(c + 1); ++q) {
-          const int j = sorted(q);
-          if (j == i) continue;
-          const double h = half_side * (r(i) + r(j));
-          bool in = true;
-          for (int k = 0; k < D; ++k) {
-            const double d = x(j, k) - x(i, k);
-            if (!(d < h && -d < h)) in = false;
-          }
-          if (in) f(j);
-        }
+  double xi[D];
+  for (int k = 0; k < D; ++k) xi[k] = x(i, k);
+  for_each_stencil_cell<D>(grid, xi, [&](const int c) {
+    for (int q = cell_start(c); q < cell_start(c + 1); ++q) {
+      const int j = sorted(q);
+      if (j == i) continue;
+      const double h = half_side * (r(i) + r(j));
+      bool in = true;
+      for (int k = 0; k < D; ++k) {
+        const double d = x(j, k) - x(i, k);
+        if (!(d < h && -d < h)) in = false;
       }
+      if (in) f(j);
+    }
+  });
 }
 
 // Calls g(q, j) for every particle j = sorted(q) != i in the block of cells that the square
@@ -263,14 +259,7 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
   if (nl.partner.extent(0) < static_cast<size_t>(total) || nl.partner.extent(0) > 2 * static_cast<size_t>(total) + 64)
     nl.partner = Kokkos::View<int*, mem>("dpm::hard_sphere::partner", total + total / 8 + 16);
   b::fill<Space, D>(x, r, n, half_side, r_max, grid, cl, nl);
-  // the next build keeps all in its scratch, unless a few particles have
-  // far more entries than the others (a size mixture): those are searched
-  // twice rather than every particle given their room
-  const int cap = nl.capacity;
-  if (most >= cap) {
-    const long mean = n > 0 ? (total + n - 1) / n : 0;
-    nl.capacity = static_cast<int>(std::max<long>(cap, std::min<long>(most + most / 4 + 4, 3 * mean + 16)));
-  }
+  nl.capacity = grown_row_capacity(nl.capacity, most, total, n);
 }
 
 }  // namespace dpm

@@ -95,25 +95,19 @@ KOKKOS_INLINE_FUNCTION void for_each_contact_candidate_flagged(const int i, cons
                                                                const Sorted& sorted, F&& f) {
   double xi[D];
   for (int k = 0; k < D; ++k) xi[k] = x(i, k);
-  const int cx = grid.coord(xi[0], 0), cy = grid.coord(xi[1], 1), cz = D == 3 ? grid.coord(xi[D - 1], 2) : 0;
-  const int z0 = D == 3 ? (cz > 0 ? cz - 1 : 0) : 0;
-  const int z1 = D == 3 ? (cz + 1 < grid.n[2] ? cz + 1 : cz) : 0;
-  for (int l = z0; l <= z1; ++l)
-    for (int jy = (cy > 0 ? cy - 1 : 0); jy <= (cy + 1 < grid.n[1] ? cy + 1 : cy); ++jy)
-      for (int jx = (cx > 0 ? cx - 1 : 0); jx <= (cx + 1 < grid.n[0] ? cx + 1 : cx); ++jx) {
-        const int c = grid.index(jx, jy, l);
-        for (int q = cell_start(c); q < cell_start(c + 1); ++q) {
-          const int j = sorted(q);
-          if (j == i) continue;
-          double d2 = 0.0;
-          for (int k = 0; k < D; ++k) {
-            const double d = xr(q, k) - xi[k];
-            d2 += d * d;
-          }
-          const double cut = ri + xr(q, D) + skin;
-          f(j, d2 < cut * cut);
-        }
+  for_each_stencil_cell<D>(grid, xi, [&](const int c) {
+    for (int q = cell_start(c); q < cell_start(c + 1); ++q) {
+      const int j = sorted(q);
+      if (j == i) continue;
+      double d2 = 0.0;
+      for (int k = 0; k < D; ++k) {
+        const double d = xr(q, k) - xi[k];
+        d2 += d * d;
       }
+      const double cut = ri + xr(q, D) + skin;
+      f(j, d2 < cut * cut);
+    }
+  });
   for (int w = 0; w < 2 * D; ++w) {
     const int axis = w / 2;
     const double gap = (w % 2 == 0) ? xi[axis] : b.length[axis] - xi[axis];
@@ -332,9 +326,8 @@ void mirror_slots(long n, const ContactList<Space, D>& fresh) {
       });
 }
 
-// The next build keeps every particle's candidates in its row, unless a
-// few particles have far more than the others (a size mixture): those are
-// searched twice rather than every particle given their room.
+// The scratch row length of the next build (grown_row_capacity,
+// kernels/common/binning.hpp) from the most entries of a particle.
 template <class Space, int D>
 void grow_capacity(long n, ContactList<Space, D>& fresh) {
   auto offset = fresh.offset;
@@ -346,11 +339,7 @@ void grow_capacity(long n, ContactList<Space, D>& fresh) {
         if (c > m) m = c;
       },
       Kokkos::Max<int>(most));
-  const int cap = fresh.capacity;
-  if (most >= cap) {
-    const long mean = n > 0 ? (fresh.total + n - 1) / n : 0;
-    fresh.capacity = static_cast<int>(std::max<long>(cap, std::min<long>(most + most / 4 + 4, 3 * mean + 16)));
-  }
+  fresh.capacity = grown_row_capacity(fresh.capacity, most, fresh.total, n);
 }
 
 }  // namespace contact_list_build
