@@ -193,9 +193,9 @@ void OutputFile::append_series(const std::vector<double>& row) {
   if (pending_.size() >= 4096) flush_series();
 }
 
-// writes the pending time-series rows (not their count); returns the rows
-long OutputFile::write_pending_series() {
-  if (pending_.empty()) return series_rows_;
+// writes the pending time-series rows (not their count)
+void OutputFile::write_pending_series() {
+  if (pending_.empty()) return;
   const hsize_t start = static_cast<hsize_t>(series_rows_), cnt = pending_.size();
   std::vector<double> col(cnt);
   for (size_t c = 0; c < series_columns_.size(); ++c) {
@@ -212,7 +212,6 @@ long OutputFile::write_pending_series() {
   }
   series_rows_ += static_cast<long>(cnt);
   pending_.clear();
-  return series_rows_;
 }
 
 // the rows, a flush, their count, a flush: a counted row is on disk

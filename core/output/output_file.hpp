@@ -75,7 +75,7 @@ class OutputFile {
   void append_xdmf(long k, double time);
   void write_xdmf_particles(std::ostream& x, long k) const;
   void write_xdmf_gas(std::ostream& x, long k) const;
-  long write_pending_series();
+  void write_pending_series();
   void write_gas(const GasSolver& gas);
   std::string path_, xdmf_path_, h5_name_, scene_name_;
   int xdmf_fd_ = -1;
