@@ -14,7 +14,6 @@
 #include <algorithm>
 
 #include "kernels/common/binning.hpp"
-#include "kernels/common/host_device.hpp"
 #include "kernels/common/particle_views.hpp"
 
 namespace dpm {
@@ -40,12 +39,11 @@ struct HardSphereList {
 // Calls f(j) for every j != i inside i's neighbour square: |x_j,k - x_i,k| <
 // half_side (R_i + R_j) on every axis. Fixed order (stencil cells in index
 // order, ascending index inside a cell); the cells must be at least
-// half_side * 2 R_max wide.
-DPM_HOST_DEVICE_CALLBACK
+// half_side * 2 R_max wide. Host only: the overlap report of a failed step
+// (core/steppers/hard_sphere_stepper.hpp) calls it on host copies.
 template <int D, class XView, class RView, class CellStart, class Sorted, class F>
-KOKKOS_INLINE_FUNCTION void for_each_in_square(const int i, const XView& x, const RView& r, const double half_side,
-                                               const CellGrid<D>& grid, const CellStart& cell_start,
-                                               const Sorted& sorted, F&& f) {
+inline void for_each_in_square(const int i, const XView& x, const RView& r, const double half_side,
+                               const CellGrid<D>& grid, const CellStart& cell_start, const Sorted& sorted, F&& f) {
   double xi[D];
   for (int k = 0; k < D; ++k) xi[k] = x(i, k);
   for_each_stencil_cell<D>(grid, xi, [&](const int c) {
