@@ -6,7 +6,10 @@
 // cells (stable order inside a cell), and each face sums the contributions
 // of the particles in the cells around it in that order: no atomics, the
 // same bits on any thread count and on a GPU.
+#include <math.h>
+
 #include <Kokkos_Core.hpp>
+#include <algorithm>
 
 #include "kernels/common/binning.hpp"
 #include "kernels/coupling/drag.hpp"
@@ -14,6 +17,15 @@
 #include "kernels/coupling/grid.hpp"
 
 namespace dpm {
+// One particle's terms of a face's sums: b += k and s += k v_c, k = w K_a / V_a.
+// The second as one fused multiply-add, written out: whether a compiler
+// would contract k v_c + s depends on the shape of the code around it, and
+// the two kernels below must give the same bits (on every backend).
+KOKKOS_INLINE_FUNCTION void add_reaction_terms(double& b, double& s, double k, double vc) {
+  b += k;
+  s = fma(k, vc, s);
+}
+
 // The sums of spread_reaction for one face (i, j): over the particles of
 // the gas cells [ci0, ci1] x [cj0, cj1] (clamped to the grid), rows outer,
 // in the binned order, b += w K_a/V_a and s += w K_a/V_a v_a[comp], w the
@@ -33,9 +45,7 @@ KOKKOS_INLINE_FUNCTION void gather_face(const CouplingGrid& G, const Start& star
     for (int e = e0; e < e1; ++e) {
       const double w = face_weight(wk(e, slot), wk(e, slot + 1), wf(e, slot), wf(e, slot + 1), i, j);
       if (w == 0.0) continue;
-      const double k = w * wr(e, 0);
-      b += k;
-      s += k * wr(e, 1 + comp);
+      add_reaction_terms(b, s, w * wr(e, 0), wr(e, 1 + comp));
     }
   }
 }
@@ -45,11 +55,22 @@ KOKKOS_INLINE_FUNCTION void gather_face(const CouplingGrid& G, const Start& star
 // -B_f (u_f - ubar_f) with the implicit coefficient B_f = sum_a w_af K_a / V_a
 // and the explicit source S_f = sum_a w_af K_a v_a / V_a, w_af the area
 // weight of face f for particle a and V_a its reaction volume (the terms
-// drag_coefficients kept in fw). Gathered per face over the particles of
-// the gas cells around it.
+// drag_coefficients kept in fw). Each face sums its particles in the binned
+// order (ascending entry of cl), so that the result does not depend on the
+// thread count or the backend. Two kernels give these same bits:
+// spread_reaction_faces, one gather per face (the parallelism a GPU needs;
+// it visits each particle about 12 times), and spread_reaction_blocks, a
+// scatter in blocks of face rows, one per thread, that visits each particle
+// once (the host's). spread_reaction picks the one of the backend.
+//
+// u face (i, j): the particles whose u-grid points include it lie in the
+// cells i..i+1 (x) and j-1..j+1 (y); v face (i, j): cells i-1..i+1, j..j+1.
+// Only the inner faces get a sum: the u faces i = 1..nx-1 of the rows
+// j = 1..ny, the v faces j = 1..ny-1; the other normal faces of the
+// interior cells (u: i = 0, nx; v: j = 0, ny) get 0.
 template <class Space>
-void spread_reaction(const CellList<Space>& cl, const CouplingGrid& g, const FaceWeights<Space>& fw,
-                     GasFields<Space>& f) {
+void spread_reaction_faces(const CellList<Space>& cl, const CouplingGrid& g, const FaceWeights<Space>& fw,
+                           GasFields<Space>& f) {
   auto wk = fw.k;
   auto wf = fw.f;
   auto wr = fw.r;
@@ -59,11 +80,8 @@ void spread_reaction(const CellList<Space>& cl, const CouplingGrid& g, const Fac
   auto bv = f.bv;
   auto sv = f.sv;
   const CouplingGrid G = g;
-  // u face (i, j): the particles whose u-grid points include it lie in the
-  // cells i..i+1 (x) and j-1..j+1 (y); v face (i, j): cells i-1..i+1, j..j+1.
-  // One kernel over the normal faces of the interior cells: the u faces
-  // i = 0..nx, j = 1..ny, then the v faces i = 1..nx, j = 0..ny (the
-  // boundary faces get 0).
+  // one kernel over the normal faces of the interior cells: the u faces
+  // i = 0..nx, j = 1..ny, then the v faces i = 1..nx, j = 0..ny
   const int nu = (g.nx + 1) * g.ny;
   Kokkos::parallel_for(
       "dpm::coupling::spread", Kokkos::RangePolicy<Space>(0, nu + g.nx * (g.ny + 1)), KOKKOS_LAMBDA(const int k) {
@@ -81,6 +99,69 @@ void spread_reaction(const CellList<Space>& cl, const CouplingGrid& g, const Fac
           sv(G.vface(i, j)) = s;
         }
       });
+}
+
+// The sums of spread_reaction_faces as a scatter: the rows of faces cut
+// into one block per thread; each block's faces set to 0, then the
+// particles of the cell rows that reach the block, in ascending entry, each
+// adding its (up to) four u-face and four v-face terms to the faces of the
+// block. A particle's nonzero weights lie on faces whose gather
+// (spread_reaction_faces) takes its cell (the points of its weights are
+// next to its cell, a clamped point has weight 0), so a face's sum gets
+// the same terms in the same order: the same bits. Rows of faces
+// j = 0..ny (u faces: 1..ny).
+template <class Space>
+void spread_reaction_blocks(const CellList<Space>& cl, const CouplingGrid& g, const FaceWeights<Space>& fw,
+                            GasFields<Space>& f) {
+  auto wk = fw.k;
+  auto wf = fw.f;
+  auto wr = fw.r;
+  auto start = cl.cell_start;
+  auto bu = f.bu;
+  auto su = f.su;
+  auto bv = f.bv;
+  auto sv = f.sv;
+  const CouplingGrid G = g;
+  const int rows = g.ny + 1;
+  const int blocks = std::max(1, std::min(rows, static_cast<int>(Space().concurrency())));
+  Kokkos::parallel_for(
+      "dpm::coupling::spread_blocks", Kokkos::RangePolicy<Space>(0, blocks), KOKKOS_LAMBDA(const int t) {
+        const int r0 = t * rows / blocks, r1 = (t + 1) * rows / blocks;  // face rows [r0, r1)
+        for (int j = r0; j < r1; ++j) {
+          if (j >= 1)
+            for (int i = 0; i <= G.nx; ++i) bu(G.uface(i, j)) = su(G.uface(i, j)) = 0.0;
+          for (int i = 1; i <= G.nx; ++i) bv(G.vface(i, j)) = sv(G.vface(i, j)) = 0.0;
+        }
+        // the cell rows whose particles reach them: u face row j takes cell
+        // rows j-1..j+1, v face row j cell rows j..j+1
+        const int c0 = r0 - 1 < 1 ? 1 : r0 - 1, c1 = r1 > G.ny ? G.ny : r1;
+        if (c0 > c1) return;
+        const int e0 = start(G.cell(1, c0)), e1 = start(G.cell(G.nx, c1) + 1);
+        for (int e = e0; e < e1; ++e) {
+          const double k0 = wr(e, 0);
+          for (int q = 0; q < 2; ++q) {  // u (q = 0) and v (q = 1) faces
+            const int ki = wk(e, 2 * q), kj = wk(e, 2 * q + 1);
+            const double fx = wf(e, 2 * q), fy = wf(e, 2 * q + 1), vc = wr(e, 1 + q);
+            for (int db = 0; db < 2; ++db) {
+              const int j = kj + db;
+              if (j < r0 || j >= r1) continue;
+              double* b = q == 0 ? &bu(G.uface(ki, j)) : &bv(G.vface(ki, j));
+              double* s = q == 0 ? &su(G.uface(ki, j)) : &sv(G.vface(ki, j));
+              for (int da = 0; da < 2; ++da) {
+                const double w = face_weight(ki, kj, fx, fy, ki + da, j);
+                if (w != 0.0) add_reaction_terms(b[da], s[da], w * k0, vc);
+              }
+            }
+          }
+        }
+      });
+}
+
+template <class Space>
+void spread_reaction(const CellList<Space>& cl, const CouplingGrid& g, const FaceWeights<Space>& fw,
+                     GasFields<Space>& f) {
+  if (bins_in_chunks<Space>()) spread_reaction_blocks<Space>(cl, g, fw, f);
+  else spread_reaction_faces<Space>(cl, g, fw, f);
 }
 
 }  // namespace dpm

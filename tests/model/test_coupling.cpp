@@ -339,6 +339,99 @@ TEST_CASE("coupling: the reaction on the gas faces equals the drag on the partic
   CHECK(std::fabs(gy + py) < 1e-12 * scale);
 }
 
+TEST_CASE("coupling: the block scatter of the reaction gives the face gather's bits and the brute-force sums",
+          "[coupling]") {
+  // discs of 0.4 to 1.6 cell widths (some larger than a cell), some touching
+  // the walls and some pressed beyond them, with random velocities, in a
+  // made-up gas
+  const CouplingGrid g = grid_of(7, 9, 0.07, 0.09, 0.0, 0.0);
+  std::vector<Disc> ds = random_discs(900, 0.07, 0.09, 0.002, 0.008, 11);
+  for (int k = 0; k < 40; ++k) ds[k].x = k % 2 ? 0.07 - 0.5 * ds[k].r : 0.5 * ds[k].r;
+  for (int k = 40; k < 60; ++k) {  // centres pressed beyond a wall, the distributor or the top
+    if (k % 4 == 0) ds[k].x = -0.2 * ds[k].r;
+    if (k % 4 == 1) ds[k].x = 0.07 + 0.2 * ds[k].r;
+    if (k % 4 == 2) ds[k].y = -0.2 * ds[k].r;
+    if (k % 4 == 3) ds[k].y = 0.09 + 0.2 * ds[k].r;
+  }
+  auto p = views_of<2>(ds);
+  {
+    auto v = Kokkos::create_mirror_view(p.v);
+    for (size_t i = 0; i < ds.size(); ++i) v(i, 0) = 0.3 * std::sin(1.3 * i), v(i, 1) = 0.5 * std::cos(0.7 * i);
+    Kokkos::deep_copy(p.v, v);
+  }
+  GasFields<Space> f;
+  f.allocate(g);
+  auto fill = [](auto& view, double a, double b) {
+    auto h = Kokkos::create_mirror_view(view);
+    for (size_t k = 0; k < h.extent(0); ++k) h(k) = a + b * std::sin(0.7 * k);
+    Kokkos::deep_copy(view, h);
+  };
+  fill(f.rho, 1.2, 0.01);
+  fill(f.u, 0.1, 0.3);
+  fill(f.v, 0.8, 0.4);
+  CellList<Space> cl;
+  bin_and_deposit<Space, 2>(p, g, 0.05, f, cl);
+  FaceWeights<Space> fw;
+  fw.allocate(p.size());
+  Kokkos::View<double*, Space::memory_space> K("K", p.size());
+  drag_coefficients<Space, 2>(p, cl, g, GasLaws{}, f, K, fw);
+  auto faces = [&](auto run) {
+    fill(f.bu, 7.0, 1.0);  // stale values that each pass must overwrite
+    fill(f.su, 7.0, 1.0);
+    fill(f.bv, 7.0, 1.0);
+    fill(f.sv, 7.0, 1.0);
+    run();
+    std::vector<double> out;
+    for (const auto& v : {f.bu, f.su, f.bv, f.sv}) {
+      auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v);
+      out.insert(out.end(), h.data(), h.data() + h.extent(0));
+    }
+    return out;
+  };
+  const std::vector<double> by_faces = faces([&] { spread_reaction_faces<Space>(cl, g, fw, f); });
+  const std::vector<double> by_rows = faces([&] { spread_reaction_blocks<Space>(cl, g, fw, f); });
+  REQUIRE(by_rows == by_faces);  // bitwise
+  // brute force: every particle's weights on every inner face, from its
+  // position (grid_weights), K_a / V_a and v_a, in double
+  auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.x);
+  auto hv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.v);
+  auto hr = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.radius);
+  auto hK = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), K);
+  std::vector<double> bu(g.ufaces()), su(g.ufaces()), bv(g.vfaces()), sv(g.vfaces());
+  double total = 0.0;
+  for (long a = 0; a < p.size(); ++a) {
+    const double kv = hK(a) / reaction_volume(g, hr(a));
+    total += kv;
+    const GridWeights wu = g.u_weights(hx(a, 0), hx(a, 1)), wv = g.v_weights(hx(a, 0), hx(a, 1));
+    for (int da = 0; da < 2; ++da)
+      for (int db = 0; db < 2; ++db) {
+        bu[g.uface(wu.i + da, wu.j + db)] += wu.w[da][db] * kv;
+        su[g.uface(wu.i + da, wu.j + db)] += wu.w[da][db] * kv * hv(a, 0);
+        bv[g.vface(wv.i + da, wv.j + db)] += wv.w[da][db] * kv;
+        sv[g.vface(wv.i + da, wv.j + db)] += wv.w[da][db] * kv * hv(a, 1);
+      }
+  }
+  const size_t nu = g.ufaces(), nv = g.vfaces();
+  double sum_u = 0.0, sum_v = 0.0;
+  for (int j = 1; j <= g.ny; ++j)
+    for (int i = 0; i <= g.nx; ++i) {
+      const int c = g.uface(i, j);
+      CHECK(by_rows[c] == Approx(bu[c]).epsilon(1e-12).margin(1e-9 * total));
+      CHECK(by_rows[nu + c] == Approx(su[c]).epsilon(1e-12).margin(1e-9 * total));
+      sum_u += by_rows[c];
+    }
+  for (int j = 0; j <= g.ny; ++j)
+    for (int i = 1; i <= g.nx; ++i) {
+      const int c = g.vface(i, j);
+      CHECK(by_rows[2 * nu + c] == Approx(bv[c]).epsilon(1e-12).margin(1e-9 * total));
+      CHECK(by_rows[2 * nu + nv + c] == Approx(sv[c]).epsilon(1e-12).margin(1e-9 * total));
+      sum_v += by_rows[2 * nu + c];
+    }
+  // every particle's weights sum to 1 on each grid
+  CHECK(sum_u == Approx(total).epsilon(1e-12));
+  CHECK(sum_v == Approx(total).epsilon(1e-12));
+}
+
 TEST_CASE("coupling: a single particle reaches the terminal velocity of the drag law", "[coupling]") {
   const double d = 1e-4, rho_p = 2500.0, mu = 1.8e-5, g = 9.81;
   for (const bool riser : {false, true}) {
