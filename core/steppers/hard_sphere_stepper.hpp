@@ -7,7 +7,10 @@
 //      other half after step 4 (the default split scheme: free flight
 //      under gravity is then the exact parabola at the step ends)  [kernel]
 //   2. the step's records packed from the state, and the earliest
-//      event of every particle (list pairs and walls)              [kernels]
+//      event of every particle (list pairs and walls); the list pairs
+//      whose gap at the build exceeds what the two can travel since
+//      (their moves and |v| DT) are not predicted: they cannot meet in
+//      the step (kernels/hard_sphere/prediction.hpp, predict_all)  [kernels]
 //   3. the events in time order, each advancing only the particles
 //      involved (lazy update) and re-predicting their neighbours:
 //      hard_sphere.processor = "serial": the reference        [host, serial]
@@ -109,6 +112,7 @@ class HardSphereStepper final : public Simulation {
         0.0, 0.5 * margin_ * (1.0 - 1e-9) - 1e-12 * std::max({box_.length[0], box_.length[1], box_.length[2]}));
     g_ = s.effects.g();
     dt_ = s.time.dt;
+    slack_ = pair_skip_slack(box_.length);
     split_ = s.time.integrator != Integrator::Euler;
     if (s.coupled()) gas_ = std::make_unique<GasCoupling<Space, D>>(s, p_, backend_ != "serial");
     rebuild();
@@ -124,8 +128,8 @@ class HardSphereStepper final : public Simulation {
     if (gas_) gas_->begin_step(p_, h, g_, timer_);  // gravity in the same kick
     else if (g_ != 0.0) timer_("gravity", [&] { gravity_kick<Space, D>(p_, g_, h); });
     timer_("predict", [&] {
-      pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_);  // diss_ = 0 for the step
-      predict_all<Space, D>(device_inputs());
+      pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_, nl_.x_build, dt_);  // diss_ = 0 for the step
+      predict_all<Space, D>(device_inputs(), skip());
     });
     CollisionLimitHit limit;
     step_segments_ = step_border_events_ = step_undone_ = 0;
@@ -146,8 +150,8 @@ class HardSphereStepper final : public Simulation {
           ++rollbacks_;
           tally_ = before;
           Kokkos::deep_copy(p_.w, w0_);
-          pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_);
-          predict_all<Space, D>(device_inputs());
+          pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_, nl_.x_build, dt_);
+          predict_all<Space, D>(device_inputs(), skip());
           process_events(limit, false);
         }
       });
@@ -325,6 +329,15 @@ class HardSphereStepper final : public Simulation {
     in.horizon = dt_;
     in.n = p_.size();
     return in;
+  }
+
+  // the pairs the first predictions leave out (predict_all)
+  StepPairSkip<Space> skip() const {
+    StepPairSkip<Space> s;
+    s.gap = nl_.gap;
+    s.reach = recs_.reach;
+    s.slack = slack_;
+    return s;
   }
 
   // Step 3 on host views (aliases of the state for a host execution space).
@@ -529,6 +542,7 @@ class HardSphereStepper final : public Simulation {
   std::vector<HardSphereParams> pair_, wall_;
   int S_ = 1;
   double half_side_ = 1.5, margin_ = 0, moved_ = 0, rmax_ = 0, g_ = 0, dt_ = 0, time_ = 0;
+  double slack_ = 0;     // pair_skip_slack of the box (predict_all, list_max_overlap)
   bool binned_ = false;  // cl_ holds the current positions (the missed-collision check binned them)
   long step_ = 0, rebuilds_ = 0, since_build_ = 0, missed_checks_ = 0;
   CollisionTally tally_;

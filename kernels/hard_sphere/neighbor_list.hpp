@@ -20,8 +20,9 @@ namespace dpm {
 template <class Space, int D>
 struct HardSphereList {
   using mem = typename Space::memory_space;
-  Kokkos::View<int*, mem> offset;                               // [N + 1]
-  Kokkos::View<int*, mem> partner;                              // particle indices, ascending per particle
+  Kokkos::View<int*, mem> offset;   // [N + 1]
+  Kokkos::View<int*, mem> partner;  // particle indices, ascending per particle
+  Kokkos::View<float*, mem> gap;    // per entry: |x_i - x_j| - (R_i + R_j) at the build, rounded down (list_gap)
   Kokkos::View<double* [D], Kokkos::LayoutRight, mem> x_build;  // positions at the build
   Kokkos::View<int*, mem> counts;                               // [N], entries per particle (scratch of the build)
   Kokkos::View<int*, mem> scratch;                              // [N * capacity], the build's entries before sorting
@@ -30,7 +31,7 @@ struct HardSphereList {
   int capacity = 16;  // entries per particle in `scratch`; grows when a build needs more
   std::size_t bytes() const {
     return (offset.span() + partner.span() + counts.span() + scratch.span()) * sizeof(int) +
-           (x_build.span() + cell_xr.span()) * sizeof(double);
+           gap.span() * sizeof(float) + (x_build.span() + cell_xr.span()) * sizeof(double);
   }
 };
 
@@ -112,6 +113,29 @@ KOKKOS_INLINE_FUNCTION void for_each_near(const int i, const XView& x, const RVi
   for_each_in_block<D>(i, x, r, half_side, r_max, grid, cell_start, sorted, [&](int, int j) {
     if (in_square<D>(i, j, x, r, half_side)) f(j);
   });
+}
+
+// A list pair's gap at the build, as a float no larger than the double
+// gap d (|x_i - x_j| - R_i - R_j): lowered by 1e-6 |d| before the rounding
+// to float (relative error at most 6e-8), so that the float never exceeds
+// d. Four bytes per entry, as the partner index.
+KOKKOS_INLINE_FUNCTION float list_gap(double d) { return static_cast<float>(d - 1.0e-6 * (d < 0.0 ? -d : d)); }
+
+// Whether a list pair is certainly apart: its gap at the build exceeds
+// what the two particles' moves since then can close, `closing` (the sum
+// of their bounds: HardSphereRecords' reach or moved), plus `slack`. By the
+// triangle inequality the pair's distance is then above R_i + R_j + slack.
+// The slack (pair_skip_slack) covers the round-off of the gap and of the
+// bounds, and of the tests the skip replaces. A NaN bound never skips.
+KOKKOS_INLINE_FUNCTION bool certainly_apart(float gap, double closing, double slack) {
+  return static_cast<double>(gap) > closing + slack;
+}
+// 1e-9 of the largest box side: the round-off of positions in the box, of
+// distances and of a collision time's bound is about 1e-15 of it.
+inline double pair_skip_slack(const double* length) {
+  double l = 0.0;
+  for (int k = 0; k < 3; ++k) l = length[k] > l ? length[k] : l;
+  return 1.0e-9 * l;
 }
 
 // The pieces of build_hard_sphere_list, in the order it calls them.
@@ -200,6 +224,7 @@ void fill(const XView& x, const RView& r, long n, double half_side, double r_max
   auto sorted = cl.sorted;
   auto scratch = nl.scratch;
   auto partner = nl.partner;
+  auto gap = nl.gap;
   auto x_build = nl.x_build;
   const int cap = nl.capacity;
   Kokkos::parallel_for(
@@ -227,6 +252,15 @@ void fill(const XView& x, const RView& r, long n, double half_side, double r_max
             partner(lo + rank) = j;
           }
         } else for_each_near<D>(i, x, r, half_side, r_max, grid, cell_start, sorted, insert);
+        for (int q = lo; q < lo + cnt; ++q) {
+          const int j = partner(q);
+          double d2 = 0.0;
+          for (int k = 0; k < D; ++k) {
+            const double d = x(j, k) - x(i, k);
+            d2 += d * d;
+          }
+          gap(q) = list_gap(sqrt_(d2) - (r(i) + r(j)));
+        }
         for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
       });
 }
@@ -254,8 +288,10 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
   b::search<Space, D>(x, r, n, half_side, r_max, grid, cl, nl);
   int total = 0;
   const int most = b::offsets(n, nl, total);
-  if (nl.partner.extent(0) < static_cast<size_t>(total) || nl.partner.extent(0) > 2 * static_cast<size_t>(total) + 64)
+  if (nl.partner.extent(0) < static_cast<size_t>(total) || nl.partner.extent(0) > 2 * static_cast<size_t>(total) + 64) {
     nl.partner = Kokkos::View<int*, mem>("dpm::hard_sphere::partner", total + total / 8 + 16);
+    nl.gap = Kokkos::View<float*, mem>("dpm::hard_sphere::gap", total + total / 8 + 16);
+  }
   b::fill<Space, D>(x, r, n, half_side, r_max, grid, cl, nl);
   nl.capacity = grown_row_capacity(nl.capacity, most, total, n);
 }

@@ -6,9 +6,12 @@
 // Label family: dpm::hard_sphere.
 #include <Kokkos_Core.hpp>
 
+#include <type_traits>
+
 #include "kernels/common/box.hpp"
 #include "kernels/common/host_device.hpp"
 #include "kernels/hard_sphere/event_order.hpp"
+#include "kernels/hard_sphere/neighbor_list.hpp"
 #include "kernels/hard_sphere/records.hpp"
 #include "kernels/laws/hard_sphere_prediction.hpp"
 
@@ -48,43 +51,78 @@ constexpr int kPredictLanes = 8;
 // The earliest event of particle i (eq 2.31 for the list partners, eq 2.32
 // for the box walls), as (time, partner) by the event key order.
 // `seen(e, t)` receives the prediction of every list entry e of i (the
-// serial processor keeps them for the partners' updates).
+// serial processor keeps them for the partners' updates); `keep(e, j)`
+// selects the entries that are predicted (all by default; predict_all
+// leaves out the pairs that cannot meet within the step).
 struct IgnorePredictions {
   KOKKOS_INLINE_FUNCTION void operator()(int, double) const {}
 };
+struct KeepAll {
+  KOKKOS_INLINE_FUNCTION bool operator()(int, int) const { return true; }
+};
 DPM_HOST_DEVICE_CALLBACK
-template <int D, class In, class Seen = IgnorePredictions>
-KOKKOS_INLINE_FUNCTION void earliest_event(const In& in, const int i, double& t_best, int& p_best,
-                                           Seen&& seen = Seen()) {
+template <int D, class In, class Seen = IgnorePredictions, class Keep = KeepAll>
+KOKKOS_INLINE_FUNCTION void earliest_event(const In& in, const int i, double& t_best, int& p_best, Seen&& seen = Seen(),
+                                           Keep&& keep = Keep()) {
   t_best = no_event();
   p_best = kNoEvent;
   long lo_best = 0, hi_best = 0;
   const HardSphereRecord<D>& me = in.rec[i];
   const Vec<D> xi = record_position<D>(me), vi = record_velocity<D>(me);
   const double ti = me.t_ref, ri = me.radius;
-  // the partners in batches of B lanes (predict_pairs; a short batch
-  // repeats its last partner)
+  // the kept partners in batches of B lanes (predict_pairs; a short batch
+  // repeats its last partner); a batch of a few, which a skip leaves, one
+  // pair at a time (predict_pair: the same bits)
   constexpr int B = kPredictLanes;
-  const int e1 = in.offset(i + 1);
-  for (int e0 = in.offset(i); e0 < e1; e0 += B) {
-    const int m = e1 - e0 < B ? e1 - e0 : B;
-    int id[B];
-    for (int q = 0; q < B; ++q) id[q] = in.partner(e0 + (q < m ? q : m - 1));
+  int id[B];
+  auto offer = [&](int j, double t) {
+    if (!(t <= in.horizon)) return;
+    const long lo = j < i ? j : i, hi = j < i ? i : j;
+    if (p_best == kNoEvent || event_before(t, lo, hi, t_best, lo_best, hi_best)) {
+      t_best = t;
+      p_best = j;
+      lo_best = lo;
+      hi_best = hi;
+    }
+  };
+  auto predict_batch = [&](int m, auto&& entry) {
     double tt[B];
-    predict_pairs<D, B>(i, xi, vi, ti, RecordPartners<D>{in.rec, id, ri}, tt);
+    if (B > 1 && 4 * m <= B) {
+      for (int q = 0; q < m; ++q) {
+        const HardSphereRecord<D>& o = in.rec[id[q]];
+        tt[q] =
+            predict_pair<D>(i, xi, vi, ti, id[q], record_position<D>(o), record_velocity<D>(o), o.t_ref, ri + o.radius);
+      }
+    } else {
+      for (int q = m; q < B; ++q) id[q] = id[m - 1];
+      predict_pairs<D, B>(i, xi, vi, ti, RecordPartners<D>{in.rec, id, ri}, tt);
+    }
     for (int q = 0; q < m; ++q) {
-      const int j = id[q];
-      const double t = tt[q];
-      seen(e0 + q, t);
-      if (!(t <= in.horizon)) continue;
-      const long lo = j < i ? j : i, hi = j < i ? i : j;
-      if (p_best == kNoEvent || event_before(t, lo, hi, t_best, lo_best, hi_best)) {
-        t_best = t;
-        p_best = j;
-        lo_best = lo;
-        hi_best = hi;
+      seen(entry(q), tt[q]);
+      offer(id[q], tt[q]);
+    }
+  };
+  const int e1 = in.offset(i + 1);
+  if (std::is_same<std::decay_t<Keep>, KeepAll>::value) {  // every entry, in batches of consecutive entries
+    for (int e0 = in.offset(i); e0 < e1; e0 += B) {
+      const int m = e1 - e0 < B ? e1 - e0 : B;
+      for (int q = 0; q < m; ++q) id[q] = in.partner(e0 + q);
+      predict_batch(m, [&](int q) { return e0 + q; });
+    }
+  } else {
+    int entry[B];
+    int m = 0;
+    for (int e = in.offset(i); e < e1; ++e) {
+      const int j = in.partner(e);
+      if (!keep(e, j)) continue;
+      id[m] = j;
+      entry[m] = e;
+      if (++m == B) {
+        predict_batch(m, [&](int q) { return entry[q]; });
+        m = 0;
       }
     }
+    if (m > 0) predict_batch(m, [&](int q) { return entry[q]; });
   }
   double tw[2 * D];
   predict_box_walls<D>(xi, vi, ti, ri, in.length, tw);
@@ -104,7 +142,24 @@ KOKKOS_INLINE_FUNCTION void earliest_event(const In& in, const int i, double& t_
 template <class Space, int D>
 using DevicePredictInputs = PredictInputs<D, Kokkos::View<int*, typename Space::memory_space>>;
 
-// The first prediction of a step, for every particle in parallel.
+// The first prediction of a step, for every particle in parallel: every
+// list pair (predict_all(in)), or, given the list's gaps at the build and
+// the records' reach (pack_records with x_build), all but the pairs that
+// are certainly apart by more than the two can travel within the step
+// (certainly_apart of kernels/hard_sphere/neighbor_list.hpp). Such a pair
+// cannot meet before the horizon: a contact at time t <= DT needs
+// |x_i - x_j| - R_i - R_j <= |v_i - v_j| t at the step start (the root of
+// eq 2.31 is at least the gap over the relative speed, also as computed:
+// c / (sqrt(disc) - b) with sqrt(disc) <= |v| sigma and -b <= |r| |v|),
+// and the step-start distance is at least the gap at the build less the
+// moves since. So the skip gives the same events, bit for bit; it costs a
+// float and a double read per pair instead of a prediction.
+template <class Space>
+struct StepPairSkip {
+  Kokkos::View<float*, typename Space::memory_space> gap;     // per list entry (HardSphereList)
+  Kokkos::View<double*, typename Space::memory_space> reach;  // per particle (HardSphereRecords)
+  double slack = 0.0;                                         // pair_skip_slack
+};
 template <class Space, int D>
 void predict_all(const DevicePredictInputs<Space, D>& in) {
   Kokkos::parallel_for(
@@ -113,6 +168,23 @@ void predict_all(const DevicePredictInputs<Space, D>& in) {
         double t;
         int p;
         earliest_event<D>(in, i, t, p);
+        in.rec[i].ev_time = t;
+        in.rec[i].ev_partner = p;
+      });
+}
+template <class Space, int D>
+void predict_all(const DevicePredictInputs<Space, D>& in, const StepPairSkip<Space>& skip) {
+  auto gap = skip.gap;
+  auto reach = skip.reach;
+  const double slack = skip.slack;
+  Kokkos::parallel_for(
+      "dpm::hard_sphere::predict", Kokkos::RangePolicy<Space>(0, in.n), KOKKOS_LAMBDA(const long ii) {
+        const int i = static_cast<int>(ii);
+        const double ri = reach(i);
+        double t;
+        int p;
+        earliest_event<D>(in, i, t, p, IgnorePredictions(),
+                          [&](int e, int j) { return !certainly_apart(gap(e), ri + reach(j), slack); });
         in.rec[i].ev_time = t;
         in.rec[i].ev_partner = p;
       });

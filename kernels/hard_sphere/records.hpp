@@ -39,13 +39,34 @@ struct HardSphereRecord {
 };
 static_assert(sizeof(HardSphereRecord<2>) == 64 && sizeof(HardSphereRecord<3>) == 128, "one or two cache lines");
 
+// The records, and per particle a bound of its motion that lets the first
+// predictions skip the list pairs that are far apart (predict_all, with the
+// pairs' gaps at the list build: kernels/hard_sphere/neighbor_list.hpp):
+// reach = |x - x_build| + |v| DT at the start of the step (pack_records),
+// how far from its place at the build the particle can get within the step
+// (free flight at v until its first collision).
 template <class Space, int D>
 struct HardSphereRecords {
   using mem = typename Space::memory_space;
   Kokkos::View<HardSphereRecord<D>*, mem> rec;
-  void allocate(long n) { rec = decltype(rec)("dpm::hard_sphere::records", n); }
-  std::size_t bytes() const { return rec.span() * sizeof(HardSphereRecord<D>); }
+  Kokkos::View<double*, mem> reach;
+  void allocate(long n) {
+    rec = decltype(rec)("dpm::hard_sphere::records", n);
+    reach = decltype(reach)("dpm::hard_sphere::reach", n);
+  }
+  std::size_t bytes() const { return rec.span() * sizeof(HardSphereRecord<D>) + reach.span() * sizeof(double); }
 };
+
+// |a - b| of two rows of D coordinates (the reach above).
+template <int D, class A, class B>
+KOKKOS_INLINE_FUNCTION double row_distance(const A& a, const B& b, long i) {
+  double d2 = 0.0;
+  for (int k = 0; k < D; ++k) {
+    const double d = a(i, k) - b(i, k);
+    d2 += d * d;
+  }
+  return sqrt_(d2);
+}
 
 template <int D>
 KOKKOS_INLINE_FUNCTION Vec<D> record_position(const HardSphereRecord<D>& r) {
@@ -61,18 +82,27 @@ KOKKOS_INLINE_FUNCTION Vec<D> record_velocity(const HardSphereRecord<D>& r) {
 }
 
 // The records at the start of a step: the state after the external forces,
-// reference time 0, no event yet; and, when given, the step's per-particle
-// dissipated energies (n x 2) set to 0 in the same pass.
-template <class Space, int D, class XV, class VV, class RV>
+// reference time 0, no event yet; when given, the step's per-particle
+// dissipated energies (n x 2) set to 0 in the same pass, and, when given the
+// positions at the list build, each particle's reach within a step of
+// length horizon.
+template <class Space, int D, class XV, class VV, class RV, class XB = XV>
 void pack_records(const XV& x, const VV& v, const RV& radius, const HardSphereRecords<Space, D>& records,
-                  const Kokkos::View<double**, typename Space::memory_space>& dissipated = {}) {
+                  const Kokkos::View<double**, typename Space::memory_space>& dissipated = {}, const XB& x_build = XB(),
+                  double horizon = 0.0) {
   auto rec = records.rec;
   auto diss = dissipated;
-  const bool clear = dissipated.extent(0) > 0;
+  auto reach = records.reach;
+  const bool clear = dissipated.extent(0) > 0, bound = x_build.extent(0) > 0;
   Kokkos::parallel_for(
       "dpm::hard_sphere::pack", Kokkos::RangePolicy<Space>(0, static_cast<long>(rec.extent(0))),
       KOKKOS_LAMBDA(const long i) {
         if (clear) diss(i, 0) = diss(i, 1) = 0.0;
+        if (bound) {
+          double v2 = 0.0;
+          for (int k = 0; k < D; ++k) v2 += v(i, k) * v(i, k);
+          reach(i) = row_distance<D>(x, x_build, i) + sqrt_(v2) * horizon;
+        }
         HardSphereRecord<D>& r = rec(i);
         for (int k = 0; k < D; ++k) {
           r.x[k] = x(i, k);

@@ -450,6 +450,122 @@ TEMPLATE_TEST_CASE("hard-sphere neighbour list and missed-collision check match 
   check_hard_sphere_list<TestType, 3>();
 }
 
+// The first predictions of a step with the skip of the pairs certainly
+// apart (predict_all with StepPairSkip) against every list pair predicted:
+// the same event for every particle, bit for bit, on a cloud moved since
+// its list build, with fast particles and a head-on pair that meets a hair
+// before the end of the step.
+template <class Space, int D>
+void check_prediction_skip() {
+  Cloud<D> c = make_cloud<D>(D == 2 ? 1500 : 1200, 31);
+  const long n = c.n();
+  const double dt = 1e-4, U = 2.0;  // |v| dt up to 0.2 mm, on radii of 0.5-0.75 mm
+  // the head-on pair 0, 1: gap 2 U dt (1 - 1e-12), closing at 2 U, alone
+  // in a box of 10 mm (the particles there moved 20 mm along x)
+  for (int k = 0; k < D; ++k) c.x[k] = c.x[D + k] = 0.01;
+  c.r[0] = c.r[1] = 0.6e-3;
+  const double gap0 = 2.0 * U * dt * (1.0 - 1e-12);
+  c.x[D] = c.x[0] + 2.0 * c.r[0] + gap0;
+  for (long i = 2; i < c.n(); ++i) {
+    bool near = true;
+    for (int k = 0; k < D; ++k) near = near && std::abs(c.x[i * D + k] - 0.01) < 5e-3;
+    if (near) c.x[i * D] += 0.02;
+  }
+  ParticleViews<Space, D> p = to_views<Space, D>(c, 3);
+  double rmax = 0;
+  for (double r : c.r) rmax = std::max(rmax, r);
+  BoxGeometry box;
+  for (int k = 0; k < 3; ++k) box.length[k] = k < D ? c.L[k] : 0.0;
+  const CellGrid<D> grid = make_cell_grid<D>(box.length, 1.5 * 2.0 * rmax * (2.0 / 3.0));
+  CellList<Space> cl;
+  HardSphereList<Space, D> nl;
+  bin_particles<Space, D>(p.x, n, grid, cl);
+  build_hard_sphere_list<Space, D>(p.x, p.radius, n, 1.5, rmax, grid, cl, nl);
+  // the gaps at the build: below the exact ones, by at most 1.1e-6 of them
+  {
+    auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.offset);
+    auto par = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.partner);
+    auto gap = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.gap);
+    long bad = 0;
+    for (long i = 0; i < n; ++i)
+      for (int e = off(i); e < off(i + 1); ++e) {
+        const int j = par(e);
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) d2 += std::pow(c.x[j * D + k] - c.x[i * D + k], 2);
+        const double g = std::sqrt(d2) - c.r[i] - c.r[j];
+        if (!(gap(e) <= g && gap(e) >= g - 1.1e-6 * std::abs(g))) ++bad;
+      }
+    CHECK(bad == 0);
+  }
+  // moves since the build (up to 0.2 mm; not the pair), random velocities
+  // up to U (the pair head-on)
+  {
+    auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.x);
+    auto v = Kokkos::create_mirror_view(p.v);
+    std::mt19937_64 g(17);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (long i = 0; i < n; ++i)
+      for (int k = 0; k < D; ++k) {
+        if (i >= 2) x(i, k) = std::min(c.L[k], std::max(0.0, x(i, k) + 0.2e-3 / std::sqrt(D) * u(g)));
+        v(i, k) = U / std::sqrt(D) * u(g);
+        if (i < 2) v(i, k) = k == 0 ? (i == 0 ? U : -U) : 0.0;
+      }
+    Kokkos::deep_copy(p.x, x);
+    Kokkos::deep_copy(p.v, v);
+  }
+  HardSphereRecords<Space, D> recs;
+  recs.allocate(n);
+  DevicePredictInputs<Space, D> in;
+  in.rec = recs.rec.data();
+  in.offset = nl.offset;
+  in.partner = nl.partner;
+  for (int k = 0; k < 3; ++k) in.length[k] = box.length[k];
+  in.horizon = dt;
+  in.n = n;
+  auto events = [&](bool skip) {
+    pack_records<Space, D>(p.x, p.v, p.radius, recs, {}, nl.x_build, dt);
+    if (skip) predict_all<Space, D>(in, StepPairSkip<Space>{nl.gap, recs.reach, pair_skip_slack(box.length)});
+    else predict_all<Space, D>(in);
+    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), recs.rec);
+    std::vector<std::pair<double, int>> ev;
+    for (long i = 0; i < n; ++i) ev.emplace_back(h(i).ev_time, h(i).ev_partner);
+    return ev;
+  };
+  const auto all = events(false), skipped = events(true);
+  long differ = 0, pair_events = 0;
+  for (long i = 0; i < n; ++i) {
+    if (!(all[i].first == skipped[i].first && all[i].second == skipped[i].second)) ++differ;
+    if (all[i].second >= 0) ++pair_events;
+  }
+  CHECK(differ == 0);
+  CHECK(pair_events > n / 20);  // the skip had events to lose
+  CHECK(skipped[0].second == 1);
+  CHECK(skipped[0].first == Approx(gap0 / (2.0 * U)).epsilon(1e-9));
+  CHECK(skipped[0].first <= dt);
+  // and the skip left out many pairs
+  auto off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.offset);
+  auto par = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.partner);
+  auto gap = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), nl.gap);
+  auto reach = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), recs.reach);
+  long skips = 0;
+  for (long i = 0; i < n; ++i)
+    for (int e = off(i); e < off(i + 1); ++e)
+      skips += certainly_apart(gap(e), reach(i) + reach(par(e)), pair_skip_slack(box.length)) ? 1 : 0;
+  INFO("entries " << off(n) << ", skipped " << skips);
+  CHECK(skips > off(n) / 4);
+}
+
+TEMPLATE_TEST_CASE("first predictions: the skip of the pairs certainly apart keeps every event, bit for bit",
+                   "[kernels]", Kokkos::DefaultExecutionSpace
+#if defined(DPM_HAVE_SERIAL_BACKEND)
+                   ,
+                   Kokkos::Serial
+#endif
+) {
+  check_prediction_skip<TestType, 2>();
+  check_prediction_skip<TestType, 3>();
+}
+
 TEST_CASE("event calendar: root is the least key after every change, as the tree's and a brute-force minimum",
           "[kernels]") {
   // keys as the processors make them: times in [0, horizon] or none, ties
