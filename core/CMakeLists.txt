@@ -10,7 +10,8 @@ add_library(dpm_core
   steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp
   output/output_file.cpp output/xdmf.cpp output/snapshot_reader.cpp output/hdf5_helpers.cpp
   output/series.cpp
-  app/version.cpp app/info.cpp app/check.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp)
+  app/version.cpp app/info.cpp app/check.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp
+  app/thread_count.cpp)
 target_include_directories(dpm_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(dpm_core PUBLIC Kokkos::kokkos Eigen3::Eigen tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
 target_compile_options(dpm_core PRIVATE ${DPM_WARNINGS})

@@ -13,6 +13,7 @@ struct RunOptions {
   std::string backend = "default";
   bool quiet = false;
   double status_interval = 5.0;  // s of wall time between status lines (no terminal)
+  std::string threads_note;      // why `run` uses fewer threads than cores (core/app/thread_count.hpp), printed first
 };
 
 // Exit codes (README, docs/architecture.md): 0 ok, 1 the output cannot be

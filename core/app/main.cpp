@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "core/app/commands.hpp"
+#include "core/app/thread_count.hpp"
 
 #ifndef DPM_DEFAULT_BACKEND
 #define DPM_DEFAULT_BACKEND "default"
@@ -24,7 +25,8 @@ int main(int argc, char** argv) {
     c->add_option("scene", o.scene_file, "scene file (TOML, see docs/scenes.md)")->required();
     c->add_option("--set", o.overrides, "override a scene key: key.path=value (repeatable)")->take_all();
     c->add_option("--backend", o.backend, "Kokkos backend: default or serial");
-    c->add_option("--threads", threads, "OpenMP threads (default: OMP_NUM_THREADS or all cores)");
+    c->add_option("--threads", threads,
+                  "OpenMP threads (default: OMP_NUM_THREADS, else for `run` the cores that are idle at its start)");
   };
   CLI::App* run = app.add_subcommand("run", "run a scene and write OUT/<name>.h5 and .xdmf");
   add_common(run);
@@ -49,6 +51,14 @@ int main(int argc, char** argv) {
   // idle threads would then spin on the other cores: one thread for those
   // too, unless --threads says otherwise.
   if (o.backend == "serial" && threads == 0) threads = 1;
+  // `run` without --threads or OMP_NUM_THREADS: the cores idle at its start
+  // (core/app/thread_count.hpp), so that a run beside a CPU-bound process
+  // does not stall on a descheduled thread at every parallel pass.
+  if (*run && threads == 0 && !getenv("OMP_NUM_THREADS")) {
+    const dpm::ThreadChoice c = dpm::choose_thread_count();
+    if (c.threads > 0) threads = c.threads;
+    o.threads_note = c.note;
+  }
   // The OpenMP runtime has read OMP_NUM_THREADS when the program was loaded:
   // set the count through the API before Kokkos starts its threads.
   if (threads > 0) {

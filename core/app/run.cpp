@@ -39,6 +39,7 @@ struct Run {
 // The scene, the particles, the stepper and the output file; the exit code
 // of a failure (2 invalid input, 3 numerically invalid, 1 output), else 0.
 int open_run(const RunOptions& o, Run& r, std::ostream& out, std::ostream& err) {
+  if (!o.threads_note.empty() && !o.quiet) out << o.threads_note << std::endl;
   try {
     r.scene = parse_scene(o.scene_file, o.overrides);
     r.particles = place_particles(r.scene);

@@ -5,6 +5,7 @@
 #include <regex>
 #include <sstream>
 
+#include "core/app/thread_count.hpp"
 #include "tests/support/helpers.hpp"
 
 using namespace dpm::test;
@@ -50,4 +51,24 @@ TEST_CASE("docs/output.md lists the time-series columns of the series table", "[
     CHECK(doc.str().find(it->str()) != std::string::npos);
   }
   CHECK(blocks == 4);  // particles, coupled, gas, probes
+}
+
+TEST_CASE("run's default thread count: the cores idle at its start, rounded, at least 1, at most the cores", "[cli]") {
+  // the rule: a core more than half busy counts as busy
+  CHECK(dpm::threads_for_idle_cores(2.0, 2) == 2);
+  CHECK(dpm::threads_for_idle_cores(1.6, 2) == 2);
+  CHECK(dpm::threads_for_idle_cores(1.4, 2) == 1);
+  CHECK(dpm::threads_for_idle_cores(0.95, 2) == 1);  // one CPU-bound process beside the run
+  CHECK(dpm::threads_for_idle_cores(0.0, 2) == 1);
+  CHECK(dpm::threads_for_idle_cores(3.9, 2) == 2);  // idle cores outside the affinity mask
+  CHECK(dpm::threads_for_idle_cores(11.7, 16) == 12);
+  // the measurement: /proc/stat read, the count within the rule's range
+  const dpm::ThreadChoice c = dpm::choose_thread_count(0.05);
+  INFO("idle " << c.idle << " of " << c.cores << " cores");
+  CHECK(c.cores >= 1);
+  CHECK(c.threads >= 1);
+  CHECK(c.threads <= c.cores);
+  CHECK(c.idle >= 0.0);
+  CHECK(c.threads == dpm::threads_for_idle_cores(c.idle, c.cores));
+  CHECK(c.note.empty() == (c.threads == c.cores));
 }
