@@ -123,19 +123,24 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-double box_height(int dim) { return dim == 2 ? kHeight2 : kHeight3; }
+// The box height: the reference one up to kCount particles; for more, taller
+// in proportion (the bed keeps the reference width and grows in height).
+double box_height(int dim, long count) {
+  const double base = dim == 2 ? kHeight2 : kHeight3;
+  return count > kCount ? base * static_cast<double>(count) / kCount : base;
+}
 
 // Scene text for the bed; `dt`/`substeps` give DT = substeps * DT_contact.
 std::string scene_text(const Options& o, double restitution, int substeps, double duration) {
   std::ostringstream s;
   s.precision(17);
   s << "[scene]\nname = \"bench_soft_sphere_" << o.dim << "d\"\ndimension = " << o.dim << "\nduration = " << duration
-    << "\nseed = 1\n\n[domain]\nwidth = " << kWidth << "\nheight = " << box_height(o.dim) << "\n";
+    << "\nseed = 1\n\n[domain]\nwidth = " << kWidth << "\nheight = " << box_height(o.dim, o.count) << "\n";
   if (o.dim == 3) s << "depth = " << kDepth3 << "\n";
   s << "\n[time]\ndt = " << kContactDt * substeps << "\ncontact_substeps = " << substeps
     << "\nintegrator = \"verlet\"\n\n[particles]\nmodel = \"soft-sphere\"\n\n[[particles.species]]\n"
     << "name = \"glass\"\ndensity = " << kDensity << "\ndiameter = " << kDiameter << "\ncount = " << o.count
-    << "\nplacement = { kind = \"random\", region = [0.0, " << kWidth << ", 0.0, " << box_height(o.dim);
+    << "\nplacement = { kind = \"random\", region = [0.0, " << kWidth << ", 0.0, " << box_height(o.dim, o.count);
   if (o.dim == 3) s << ", 0.0, " << kDepth3;
   s << "] }\n\n[collisions]\nrestitution = " << restitution << "\nfriction = " << kFriction
     << "\ntangential_restitution = 0.0\nwall = { restitution = " << restitution << ", friction = " << kFriction
@@ -191,7 +196,7 @@ dpm::HostParticles lattice_bed(const Options& o) {
       const double dist = d - load / (below * s * kStiffness);
       y += std::sqrt(dist * dist - h * h);
     }
-    if (y > box_height(D) - r) break;
+    if (y > box_height(D, o.count) - r) break;
     for (const auto& q : layer[l % 2]) {
       if (hp.size() >= o.count) break;
       const double pos[3] = {q[0], y, q[1]};
@@ -277,7 +282,7 @@ void write_lammps(const std::string& path, const dpm::HostParticles& hp) {
   f << "LAMMPS data file written by dpm bench_soft_sphere (settled bed, " << D << "-D, SI units)\n\n"
     << n << " atoms\n1 atom types\n\n"
     << 0.0 << " " << kWidth << " xlo xhi\n"
-    << 0.0 << " " << box_height(D) << " ylo yhi\n";
+    << 0.0 << " " << box_height(D, n) << " ylo yhi\n";
   if (D == 3) f << 0.0 << " " << kDepth3 << " zlo zhi\n\n";
   else f << -kDiameter << " " << kDiameter << " zlo zhi\n\n";
   // Atoms (sphere): id type diameter density x y z. The density is chosen so

@@ -12,7 +12,8 @@
 #   perf/run_coupled.sh                         # build/openmp, 2 threads
 #   HB_DURATION=1.0 BI_DURATION=0.3 THREADS=1 perf/run_coupled.sh
 #
-# Environment: BUILD_DIR (build/openmp), THREADS (2), HB_DURATION (0.5 s of
+# Environment: BUILD_DIR (build/openmp), DPM (another dpm binary, e.g. an
+# older build to compare with; BUILD_DIR is then not built), THREADS (2), HB_DURATION (0.5 s of
 # the homogeneous bed, from its start), BI_DURATION (0.3 s of bubble
 # injection; 0 skips it; needs the prepared bed, see the scene file),
 # BI_SET (extra --set arguments for the bubble runs, e.g. the lattice start
@@ -28,14 +29,18 @@ THREADS=${THREADS:-2}
 HB_DURATION=${HB_DURATION:-0.5}
 BI_DURATION=${BI_DURATION:-0.3}
 export OMP_PROC_BIND=spread OMP_PLACES=threads
-if [[ ! -x "$BUILD_DIR/dpm" ]]; then
-  [[ "$BUILD_DIR" == build/openmp ]] && scripts/build >/dev/null
+if [[ -z "${DPM:-}" ]]; then
+  if [[ ! -x "$BUILD_DIR/dpm" ]]; then
+    [[ "$BUILD_DIR" == build/openmp ]] && scripts/build >/dev/null
+  fi
+  cmake --build "$BUILD_DIR" --target dpm -j2 >/dev/null
+  DPM="$BUILD_DIR/dpm"
 fi
-cmake --build "$BUILD_DIR" --target dpm -j2 >/dev/null
-DPM="$BUILD_DIR/dpm"
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
-echo "git $(git rev-parse --short HEAD), $(nproc) cores, $THREADS threads, load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ)"
+GIT=$("$DPM" info 2>/dev/null | sed -n 's/.*(git \([0-9a-f]*\).*/\1/p' | head -1)
+GIT=${GIT:-$(git rev-parse --short HEAD)}
+echo "dpm $DPM, git $GIT, $(nproc) cores, $THREADS threads, load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ)"
 
 # one run: prints "scene model wall_s sim_s wall/sim gas% coupling% stages..."
 run() {
@@ -52,7 +57,7 @@ run() {
     tail -5 "$log" >&2
     return 0
   }
-  /usr/bin/python3 - "$log" "$scene" "$model" "$duration" "$(git rev-parse --short HEAD)" "$THREADS" <<'EOF'
+  /usr/bin/python3 - "$log" "$scene" "$model" "$duration" "$GIT" "$THREADS" <<'EOF'
 import json, re, sys
 log, scene, model, duration, git, threads = sys.argv[1:7]
 text = open(log).read()

@@ -75,7 +75,7 @@ for dim in $DIMS; do
   tag="${dim}d_${count}"
   # settle (or reuse the cached bed) and write the LAMMPS data file
   data="$RES/bed_${tag}.data"
-  "$BENCH" --dim "$dim" --count "$count" --threads 1 --substeps 100 --warmup 0 --write-lammps "$data" \
+  "$BENCH" --dim "$dim" --count "$count" --threads 2 --substeps 100 --warmup 0 --write-lammps "$data" \
     --json "$RES/prepare.jsonl" >"$RES/prepare_${tag}.log"
   logs1=() logs2=()
   declare -A logsl=()

@@ -129,7 +129,7 @@ class HardSphereStepper final : public Simulation {
     else if (g_ != 0.0) timer_("gravity", [&] { gravity_kick<Space, D>(p_, g_, h); });
     timer_("predict", [&] {
       pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_, nl_.x_build, dt_);  // diss_ = 0 for the step
-      predict_all<Space, D>(device_inputs(), skip());
+      first_predictions();
     });
     CollisionLimitHit limit;
     step_segments_ = step_border_events_ = step_undone_ = 0;
@@ -150,8 +150,8 @@ class HardSphereStepper final : public Simulation {
           ++rollbacks_;
           tally_ = before;
           Kokkos::deep_copy(p_.w, w0_);
-          pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_, nl_.x_build, dt_);
-          predict_all<Space, D>(device_inputs(), skip());
+          pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_);
+          predict_all<Space, D>(device_inputs());
           process_events(limit, false);
         }
       });
@@ -331,13 +331,25 @@ class HardSphereStepper final : public Simulation {
     return in;
   }
 
-  // the pairs the first predictions leave out (predict_all)
-  StepPairSkip<Space> skip() const {
+  // The first predictions of the step (step 2). They skip the pairs that
+  // cannot meet within the step while that leaves out more than 3/4 of the
+  // list (the homogeneous bed: 91 %, the 3-D benchmark bed 92 %); a step
+  // that keeps more predicts every pair until the next look, 16 steps on
+  // (the 2-D benchmark gas keeps 37 %, and the skip's selection then costs
+  // more than it saves: docs/performance.md). The same events either way.
+  void first_predictions() {
+    if (!skip_pairs_) {
+      predict_all<Space, D>(device_inputs());
+      if (++since_skip_ >= 16) skip_pairs_ = true;
+      return;
+    }
     StepPairSkip<Space> s;
     s.gap = nl_.gap;
     s.reach = recs_.reach;
     s.slack = slack_;
-    return s;
+    const long kept = predict_all<Space, D>(device_inputs(), s);
+    skip_pairs_ = 4 * kept < nl_.entries;
+    since_skip_ = 0;
   }
 
   // Step 3 on host views (aliases of the state for a host execution space).
@@ -542,8 +554,10 @@ class HardSphereStepper final : public Simulation {
   std::vector<HardSphereParams> pair_, wall_;
   int S_ = 1;
   double half_side_ = 1.5, margin_ = 0, moved_ = 0, rmax_ = 0, g_ = 0, dt_ = 0, time_ = 0;
-  double slack_ = 0;     // pair_skip_slack of the box (predict_all, list_max_overlap)
-  bool binned_ = false;  // cl_ holds the current positions (the missed-collision check binned them)
+  double slack_ = 0;        // pair_skip_slack of the box (first_predictions)
+  bool skip_pairs_ = true;  // the next step's first predictions skip (first_predictions)
+  int since_skip_ = 0;      // steps since the last one that did
+  bool binned_ = false;     // cl_ holds the current positions (the missed-collision check binned them)
   long step_ = 0, rebuilds_ = 0, since_build_ = 0, missed_checks_ = 0;
   CollisionTally tally_;
   SerialEventWorkspace workspace_;  // the serial processor's buffers, kept across steps

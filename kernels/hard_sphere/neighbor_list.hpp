@@ -29,6 +29,7 @@ struct HardSphereList {
   Kokkos::View<double * [D + 1], Kokkos::LayoutRight, mem>
       cell_xr;        // [N], positions and radii in the cell list's order (build scratch)
   int capacity = 16;  // entries per particle in `scratch`; grows when a build needs more
+  long entries = 0;   // the list's entries (both directions of each pair)
   std::size_t bytes() const {
     return (offset.span() + partner.span() + counts.span() + scratch.span()) * sizeof(int) +
            gap.span() * sizeof(float) + (x_build.span() + cell_xr.span()) * sizeof(double);
@@ -293,6 +294,7 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
     nl.gap = Kokkos::View<float*, mem>("dpm::hard_sphere::gap", total + total / 8 + 16);
   }
   b::fill<Space, D>(x, r, n, half_side, r_max, grid, cl, nl);
+  nl.entries = total;
   nl.capacity = grown_row_capacity(nl.capacity, most, total, n);
 }
 

@@ -172,22 +172,34 @@ void predict_all(const DevicePredictInputs<Space, D>& in) {
         in.rec[i].ev_partner = p;
       });
 }
+// Returns the count of list entries predicted: the skip pays while it
+// leaves out most of them (core/steppers/hard_sphere_stepper.hpp decides
+// from it whether the next step skips).
 template <class Space, int D>
-void predict_all(const DevicePredictInputs<Space, D>& in, const StepPairSkip<Space>& skip) {
+long predict_all(const DevicePredictInputs<Space, D>& in, const StepPairSkip<Space>& skip) {
   auto gap = skip.gap;
   auto reach = skip.reach;
   const double slack = skip.slack;
-  Kokkos::parallel_for(
-      "dpm::hard_sphere::predict", Kokkos::RangePolicy<Space>(0, in.n), KOKKOS_LAMBDA(const long ii) {
+  long kept = 0;
+  Kokkos::parallel_reduce(
+      "dpm::hard_sphere::predict_skip", Kokkos::RangePolicy<Space>(0, in.n),
+      KOKKOS_LAMBDA(const long ii, long& sum) {
         const int i = static_cast<int>(ii);
         const double ri = reach(i);
+        long k = 0;
         double t;
         int p;
-        earliest_event<D>(in, i, t, p, IgnorePredictions(),
-                          [&](int e, int j) { return !certainly_apart(gap(e), ri + reach(j), slack); });
+        earliest_event<D>(in, i, t, p, IgnorePredictions(), [&](int e, int j) {
+          const bool keep = !certainly_apart(gap(e), ri + reach(j), slack);
+          k += keep ? 1 : 0;
+          return keep;
+        });
         in.rec[i].ev_time = t;
         in.rec[i].ev_partner = p;
-      });
+        sum += k;
+      },
+      kept);
+  return kept;
 }
 
 }  // namespace dpm

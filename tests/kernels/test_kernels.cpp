@@ -522,9 +522,10 @@ void check_prediction_skip() {
   for (int k = 0; k < 3; ++k) in.length[k] = box.length[k];
   in.horizon = dt;
   in.n = n;
+  long kept = -1;
   auto events = [&](bool skip) {
     pack_records<Space, D>(p.x, p.v, p.radius, recs, {}, nl.x_build, dt);
-    if (skip) predict_all<Space, D>(in, StepPairSkip<Space>{nl.gap, recs.reach, pair_skip_slack(box.length)});
+    if (skip) kept = predict_all<Space, D>(in, StepPairSkip<Space>{nl.gap, recs.reach, pair_skip_slack(box.length)});
     else predict_all<Space, D>(in);
     auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), recs.rec);
     std::vector<std::pair<double, int>> ev;
@@ -553,6 +554,8 @@ void check_prediction_skip() {
       skips += certainly_apart(gap(e), reach(i) + reach(par(e)), pair_skip_slack(box.length)) ? 1 : 0;
   INFO("entries " << off(n) << ", skipped " << skips);
   CHECK(skips > off(n) / 4);
+  CHECK(kept == off(n) - skips);  // the count the stepper's choice of the next step reads
+  CHECK(nl.entries == off(n));
 }
 
 TEMPLATE_TEST_CASE("first predictions: the skip of the pairs certainly apart keeps every event, bit for bit",
