@@ -60,57 +60,71 @@ struct IgnorePredictions {
 struct KeepAll {
   KOKKOS_INLINE_FUNCTION bool operator()(int, int) const { return true; }
 };
+// The earliest event so far of earliest_event, by the event key order.
+struct EarliestEvent {
+  double t = no_event();
+  int partner = kNoEvent;
+  long lo = 0, hi = 0;
+  KOKKOS_INLINE_FUNCTION void offer(double t_new, int p_new, long lo_new, long hi_new) {
+    if (partner == kNoEvent || event_before(t_new, lo_new, hi_new, t, lo, hi)) {
+      t = t_new;
+      partner = p_new;
+      lo = lo_new;
+      hi = hi_new;
+    }
+  }
+};
+
+// One batch of earliest_event: the pairs (i, id[q]) of list entries
+// entry[q], q < m, in B lanes (predict_pairs; a short batch repeats its last
+// partner), or, a batch of a few, which a skip leaves, one pair at a time
+// (predict_pair: the same bits).
+DPM_HOST_DEVICE_CALLBACK
+template <int D, class In, class Seen>
+KOKKOS_INLINE_FUNCTION void predict_batch(const In& in, int i, const Vec<D>& xi, const Vec<D>& vi, double ti, double ri,
+                                          int* id, const int* entry, int m, Seen& seen, EarliestEvent& best) {
+  constexpr int B = kPredictLanes;
+  double tt[B];
+  if (B > 1 && 4 * m <= B) {
+    for (int q = 0; q < m; ++q) {
+      const HardSphereRecord<D>& o = in.rec[id[q]];
+      tt[q] =
+          predict_pair<D>(i, xi, vi, ti, id[q], record_position<D>(o), record_velocity<D>(o), o.t_ref, ri + o.radius);
+    }
+  } else {
+    for (int q = m; q < B; ++q) id[q] = id[m - 1];
+    predict_pairs<D, B>(i, xi, vi, ti, RecordPartners<D>{in.rec, id, ri}, tt);
+  }
+  for (int q = 0; q < m; ++q) {
+    seen(entry[q], tt[q]);
+    const double t = tt[q];
+    if (!(t <= in.horizon)) continue;
+    const int j = id[q];
+    best.offer(t, j, j < i ? j : i, j < i ? i : j);
+  }
+}
+
 DPM_HOST_DEVICE_CALLBACK
 template <int D, class In, class Seen = IgnorePredictions, class Keep = KeepAll>
 KOKKOS_INLINE_FUNCTION void earliest_event(const In& in, const int i, double& t_best, int& p_best, Seen&& seen = Seen(),
                                            Keep&& keep = Keep()) {
-  t_best = no_event();
-  p_best = kNoEvent;
-  long lo_best = 0, hi_best = 0;
+  EarliestEvent best;
   const HardSphereRecord<D>& me = in.rec[i];
   const Vec<D> xi = record_position<D>(me), vi = record_velocity<D>(me);
   const double ti = me.t_ref, ri = me.radius;
-  // the kept partners in batches of B lanes (predict_pairs; a short batch
-  // repeats its last partner); a batch of a few, which a skip leaves, one
-  // pair at a time (predict_pair: the same bits)
   constexpr int B = kPredictLanes;
-  int id[B];
-  auto offer = [&](int j, double t) {
-    if (!(t <= in.horizon)) return;
-    const long lo = j < i ? j : i, hi = j < i ? i : j;
-    if (p_best == kNoEvent || event_before(t, lo, hi, t_best, lo_best, hi_best)) {
-      t_best = t;
-      p_best = j;
-      lo_best = lo;
-      hi_best = hi;
-    }
-  };
-  auto predict_batch = [&](int m, auto&& entry) {
-    double tt[B];
-    if (B > 1 && 4 * m <= B) {
-      for (int q = 0; q < m; ++q) {
-        const HardSphereRecord<D>& o = in.rec[id[q]];
-        tt[q] =
-            predict_pair<D>(i, xi, vi, ti, id[q], record_position<D>(o), record_velocity<D>(o), o.t_ref, ri + o.radius);
-      }
-    } else {
-      for (int q = m; q < B; ++q) id[q] = id[m - 1];
-      predict_pairs<D, B>(i, xi, vi, ti, RecordPartners<D>{in.rec, id, ri}, tt);
-    }
-    for (int q = 0; q < m; ++q) {
-      seen(entry(q), tt[q]);
-      offer(id[q], tt[q]);
-    }
-  };
+  int id[B], entry[B];
   const int e1 = in.offset(i + 1);
   if (std::is_same<std::decay_t<Keep>, KeepAll>::value) {  // every entry, in batches of consecutive entries
     for (int e0 = in.offset(i); e0 < e1; e0 += B) {
       const int m = e1 - e0 < B ? e1 - e0 : B;
-      for (int q = 0; q < m; ++q) id[q] = in.partner(e0 + q);
-      predict_batch(m, [&](int q) { return e0 + q; });
+      for (int q = 0; q < m; ++q) {
+        id[q] = in.partner(e0 + q);
+        entry[q] = e0 + q;
+      }
+      predict_batch<D>(in, i, xi, vi, ti, ri, id, entry, m, seen, best);
     }
   } else {
-    int entry[B];
     int m = 0;
     for (int e = in.offset(i); e < e1; ++e) {
       const int j = in.partner(e);
@@ -118,25 +132,21 @@ KOKKOS_INLINE_FUNCTION void earliest_event(const In& in, const int i, double& t_
       id[m] = j;
       entry[m] = e;
       if (++m == B) {
-        predict_batch(m, [&](int q) { return entry[q]; });
+        predict_batch<D>(in, i, xi, vi, ti, ri, id, entry, m, seen, best);
         m = 0;
       }
     }
-    if (m > 0) predict_batch(m, [&](int q) { return entry[q]; });
+    if (m > 0) predict_batch<D>(in, i, xi, vi, ti, ri, id, entry, m, seen, best);
   }
   double tw[2 * D];
   predict_box_walls<D>(xi, vi, ti, ri, in.length, tw);
   for (int w = 0; w < 2 * D; ++w) {
     const double t = tw[w];
     if (!(t <= in.horizon)) continue;
-    const long lo = i, hi = in.n + w;
-    if (p_best == kNoEvent || event_before(t, lo, hi, t_best, lo_best, hi_best)) {
-      t_best = t;
-      p_best = wall_partner(w);
-      lo_best = lo;
-      hi_best = hi;
-    }
+    best.offer(t, wall_partner(w), i, in.n + w);
   }
+  t_best = best.t;
+  p_best = best.partner;
 }
 
 template <class Space, int D>
