@@ -29,17 +29,11 @@ THREADS=${THREADS:-2}
 HB_DURATION=${HB_DURATION:-0.5}
 BI_DURATION=${BI_DURATION:-0.3}
 export OMP_PROC_BIND=spread OMP_PLACES=threads
-if [[ -z "${DPM:-}" ]]; then
-  if [[ ! -x "$BUILD_DIR/dpm" ]]; then
-    [[ "$BUILD_DIR" == build/openmp ]] && scripts/build >/dev/null
-  fi
-  cmake --build "$BUILD_DIR" --target dpm -j2 >/dev/null
-  DPM="$BUILD_DIR/dpm"
-fi
+. perf/common.sh
+perf_dpm
 OUT=$(mktemp -d)
 trap 'rm -rf "$OUT"' EXIT
-GIT=$("$DPM" info 2>/dev/null | sed -n 's/.*(git \([0-9a-f]*\).*/\1/p' | head -1)
-GIT=${GIT:-$(git rev-parse --short HEAD)}
+GIT=$(dpm_git "$DPM")
 echo "dpm $DPM, git $GIT, $(nproc) cores, $THREADS threads, load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ)"
 
 # one run: prints "scene model wall_s sim_s wall/sim gas% coupling% stages..."

@@ -20,10 +20,8 @@ STEPS=${STEPS:-50}
 REPEAT=${REPEAT:-1}
 REGIONS=${REGIONS:-2}
 export OMP_PROC_BIND=spread OMP_PLACES=threads
-if [[ ! -x "$BUILD_DIR/bench_hard_sphere" ]]; then
-  [[ "$BUILD_DIR" == build/openmp ]] && scripts/build >/dev/null
-fi
-cmake --build "$BUILD_DIR" --target bench_hard_sphere -j2 >/dev/null
+. perf/common.sh
+perf_build bench_hard_sphere
 BENCH="$BUILD_DIR/bench_hard_sphere"
 echo "git $(git rev-parse --short HEAD), $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ)"
 

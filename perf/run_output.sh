@@ -24,16 +24,11 @@ FINE=${FINE:-0.001}
 COARSE=${COARSE:-0.1}
 SCENE=${SCENE:-cases/homogeneous_bed.toml}
 export OMP_PROC_BIND=spread OMP_PLACES=threads
-if [[ -z "${DPM:-}" ]]; then
-  if [[ ! -x "$BUILD_DIR/dpm" ]]; then
-    [[ "$BUILD_DIR" == build/openmp ]] && scripts/build >/dev/null
-  fi
-  cmake --build "$BUILD_DIR" --target dpm -j2 >/dev/null
-  DPM="$BUILD_DIR/dpm"
-fi
+. perf/common.sh
+perf_dpm
 OUT=${OUT:-$(mktemp -d)}
 trap 'rm -rf "$OUT"' EXIT
-echo "git $(git rev-parse --short HEAD), $(nproc) cores, $THREADS threads, load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ)"
+echo "dpm $DPM, git $(dpm_git "$DPM"), $(nproc) cores, $THREADS threads, load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ)"
 
 declare -A WALL SIZE SNAPS
 for interval in "$COARSE" "$FINE"; do

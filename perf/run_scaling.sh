@@ -31,10 +31,8 @@ HB_DURATION=${HB_DURATION:-0.2}
 BI_DURATION=${BI_DURATION:-0.01}
 RESULTS=${RESULTS:-perf/results/scaling}
 export OMP_PROC_BIND=spread OMP_PLACES=threads
-if [[ ! -x "$BUILD_DIR/dpm" ]]; then
-  [[ "$BUILD_DIR" == build/openmp ]] && scripts/build >/dev/null
-fi
-cmake --build "$BUILD_DIR" --target dpm bench_soft_sphere bench_hard_sphere -j2 >/dev/null
+. perf/common.sh
+perf_build dpm bench_soft_sphere bench_hard_sphere
 mkdir -p "$RESULTS"
 CSV="$RESULTS/scaling.csv"
 OUT=$(mktemp -d)
