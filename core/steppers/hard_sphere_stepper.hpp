@@ -320,16 +320,7 @@ class HardSphereStepper final : public Simulation {
     return p;
   }
 
-  DevicePredictInputs<Space, D> device_inputs() const {
-    DevicePredictInputs<Space, D> in;
-    in.rec = recs_.rec.data();
-    in.offset = nl_.offset;
-    in.partner = nl_.partner;
-    for (int k = 0; k < 3; ++k) in.length[k] = box_.length[k];
-    in.horizon = dt_;
-    in.n = p_.size();
-    return in;
-  }
+  DevicePredictInputs<Space, D> device_inputs() const { return predict_inputs<Space, D>(recs_, nl_, box_, dt_); }
 
   // The first predictions of the step (step 2). They skip the pairs that
   // cannot meet within the step while that leaves out more than 3/4 of the

@@ -116,6 +116,18 @@ KOKKOS_INLINE_FUNCTION void for_each_near(const int i, const XView& x, const RVi
   });
 }
 
+// The squared centre distance of particles i and j (the list's gaps, the
+// overlap checks of kernels/hard_sphere/overlap_checks.hpp).
+template <int D, class XV>
+KOKKOS_INLINE_FUNCTION double distance2(const XV& x, int i, int j) {
+  double d2 = 0.0;
+  for (int k = 0; k < D; ++k) {
+    const double d = x(j, k) - x(i, k);
+    d2 += d * d;
+  }
+  return d2;
+}
+
 // A list pair's gap at the build, as a float no larger than the double
 // gap d (|x_i - x_j| - R_i - R_j): lowered by 1e-6 |d| before the rounding
 // to float (relative error at most 6e-8), so that the float never exceeds
@@ -124,10 +136,10 @@ KOKKOS_INLINE_FUNCTION float list_gap(double d) { return static_cast<float>(d - 
 
 // Whether a list pair is certainly apart: its gap at the build exceeds
 // what the two particles' moves since then can close, `closing` (the sum
-// of their bounds: HardSphereRecords' reach or moved), plus `slack`. By the
+// of their bounds: HardSphereRecords' reach), plus `slack`. By the
 // triangle inequality the pair's distance is then above R_i + R_j + slack.
 // The slack (pair_skip_slack) covers the round-off of the gap and of the
-// bounds, and of the tests the skip replaces. A NaN bound never skips.
+// bounds, and of the predictions the skip replaces. A NaN bound never skips.
 KOKKOS_INLINE_FUNCTION bool certainly_apart(float gap, double closing, double slack) {
   return static_cast<double>(gap) > closing + slack;
 }
@@ -255,12 +267,7 @@ void fill(const XView& x, const RView& r, long n, double half_side, double r_max
         } else for_each_near<D>(i, x, r, half_side, r_max, grid, cell_start, sorted, insert);
         for (int q = lo; q < lo + cnt; ++q) {
           const int j = partner(q);
-          double d2 = 0.0;
-          for (int k = 0; k < D; ++k) {
-            const double d = x(j, k) - x(i, k);
-            d2 += d * d;
-          }
-          gap(q) = list_gap(sqrt_(d2) - (r(i) + r(j)));
+          gap(q) = list_gap(sqrt_(distance2<D>(x, i, j)) - (r(i) + r(j)));
         }
         for (int k = 0; k < D; ++k) x_build(i, k) = x(i, k);
       });

@@ -13,20 +13,11 @@
 
 namespace dpm {
 // The overlap checks' pieces (list_overlaps, list_max_overlap,
-// all_pair_overlap): the squared centre distance of i and j, the pair's
-// overlap as a fraction of the smaller diameter, "apart beyond round-off"
-// (the overlap is <= 0, which a largest positive overlap ignores: the sqrt
-// is skipped), and the overlap with wall w (2 axis + side) as a fraction of
-// the diameter.
-template <int D, class XV>
-KOKKOS_INLINE_FUNCTION double distance2(const XV& x, int i, int j) {
-  double d2 = 0.0;
-  for (int k = 0; k < D; ++k) {
-    const double d = x(j, k) - x(i, k);
-    d2 += d * d;
-  }
-  return d2;
-}
+// all_pair_overlap), beside distance2 of kernels/hard_sphere/neighbor_list.hpp:
+// the pair's overlap as a fraction of the smaller diameter, "apart beyond
+// round-off" (the overlap is <= 0, which a largest positive overlap
+// ignores: the sqrt is skipped), and the overlap with wall w (2 axis +
+// side) as a fraction of the diameter.
 template <class RV>
 KOKKOS_INLINE_FUNCTION double pair_overlap(const RV& r, int i, int j, double d2) {
   const double dmin = 2.0 * (r(i) < r(j) ? r(i) : r(j));

@@ -152,6 +152,22 @@ KOKKOS_INLINE_FUNCTION void earliest_event(const In& in, const int i, double& t_
 template <class Space, int D>
 using DevicePredictInputs = PredictInputs<D, Kokkos::View<int*, typename Space::memory_space>>;
 
+// The inputs of predict_all: the step's records and list, the box, a step
+// of length horizon.
+template <class Space, int D>
+DevicePredictInputs<Space, D> predict_inputs(const HardSphereRecords<Space, D>& recs,
+                                             const HardSphereList<Space, D>& nl, const BoxGeometry& box,
+                                             double horizon) {
+  DevicePredictInputs<Space, D> in;
+  in.rec = recs.rec.data();
+  in.offset = nl.offset;
+  in.partner = nl.partner;
+  for (int k = 0; k < 3; ++k) in.length[k] = box.length[k];
+  in.horizon = horizon;
+  in.n = static_cast<long>(recs.rec.extent(0));
+  return in;
+}
+
 // The first prediction of a step, for every particle in parallel: every
 // list pair (predict_all(in)), or, given the list's gaps at the build and
 // the records' reach (pack_records with x_build), all but the pairs that

@@ -515,13 +515,7 @@ void check_prediction_skip() {
   }
   HardSphereRecords<Space, D> recs;
   recs.allocate(n);
-  DevicePredictInputs<Space, D> in;
-  in.rec = recs.rec.data();
-  in.offset = nl.offset;
-  in.partner = nl.partner;
-  for (int k = 0; k < 3; ++k) in.length[k] = box.length[k];
-  in.horizon = dt;
-  in.n = n;
+  const DevicePredictInputs<Space, D> in = predict_inputs<Space, D>(recs, nl, box, dt);
   long kept = -1;
   auto events = [&](bool skip) {
     pack_records<Space, D>(p.x, p.v, p.radius, recs, {}, nl.x_build, dt);

@@ -28,6 +28,7 @@
 #include "kernels/soft_sphere/discrete_gradient.hpp"
 #include "kernels/soft_sphere/ledger.hpp"
 #include "kernels/soft_sphere/verlet_substep.hpp"
+#include "tests/support/made_up_gas.hpp"
 
 using namespace dpm;
 
@@ -201,15 +202,7 @@ std::vector<double> coupling_run(const Cloud<D>& c) {
   g.depth = D == 3 ? c.L[2] : 0.0;
   GasFields<Space> f;
   f.allocate(g);
-  auto fill = [](auto& view, double a, double b) {
-    auto h = Kokkos::create_mirror_view(view);
-    for (size_t k = 0; k < h.extent(0); ++k) h(k) = a + b * std::sin(0.7 * k);
-    Kokkos::deep_copy(view, h);
-  };
-  fill(f.rho, 1.2, 0.01);
-  fill(f.u, 0.1, 0.3);
-  fill(f.v, 0.8, 0.4);
-  fill(f.p, 500.0, 40.0);
+  test::made_up_gas(f);
   CellList<Space> cl;
   const long clipped = bin_and_deposit<Space, D>(p, g, 0.1, f, cl);
   GasLaws laws;
@@ -264,13 +257,7 @@ std::vector<double> hard_sphere_run(const Cloud<D>& c, bool parallel) {
     build_hard_sphere_list<Space, D>(p.x, p.radius, n, half, rmax, grid, cl, nl);
     gravity_kick<Space, D>(p, 9.81, dt);
     pack_records<Space, D>(p.x, p.v, p.radius, recs, diss);
-    DevicePredictInputs<Space, D> in;
-    in.rec = recs.rec.data();
-    in.offset = nl.offset;
-    in.partner = nl.partner;
-    for (int k = 0; k < 3; ++k) in.length[k] = box.length[k];
-    in.horizon = dt;
-    in.n = n;
+    const DevicePredictInputs<Space, D> in = predict_inputs<Space, D>(recs, nl, box, dt);
     predict_all<Space, D>(in);
     CollisionLimitHit limit;
     if (parallel) {

@@ -26,6 +26,7 @@
 #include "kernels/laws/void_fraction.hpp"
 #include "tests/support/determinism.hpp"
 #include "tests/support/helpers.hpp"
+#include "tests/support/made_up_gas.hpp"
 
 using namespace dpm;
 using Space = Kokkos::DefaultExecutionSpace;
@@ -361,14 +362,7 @@ TEST_CASE("coupling: the block scatter of the reaction gives the face gather's b
   }
   GasFields<Space> f;
   f.allocate(g);
-  auto fill = [](auto& view, double a, double b) {
-    auto h = Kokkos::create_mirror_view(view);
-    for (size_t k = 0; k < h.extent(0); ++k) h(k) = a + b * std::sin(0.7 * k);
-    Kokkos::deep_copy(view, h);
-  };
-  fill(f.rho, 1.2, 0.01);
-  fill(f.u, 0.1, 0.3);
-  fill(f.v, 0.8, 0.4);
+  test::made_up_gas(f);
   CellList<Space> cl;
   bin_and_deposit<Space, 2>(p, g, 0.05, f, cl);
   FaceWeights<Space> fw;
@@ -376,10 +370,8 @@ TEST_CASE("coupling: the block scatter of the reaction gives the face gather's b
   Kokkos::View<double*, Space::memory_space> K("K", p.size());
   drag_coefficients<Space, 2>(p, cl, g, GasLaws{}, f, K, fw);
   auto faces = [&](auto run) {
-    fill(f.bu, 7.0, 1.0);  // stale values that each pass must overwrite
-    fill(f.su, 7.0, 1.0);
-    fill(f.bv, 7.0, 1.0);
-    fill(f.sv, 7.0, 1.0);
+    for (const auto& v : {f.bu, f.su, f.bv, f.sv})
+      test::fill_wave(v, 7.0, 1.0);  // stale values each pass must overwrite
     run();
     std::vector<double> out;
     for (const auto& v : {f.bu, f.su, f.bv, f.sv}) {
