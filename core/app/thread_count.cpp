@@ -52,6 +52,11 @@ int threads_for_idle_cores(double idle, int cores) {
 ThreadChoice choose_thread_count(double window_s) {
   ThreadChoice c;
   c.cores = affinity_cores();
+  if (c.cores == 1) {  // nothing to choose: no sample
+    c.threads = 1;
+    c.idle = 1.0;
+    return c;
+  }
   unsigned long long t0 = 0, i0 = 0, t1 = 0, i1 = 0;
   if (!cpu_times(t0, i0)) return c;
   std::this_thread::sleep_for(std::chrono::duration<double>(window_s));

@@ -19,7 +19,7 @@ struct ThreadChoice {
 // count of cores (the idle and I/O-wait share of all the machine's cores
 // times their number); threads = that count rounded to the nearest core
 // (a core more than half busy counts as busy), at least 1, at most the
-// cores of this process' affinity mask.
+// cores of this process' affinity mask (with one core there: 1, unsampled).
 ThreadChoice choose_thread_count(double window_s = 0.1);
 
 // The rule of choose_thread_count for given counts (tested on its own).

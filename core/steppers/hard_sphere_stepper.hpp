@@ -128,7 +128,9 @@ class HardSphereStepper final : public Simulation {
     if (gas_) gas_->begin_step(p_, h, g_, timer_);  // gravity in the same kick
     else if (g_ != 0.0) timer_("gravity", [&] { gravity_kick<Space, D>(p_, g_, h); });
     timer_("predict", [&] {
-      pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_, nl_.x_build, dt_);  // diss_ = 0 for the step
+      // diss_ = 0 for the step; the reach only for a step that skips
+      pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_, skip_pairs_ ? nl_.x_build : decltype(nl_.x_build)(),
+                             dt_);
       first_predictions();
     });
     CollisionLimitHit limit;
