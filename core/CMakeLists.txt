@@ -9,7 +9,7 @@ add_library(dpm_core
   steppers/instance_default.cpp steppers/instance_serial.cpp
   steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp
   output/output_file.cpp output/xdmf.cpp output/snapshot_reader.cpp output/hdf5_helpers.cpp
-  output/series.cpp
+  output/series.cpp output/state_file.cpp
   app/version.cpp app/info.cpp app/check.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp
   app/thread_count.cpp)
 target_include_directories(dpm_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
@@ -19,6 +19,9 @@ target_compile_options(dpm_core PRIVATE ${DPM_WARNINGS})
 # quoted definitions, so the TOML files must not get it)
 set_source_files_properties(app/version.cpp PROPERTIES COMPILE_DEFINITIONS DPM_VERSION="${PROJECT_VERSION}")
 target_include_directories(dpm_core PRIVATE ${DPM_GENERATED})
+# what a checkpoint must match to resume (core/app/version.cpp, dpm_build_id)
+set(DPM_BUILD_CONFIG "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE}, DPM_NATIVE=${DPM_NATIVE}, DPM_SANITIZE=${DPM_SANITIZE}, Kokkos ${Kokkos_VERSION} (${Kokkos_DEVICES}), CXXFLAGS '${CMAKE_CXX_FLAGS}'")
+configure_file(${CMAKE_SOURCE_DIR}/cmake/build_config.hpp.in ${DPM_GENERATED}/dpm_build_config.hpp)
 add_dependencies(dpm_core dpm_git_hash)
 
 # The hard-sphere stepper's pair predictions run in vector lanes

@@ -58,4 +58,35 @@ void BubbleReports::print(std::ostream& out) const {
     if (!scene_.probes[k].report_times.empty()) print_probe(out, k);
 }
 
+void BubbleReports::save(StateWriter& w) const {
+  std::vector<double> v;
+  std::vector<long> c;
+  for (const Report& r : reports_) {
+    v.insert(v.end(),
+             {r.at, r.diameter, r.bubble.equivalent_diameter, r.bubble.x, r.bubble.y, r.bubble.bottom, r.bubble.top});
+    c.insert(c.end(), {r.done ? 1L : 0L, r.bubble.cells});
+  }
+  w.put("run/bubble_reports/values", v);
+  w.put("run/bubble_reports/flags", c);
+}
+
+void BubbleReports::restore(const StateReader& r) {
+  const auto v = r.vec<double>("run/bubble_reports/values");
+  const auto c = r.vec<long>("run/bubble_reports/flags");
+  if (v.size() != 7 * reports_.size() || c.size() != 2 * reports_.size())
+    throw std::runtime_error("the checkpoint " + r.path() + " holds bubble reports of other probes");
+  for (std::size_t k = 0; k < reports_.size(); ++k) {
+    Report& q = reports_[k];
+    q.at = v[7 * k];
+    q.diameter = v[7 * k + 1];
+    q.bubble.equivalent_diameter = v[7 * k + 2];
+    q.bubble.x = v[7 * k + 3];
+    q.bubble.y = v[7 * k + 4];
+    q.bubble.bottom = v[7 * k + 5];
+    q.bubble.top = v[7 * k + 6];
+    q.done = c[2 * k] != 0;
+    q.bubble.cells = c[2 * k + 1];
+  }
+}
+
 }  // namespace dpm

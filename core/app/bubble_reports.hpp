@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/gas/bubbles.hpp"
+#include "core/output/state_file.hpp"
 #include "core/scene/scene.hpp"
 
 namespace dpm {
@@ -20,6 +21,9 @@ class BubbleReports {
   void take(const Simulation& sim);
   // One summary line per probe with report times.
   void print(std::ostream& out) const;
+  // The reports taken so far, in a checkpoint (docs/output.md).
+  void save(StateWriter& w) const;
+  void restore(const StateReader& r);
 
  private:
   struct Report {

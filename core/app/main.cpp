@@ -21,19 +21,26 @@ int main(int argc, char** argv) {
   o.backend = DPM_DEFAULT_BACKEND;
   int threads = 0;
   bool name_only = false;
-  auto add_common = [&](CLI::App* c) {
-    c->add_option("scene", o.scene_file, "scene file (TOML, see docs/scenes.md)")->required();
+  auto add_common = [&](CLI::App* c, bool required) {
+    auto* scene = c->add_option("scene", o.scene_file, "scene file (TOML, see docs/scenes.md)");
+    if (required) scene->required();
     c->add_option("--set", o.overrides, "override a scene key: key.path=value (repeatable)")->take_all();
     c->add_option("--backend", o.backend, "Kokkos backend: default or serial");
     c->add_option("--threads", threads,
                   "OpenMP threads (default: OMP_NUM_THREADS, else for `run` the cores that are idle at its start)");
   };
   CLI::App* run = app.add_subcommand("run", "run a scene and write OUT/<name>.h5 and .xdmf");
-  add_common(run);
-  run->add_option("--out", o.out_dir, "output folder (default: out)");
+  add_common(run, false);
+  run->add_option("--out", o.out_dir, "output folder (default: out; with --resume the checkpoint's folder)");
+  run->add_option("--resume", o.resume,
+                  "continue the run of a checkpoint file or of the one checkpoint in an output folder "
+                  "(docs/output.md); the scene, if given, must be the checkpoint's");
+  std::string every;
+  run->add_option("--checkpoint-every", every,
+                  "wall time between checkpoints, e.g. 30min, 90s, 2h; 0: none by wall time (default 30min)");
   run->add_flag("--quiet,-q", o.quiet, "no progress output and no summary");
   CLI::App* check = app.add_subcommand("check", "validate a scene and print its derived quantities");
-  add_common(check);
+  add_common(check, true);
   check->add_flag("--name-only", name_only, "print only the scene name");
   CLI::App* info = app.add_subcommand("info", "print version, backends, threads and precision");
   info->add_option("--threads", threads, "OpenMP threads");
@@ -45,6 +52,14 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);
     return code == 0 ? 0 : 2;
+  }
+  if (*run && o.scene_file.empty() && o.resume.empty()) {
+    std::cerr << "run: a scene file is required (or --resume a checkpoint)\n";
+    return 2;
+  }
+  if (*run && !every.empty() && !dpm::parse_wall_time(every, o.checkpoint_every)) {
+    std::cerr << "run: --checkpoint-every " << every << ": expected a wall time such as 30min, 90s or 2h\n";
+    return 2;
   }
   // The serial backend runs its kernels on one thread; Kokkos still uses
   // its default host space (OpenMP) for host allocations and copies, whose

@@ -13,14 +13,17 @@ namespace dpm {
 
 namespace {
 
-void print_throughput(std::ostream& out, const Scene& s, const Simulation& sim, const Ledger& last, double wall) {
+void print_throughput(std::ostream& out, const Scene& s, const Simulation& sim, const Ledger& last, const RunTimes& t) {
+  const double wall = t.wall;
   if (!s.has_particles() || !(wall > 0)) return;  // single-phase gas flow: no particle lines
   out << "  throughput " << std::scientific << std::setprecision(3);
   if (s.hard_sphere_model())
-    out << static_cast<double>(last.collisions + last.wall_collisions) / wall << " collisions/s (" << std::defaultfloat
-        << last.collisions << " pair, " << last.wall_collisions << " wall), " << std::scientific;
-  else out << static_cast<double>(sim.substeps_done()) * sim.particle_count() / wall << " particle-substeps/s, ";
-  out << wall / std::max(sim.time(), 1e-300) << " wall s per simulated s\n" << std::defaultfloat;
+    out << static_cast<double>(last.collisions + last.wall_collisions - t.start_events) / wall << " collisions/s ("
+        << std::defaultfloat << last.collisions << " pair, " << last.wall_collisions << " wall), " << std::scientific;
+  else
+    out << static_cast<double>(sim.substeps_done() - t.start_substeps) * sim.particle_count() / wall
+        << " particle-substeps/s, ";
+  out << wall / std::max(sim.time() - t.start_time, 1e-300) << " wall s per simulated s\n" << std::defaultfloat;
 }
 
 // Hard sphere: how the collisions spread over the particles.
@@ -112,7 +115,10 @@ void print_summary(std::ostream& out, const Scene& s, const Simulation& sim, con
                    const BubbleReports& reports, const OutputFile& file) {
   out << "summary: " << s.name << ", " << sim.particle_count() << " particles, t = " << sim.time() << " s in "
       << human_time(t.wall) << " (" << sim.step() << " steps, " << sim.substeps_done() << " contact sub-steps)\n";
-  print_throughput(out, s, sim, last, t.wall);
+  if (t.start_time > 0)
+    out << "  resumed from the checkpoint at t = " << t.start_time << " s: the wall time and the throughput are "
+        << "those of the resumed part\n";
+  print_throughput(out, s, sim, last, t);
   if (s.hard_sphere_model()) {
     print_collision_spread(out, sim);
     print_event_processor(out, s, sim, last);
@@ -126,6 +132,9 @@ void print_summary(std::ostream& out, const Scene& s, const Simulation& sim, con
   if (s.has_particles()) print_particles(out, sim, last);
   reports.print(out);
   out << "  output: " << file.path() << " (" << file.snapshots_written() << " snapshots), " << file.xdmf_path() << "\n";
+  if (t.checkpoints > 0)
+    out << "  checkpoint: " << t.checkpoint_path << " (" << human_bytes(t.checkpoint_bytes) << "; " << t.checkpoints
+        << " written in " << std::setprecision(3) << t.checkpoint << " s)\n";
 }
 
 }  // namespace dpm

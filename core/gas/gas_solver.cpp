@@ -8,6 +8,7 @@
 
 #include "core/common/format.hpp"
 #include "core/gas/gas_state.hpp"
+#include "core/output/state_file.hpp"
 #include "kernels/laws/gas.hpp"
 #include "kernels/laws/void_fraction.hpp"
 
@@ -196,6 +197,114 @@ std::size_t GasSolver::bytes() const {
   b += m.flag.size() * (sizeof(CellFlag) + 2 * sizeof(int)) +
        (m.face[0].kind.size() + m.face[1].kind.size()) * (1 + sizeof(int));
   return b + m.system->bytes();
+}
+
+// ---- checkpoints (docs/output.md) -------------------------------------------
+
+namespace {
+
+// The fields of the solver that carry state from one step to the next, by
+// name: scratch that a step rewrites before it reads it is saved too (it is
+// small), so that nothing depends on knowing which is which.
+template <class Impl, class F>
+void for_each_field(Impl& m, F&& f) {
+  f("gas/void_fraction", m.void_fraction);
+  f("gas/exchange", m.exchange);
+  f("gas/pressure", m.pressure);
+  f("gas/density", m.density);
+  f("gas/source_x", m.source[0]);
+  f("gas/source_y", m.source[1]);
+  f("gas/mass_density", m.mass_density);
+  f("gas/mass_density_old", m.mass_density_old);
+  f("gas/mass_residual", m.mass_residual);
+  f("gas/normal_stress_x", m.normal_stress[0]);
+  f("gas/normal_stress_y", m.normal_stress[1]);
+  f("gas/shear_stress", m.shear_stress);
+  f("gas/pressure_previous", m.pressure_previous);
+  for (int d = 0; d < 2; ++d) {
+    auto& q = m.face[d];
+    const std::string p = d == 0 ? "gas/u_faces/" : "gas/v_faces/";
+    f(p + "velocity", q.velocity);
+    f(p + "velocity_old", q.velocity_old);
+    f(p + "mass_flux", q.mass_flux);
+    f(p + "mass_flux_old", q.mass_flux_old);
+    f(p + "explicit_terms", q.explicit_terms);
+    f(p + "pressure_slope", q.pressure_slope);
+    f(p + "prescribed", q.prescribed);
+    f(p + "exchange", q.exchange);
+    f(p + "source", q.source);
+  }
+}
+
+}  // namespace
+
+void GasSolver::save_state(StateWriter& w) const {
+  const Impl& m = *m_;
+  for_each_field(m, [&](const std::string& name, const std::vector<double>& v) { w.put(name, v); });
+  for (int d = 0; d < 2; ++d) {
+    const std::string p = d == 0 ? "gas/u_faces/" : "gas/v_faces/";
+    w.put(p + "upwind_lower", m.face[d].upwind_lower);
+    w.put(p + "reversals", m.face[d].reversals);
+  }
+  w.put("gas/time", m.time);
+  w.put("gas/steps", m.steps);
+  w.put("gas/have_previous", m.have_previous);
+  const GasTotals& t = m.totals;
+  w.put("gas/totals_counts", std::vector<long>{t.steps, t.iterations, t.linear_iterations, t.factorizations,
+                                               t.held_faces, t.held_steps, t.reversals});
+  w.put("gas/totals_masses", std::vector<double>{t.inflow_mass, t.outflow_mass});
+  const GasStepStats& l = m.last;
+  w.put("gas/last_counts", std::vector<long>{l.iterations, l.linear_iterations});
+  w.put("gas/last_values", std::vector<double>{l.initial_residual, l.residual, l.inflow, l.outflow, l.courant});
+  m.system->save(w);
+}
+
+void GasSolver::restore_state(const StateReader& r) {
+  Impl& m = *m_;
+  for_each_field(m, [&](const std::string& name, std::vector<double>& v) {
+    const std::size_t n = v.size();
+    r.get(name, v);
+    // (the predictor's previous level is empty before the first step)
+    if (v.size() != n && !(name == "gas/pressure_previous"))
+      throw std::runtime_error("the checkpoint " + r.path() + ": '" + name + "' holds " + std::to_string(v.size()) +
+                               " values, this scene's grid " + std::to_string(n));
+  });
+  for (int d = 0; d < 2; ++d) {
+    const std::string p = d == 0 ? "gas/u_faces/" : "gas/v_faces/";
+    const std::size_t n = m.face[d].upwind_lower.size();
+    r.get(p + "upwind_lower", m.face[d].upwind_lower);
+    r.get(p + "reversals", m.face[d].reversals);
+    if (m.face[d].upwind_lower.size() != n || m.face[d].reversals.size() != n)
+      throw std::runtime_error("the checkpoint " + r.path() + " holds another gas grid");
+  }
+  r.get("gas/time", m.time);
+  r.get("gas/steps", m.steps);
+  r.get("gas/have_previous", m.have_previous);
+  const auto tc = r.vec<long>("gas/totals_counts");
+  const auto tm = r.vec<double>("gas/totals_masses");
+  const auto lc = r.vec<long>("gas/last_counts");
+  const auto lv = r.vec<double>("gas/last_values");
+  if (tc.size() != 7 || tm.size() != 2 || lc.size() != 2 || lv.size() != 5)
+    throw std::runtime_error("the checkpoint " + r.path() + " holds gas counters of another layout");
+  GasTotals& t = m.totals;
+  t.steps = tc[0];
+  t.iterations = tc[1];
+  t.linear_iterations = tc[2];
+  t.factorizations = tc[3];
+  t.held_faces = tc[4];
+  t.held_steps = tc[5];
+  t.reversals = tc[6];
+  t.inflow_mass = tm[0];
+  t.outflow_mass = tm[1];
+  GasStepStats& l = m.last;
+  l.iterations = static_cast<int>(lc[0]);
+  l.linear_iterations = lc[1];
+  l.initial_residual = lv[0];
+  l.residual = lv[1];
+  l.inflow = lv[2];
+  l.outflow = lv[3];
+  l.courant = lv[4];
+  m.system->restore(r);
 }
 
 }  // namespace dpm

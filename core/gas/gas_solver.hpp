@@ -53,6 +53,9 @@
 
 namespace dpm {
 
+class StateWriter;
+class StateReader;
+
 struct GasStepStats {
   int iterations = 0;             // pressure corrections (linear solves) in the step
   long linear_iterations = 0;     // iterations of the iterative linear solver in the step
@@ -168,6 +171,15 @@ class GasSolver {
   const GasStepStats& last_step() const;
   const GasTotals& totals() const;
   std::size_t bytes() const;  // memory of the fields and the linear system
+
+  // The checkpoint (docs/output.md): every field the next step reads, the
+  // previous pressure level of the predictor, the clock and counters, and
+  // the pressure system's refresh state with the matrix its factorisation
+  // or preconditioner was made from (refactorised on restore: the same
+  // factor, so the same bits). The flags and face kinds follow from the
+  // scene.
+  void save_state(StateWriter& w) const;
+  void restore_state(const StateReader& r);
 
   // The superficial influx velocity into the domain of segment k for a step
   // that starts at time t (the rule used by step(): from <= t < until).

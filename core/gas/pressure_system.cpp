@@ -17,6 +17,7 @@
 #include "core/common/errors.hpp"
 #include "core/common/format.hpp"
 #include "core/gas/gas_solver.hpp"
+#include "core/output/state_file.hpp"
 
 namespace dpm {
 
@@ -149,6 +150,7 @@ long PressureSystem::solve(double time, bool& fresh, GasTotals& totals) {
     if (!m.dp.allFinite())
       throw NumericalError("gas: the sparse direct solve gave non-finite values at t = " + fmt(time) + " s");
   }
+  if (first && (m.cg || m.bicg)) factored_.assign(m.A.valuePtr(), m.A.valuePtr() + m.A.nonZeros());
   if (first) iterations_after_refresh_ = its;
   else if (its > 2 * iterations_after_refresh_ + 2) need_factor_ = true;
   return its;
@@ -163,6 +165,45 @@ std::size_t PressureSystem::bytes() const {
   else if (m.lu) b += static_cast<std::size_t>(m.lu->nnzL() + m.lu->nnzU()) * entry;
   else b += 3 * static_cast<std::size_t>(m.A.nonZeros()) * entry;  // incomplete factor with its fill, about
   return b;
+}
+
+void PressureSystem::save(StateWriter& w) const {
+  const Eigen& m = *m_;
+  w.put("gas/system/need_factor", need_factor_);
+  w.put("gas/system/iterations_after_refresh", iterations_after_refresh_);
+  // the matrix of the factorisation in use: the direct solvers' copy, or
+  // the iterative solvers' values at their last refresh
+  const bool direct = m.ldlt || m.lu;
+  std::vector<double> values;
+  if (!need_factor_) {
+    if (direct) values.assign(m.A_col.valuePtr(), m.A_col.valuePtr() + m.A_col.nonZeros());
+    else values = factored_;
+  }
+  w.put("gas/system/factored", values);
+}
+
+void PressureSystem::restore(const StateReader& r) {
+  Eigen& m = *m_;
+  r.get("gas/system/need_factor", need_factor_);
+  r.get("gas/system/iterations_after_refresh", iterations_after_refresh_);
+  const std::vector<double> values = r.vec<double>("gas/system/factored");
+  if (need_factor_) return;  // the next solve factorises
+  const bool direct = m.ldlt || m.lu;
+  const long nnz = direct ? m.A_col.nonZeros() : m.A.nonZeros();
+  if (static_cast<long>(values.size()) != nnz)
+    throw std::runtime_error("the checkpoint " + r.path() + " holds a pressure matrix of another pattern");
+  if (direct) {
+    std::copy(values.begin(), values.end(), m.A_col.valuePtr());
+    if (m.ldlt) m.ldlt->factorize(m.A_col);
+    else m.lu->factorize(m.A_col);
+  } else {
+    // the preconditioner from the values it was made from; A itself is
+    // assembled again before every iterative solve
+    std::copy(values.begin(), values.end(), m.A.valuePtr());
+    if (m.cg) m.cg->factorize(m.A);
+    else m.bicg->factorize(m.A);
+    factored_ = values;
+  }
 }
 
 }  // namespace dpm

@@ -15,6 +15,9 @@
 
 namespace dpm {
 
+class StateWriter;
+class StateReader;
+
 struct GasTotals;
 
 class PressureSystem {
@@ -53,6 +56,11 @@ class PressureSystem {
   // Resets the refresh schedule (a new initial state).
   void reset() { need_factor_ = true; }
   std::size_t bytes() const;
+  // The refresh state and the matrix values of the factorisation or
+  // preconditioner in use, for a checkpoint; restore() refactorises from
+  // them (core/gas/gas_solver.hpp, save_state).
+  void save(StateWriter& w) const;
+  void restore(const StateReader& r);
 
  private:
   struct Eigen;
@@ -63,6 +71,7 @@ class PressureSystem {
   std::vector<Row> rows_;
   bool need_factor_ = true;
   long iterations_after_refresh_ = 0;
+  std::vector<double> factored_;  // iterative solvers: the matrix values of the last refresh
 };
 
 }  // namespace dpm

@@ -32,11 +32,7 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
                        const std::vector<std::string>& series_columns)
     : scene_name_(s.name), dim_(s.dimension), n_(n), series_columns_(series_columns) {
   std::filesystem::create_directories(dir);
-  h5_name_ = s.name + ".h5";
-  path_ = (std::filesystem::path(dir) / h5_name_).string();
-  xdmf_path_ = (std::filesystem::path(dir) / (s.name + ".xdmf")).string();
-  snap_cap_ = static_cast<long>(std::floor(s.duration / s.time.output_interval + 1e-9)) + 2;
-  series_cap_ = static_cast<long>(std::floor(s.duration / s.time.series_interval + 1e-9)) + 3;
+  set_names(dir, s);
 
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
@@ -55,6 +51,87 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
   create_series();
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
   create_xdmf();
+}
+
+void OutputFile::set_names(const std::string& dir, const Scene& s) {
+  h5_name_ = s.name + ".h5";
+  path_ = (std::filesystem::path(dir) / h5_name_).string();
+  xdmf_path_ = (std::filesystem::path(dir) / (s.name + ".xdmf")).string();
+  snap_cap_ = static_cast<long>(std::floor(s.duration / s.time.output_interval + 1e-9)) + 2;
+  series_cap_ = static_cast<long>(std::floor(s.duration / s.time.series_interval + 1e-9)) + 3;
+}
+
+namespace {
+
+// the first extent of a dataset, -1 when it is missing
+long first_extent(hid_t file, const char* name) {
+  if (H5Lexists(file, name, H5P_DEFAULT) <= 0) return -1;
+  hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+  if (d < 0) return -1;
+  hid_t sp = H5Dget_space(d);
+  hsize_t dims[8] = {0};
+  const int rank = H5Sget_simple_extent_ndims(sp);
+  if (rank >= 1 && rank <= 8) H5Sget_simple_extent_dims(sp, dims, nullptr);
+  H5Sclose(sp);
+  H5Dclose(d);
+  return rank >= 1 ? static_cast<long>(dims[0]) : -1;
+}
+
+}  // namespace
+
+OutputFile::OutputFile(const std::string& dir, const Scene& s, long n, const std::vector<std::string>& series_columns,
+                       const OutputResume& at)
+    : scene_name_(s.name), dim_(s.dimension), n_(n), series_columns_(series_columns) {
+  set_names(dir, s);
+  if (s.gas.enabled) set_gas_layout(s);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const std::string why = "cannot resume into the output file " + path_ + ": ";
+  if (!std::filesystem::exists(path_)) throw std::runtime_error(why + "it does not exist");
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_sieve_buf_size(fapl, 0);
+  file_ = H5Fopen(path_.c_str(), H5F_ACC_RDWR, fapl);
+  H5Pclose(fapl);
+  if (file_ < 0) throw std::runtime_error(why + "it cannot be opened for writing as HDF5");
+  // the layout this scene writes: the capacities and every column
+  bool ok = first_extent(file_, "snapshots/time") == snap_cap_ && first_extent(file_, "series/count") == 1;
+  if (n_ > 0) ok = ok && first_extent(file_, "particles/position") == snap_cap_;
+  for (const auto& c : series_columns_) ok = ok && first_extent(file_, ("series/" + c).c_str()) == series_cap_;
+  if (gas_) ok = ok && first_extent(file_, "gas/pressure") == snap_cap_;
+  if (ok && n_ > 0) {
+    hid_t d = H5Dopen2(file_, "particles/position", H5P_DEFAULT);
+    hid_t sp = H5Dget_space(d);
+    hsize_t dims[3] = {0, 0, 0};
+    ok = H5Sget_simple_extent_ndims(sp) == 3;
+    if (ok) H5Sget_simple_extent_dims(sp, dims, nullptr);
+    ok = ok && static_cast<long>(dims[1]) == n_ && static_cast<long>(dims[2]) == dim_;
+    H5Sclose(sp);
+    H5Dclose(d);
+  }
+  if (!ok) throw std::runtime_error(why + "its layout is not that of this scene (another scene or duration)");
+  long written = 0;
+  {
+    hid_t d = checked(H5Dopen2(file_, "snapshots/count", H5P_DEFAULT), "snapshots/count");
+    check(H5Dread(d, H5T_NATIVE_LONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, &written), "snapshots/count");
+    H5Dclose(d);
+  }
+  if (written < at.snapshots)
+    throw std::runtime_error(why + "it holds " + std::to_string(written) + " snapshots, the checkpoint " +
+                             std::to_string(at.snapshots) + " (is it the file of another run?)");
+  snapshots_ = at.snapshots;
+  series_rows_ = at.series_rows;
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+  write_scalar_long(file_, "series/count", series_rows_);
+  write_scalar_long(file_, "snapshots/count", snapshots_);
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+  // the index of the counted snapshots, as the run had written it
+  std::vector<double> times(static_cast<size_t>(snap_cap_));
+  {
+    hid_t d = checked(H5Dopen2(file_, "snapshots/time", H5P_DEFAULT), "snapshots/time");
+    check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, times.data()), "snapshots/time");
+    H5Dclose(d);
+  }
+  create_xdmf();
+  for (long k = 0; k < snapshots_; ++k) append_xdmf(k, times[static_cast<size_t>(k)]);
 }
 
 void OutputFile::write_run_attributes(const Scene& s, const RunInfo& info) {
@@ -122,12 +199,16 @@ void OutputFile::create_snapshots() {
 }
 
 // the gas grid (docs/output.md): geometry and flags once, fields per snapshot
-void OutputFile::create_gas(const Scene& s) {
+void OutputFile::set_gas_layout(const Scene& s) {
   gas_ = true;
   gnx_ = s.gas.nx;
   gny_ = s.gas.ny;
   gdx_ = s.domain.width / gnx_;
   gdy_ = s.domain.height / gny_;
+}
+
+void OutputFile::create_gas(const Scene& s) {
+  set_gas_layout(s);
   hid_t g = checked(H5Gcreate2(file_, "gas", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "gas");
   {
     hsize_t two = 2;

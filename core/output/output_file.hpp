@@ -47,10 +47,24 @@ struct RunInfo {
   int threads = 1;
 };
 
+// Where a resumed run continues its output file (a checkpoint's counts).
+struct OutputResume {
+  long snapshots = 0;    // snapshots written before the checkpoint
+  long series_rows = 0;  // time-series rows written before it
+};
+
 class OutputFile {
  public:
   OutputFile(const std::string& dir, const Scene& scene, const RunInfo& info, long particle_count,
              const std::vector<std::string>& series_columns);
+  // Opens the file of an earlier run of the same scene to continue it from
+  // a checkpoint (docs/output.md): the counts are set back to the
+  // checkpoint's (what the run wrote after it is written again, with the
+  // same bits) and the XDMF index is rewritten for those snapshots. Throws
+  // std::runtime_error when the file is missing or does not have the
+  // scene's layout.
+  OutputFile(const std::string& dir, const Scene& scene, long particle_count,
+             const std::vector<std::string>& series_columns, const OutputResume& at);
   ~OutputFile();
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
@@ -61,11 +75,14 @@ class OutputFile {
   void append_series(const std::vector<double>& row);
   void flush_series();
   long snapshots_written() const { return snapshots_; }
+  long series_rows_written() const { return series_rows_ + static_cast<long>(pending_.size()); }
   long snapshot_capacity() const { return snap_cap_; }
   const std::string& path() const { return path_; }
   const std::string& xdmf_path() const { return xdmf_path_; }
 
  private:
+  void set_names(const std::string& dir, const Scene& s);
+  void set_gas_layout(const Scene& s);
   void write_run_attributes(const Scene& s, const RunInfo& info);
   void create_species(const Scene& s);
   void create_snapshots();

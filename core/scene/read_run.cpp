@@ -42,6 +42,7 @@ long read_time(TableReader& top, Scene& s) {
   t.contact_substeps = static_cast<int>(r.integer("contact_substeps", 10, 1, 1000000));
   t.output_interval = r.number("output_interval", s.duration / 10.0, 0.0, 1e6, true, "s");
   t.series_interval = r.number("series_interval", std::min(t.output_interval, s.duration) / 10.0, 0.0, 1e6, true, "s");
+  t.checkpoint_interval = r.number("checkpoint_interval", 0.0, 0.0, 1e6, false, "s");
   t.integrator = r.choice<Integrator>("integrator", Integrator::Verlet);
   t.iteration_tolerance = r.number("iteration_tolerance", 1e-10, 1e-15, 1e-3, false, "");
   t.max_iterations = static_cast<int>(r.integer("max_iterations", 30, 2, 10000));

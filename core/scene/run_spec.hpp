@@ -22,6 +22,7 @@ struct TimeSpec {
   int contact_substeps = 10;  // soft sphere: DT_contact = DT / contact_substeps
   double output_interval = 0.0;
   double series_interval = 0.0;
+  double checkpoint_interval = 0.0;  // s of simulated time between checkpoints (docs/output.md); 0: none by time
   Integrator integrator = Integrator::Verlet;
   double iteration_tolerance = 1e-10;  // discrete-gradient: relative velocity change
   int max_iterations = 30;             // discrete-gradient: per contact sub-step

@@ -28,6 +28,7 @@
 #include "core/gas/gas_solver.hpp"
 #include "core/scene/scene.hpp"
 #include "core/steppers/simulation.hpp"
+#include "core/steppers/view_state.hpp"
 #include "kernels/common/reduce.hpp"
 #include "kernels/coupling/deposition.hpp"
 #include "kernels/coupling/drag.hpp"
@@ -136,6 +137,25 @@ class GasCoupling {
   std::size_t bytes() const {
     return gas_.bytes() + f_.bytes() + fw_.bytes() + cl_.bytes() +
            (K_.span() + fext_.span() + work_.span() + text_.span()) * sizeof(double);
+  }
+
+  // The checkpoint (docs/output.md): the gas solver's state, the work of
+  // the gas forces per particle and the last deposit's statistics. The
+  // device copies of the gas fields are uploaded again from the solver; the
+  // drag coefficients, weights and forces are recomputed in every step
+  // before they are read.
+  void save_state(StateWriter& w) const {
+    gas_.save_state(w);
+    save_view(w, "coupling/gas_work", work_);
+    w.put("coupling/clipped_cells", clipped_last_);
+    w.put("coupling/min_void_fraction", eps_min_);
+  }
+  void restore_state(const StateReader& r) {
+    gas_.restore_state(r);
+    load_view(r, "coupling/gas_work", work_);
+    r.get("coupling/clipped_cells", clipped_last_);
+    r.get("coupling/min_void_fraction", eps_min_);
+    upload_velocities();
   }
 
   // E_drag of eq 4.11: the work of the gas forces on the particles so far, J

@@ -47,6 +47,8 @@ class GasOnlySimulation final : public Simulation {
   std::size_t bytes() const override { return gas_.bytes(); }
   std::string backend() const override { return backend_; }
   const GasSolver* gas() const override { return &gas_; }
+  void save_state(StateWriter& w) const override { gas_.save_state(w); }
+  void restore_state(const StateReader& r) override { gas_.restore_state(r); }
 
  private:
   GasSolver gas_;

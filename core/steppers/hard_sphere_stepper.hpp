@@ -50,6 +50,7 @@
 #include "core/steppers/particle_transfer.hpp"
 #include "core/steppers/simulation.hpp"
 #include "core/steppers/stepper_support.hpp"
+#include "core/steppers/view_state.hpp"
 #include "kernels/common/integrate.hpp"
 #include "kernels/hard_sphere/drift.hpp"
 #include "kernels/hard_sphere/neighbor_list.hpp"
@@ -312,6 +313,95 @@ class HardSphereStepper final : public Simulation {
   const CollisionTally& tally() const { return tally_; }
   long missed_checks() const { return missed_checks_; }
 
+  // The checkpoint (docs/output.md): taken between steps, where the state
+  // is the particles (x, v, w at the end of the step) and the neighbour
+  // list with its build positions and gaps; the counters and tallies; the
+  // step's collisions per particle, which place the parallel processor's
+  // slab borders of the next step (hard_sphere.region_cuts = "balanced");
+  // and the gas. The records and the event schedule are rebuilt from the
+  // state at the start of every step.
+  void save_state(StateWriter& w) const override {
+    save_particle_views(w, p_);
+    save_view(w, "list/offset", nl_.offset);
+    save_view(w, "list/partner", nl_.partner);
+    save_view(w, "list/gap", nl_.gap);
+    save_view(w, "list/x_build", nl_.x_build);
+    w.put("list/entries", nl_.entries);
+    w.put("list/capacity", nl_.capacity);
+    w.put("stepper/step", step_);
+    w.put("stepper/rebuilds", rebuilds_);
+    w.put("stepper/since_build", since_build_);
+    w.put("stepper/missed_checks", missed_checks_);
+    w.put("stepper/skip_pairs", skip_pairs_);
+    w.put("stepper/since_skip", since_skip_);
+    const std::vector<double> td = {tally_.dissipated_normal, tally_.dissipated_tangential};
+    const std::vector<long> tl = {tally_.pair,
+                                  tally_.wall,
+                                  tally_.sliding,
+                                  tally_.sticking,
+                                  tally_.elastic,
+                                  tally_.step_collisions,
+                                  tally_.step_max_per_particle};
+    w.put("stepper/tally_energies", td);
+    w.put("stepper/tally_counts", tl);
+    w.put("stepper/per_particle", per_particle_);
+    w.put("stepper/cuts", cuts_);
+    const std::vector<long> rs = {
+        step_segments_, step_border_events_, step_undone_, total_segments_, total_border_events_,
+        total_undone_,  rollbacks_,          regions_,     threads_};
+    w.put("stepper/region_counters", rs);
+    w.put("stepper/last_counts", region_counts_ ? region_counts_() : std::vector<long>());
+    if (gas_) gas_->save_state(w);
+  }
+
+  void restore_state(const StateReader& r) override {
+    load_particle_views(r, p_);
+    load_view(r, "list/offset", nl_.offset);
+    load_view(r, "list/partner", nl_.partner);
+    load_view(r, "list/gap", nl_.gap);
+    load_view(r, "list/x_build", nl_.x_build);
+    r.get("list/entries", nl_.entries);
+    r.get("list/capacity", nl_.capacity);
+    r.get("stepper/step", step_);
+    time_ = step_ * dt_;
+    r.get("stepper/rebuilds", rebuilds_);
+    r.get("stepper/since_build", since_build_);
+    r.get("stepper/missed_checks", missed_checks_);
+    r.get("stepper/skip_pairs", skip_pairs_);
+    r.get("stepper/since_skip", since_skip_);
+    const auto td = r.vec<double>("stepper/tally_energies");
+    const auto tl = r.vec<long>("stepper/tally_counts");
+    const auto rs = r.vec<long>("stepper/region_counters");
+    if (td.size() != 2 || tl.size() != 7 || rs.size() != 9)
+      throw std::runtime_error("the checkpoint " + r.path() + " holds hard-sphere counters of another layout");
+    tally_.dissipated_normal = td[0];
+    tally_.dissipated_tangential = td[1];
+    tally_.pair = tl[0];
+    tally_.wall = tl[1];
+    tally_.sliding = tl[2];
+    tally_.sticking = tl[3];
+    tally_.elastic = tl[4];
+    tally_.step_collisions = tl[5];
+    tally_.step_max_per_particle = tl[6];
+    r.get("stepper/per_particle", per_particle_);
+    if (static_cast<long>(per_particle_.size()) != p_.size())
+      throw std::runtime_error("the checkpoint " + r.path() + " holds collision counts of another particle count");
+    r.get("stepper/cuts", cuts_);
+    step_segments_ = rs[0];
+    step_border_events_ = rs[1];
+    step_undone_ = rs[2];
+    total_segments_ = rs[3];
+    total_border_events_ = rs[4];
+    total_undone_ = rs[5];
+    rollbacks_ = rs[6];
+    regions_ = static_cast<int>(rs[7]);
+    threads_ = static_cast<int>(rs[8]);
+    restored_counts_ = r.vec<long>("stepper/last_counts");
+    region_buffers_.reset();
+    region_counts_ = nullptr;
+    if (gas_) gas_->restore_state(r);
+  }
+
  private:
   HardSphereParams params(const CollisionSpec& c) const {
     HardSphereParams p;
@@ -378,7 +468,12 @@ class HardSphereStepper final : public Simulation {
     if (parallel) {
       using Proc = RegionEventProcessor<HostExec, D, WV, SV, IV, DV>;
       using Buffers = typename Proc::Buffers;
-      if (!region_buffers_) region_buffers_ = std::make_shared<Buffers>();
+      if (!region_buffers_) {
+        auto b = std::make_shared<Buffers>();
+        b->count = std::move(restored_counts_);  // a resumed run: the last step's counts (restore_state)
+        region_counts_ = [p = b.get()] { return p->count; };
+        region_buffers_ = b;
+      }
       Buffers& buffers = *static_cast<Buffers*>(region_buffers_.get());
       Proc proc(in, w, mass, sp, pair_, wall_, S_, diss, buffers);
       const int K = scene_.hard_sphere.regions;
@@ -561,8 +656,10 @@ class HardSphereStepper final : public Simulation {
   Kokkos::View<double**, mem> diss_;            // dissipated energy of the step per particle (normal, tangential)
   Kokkos::View<double**, mem> sum_scratch_;     // block sums of diss_ (block_column_sums), kept from step to step
   bool parallel_ = false;
-  std::shared_ptr<void> region_buffers_;     // the parallel processor's buffers, kept across steps
-  decltype(ParticleViews<Space, D>::w) w0_;  // the spins at the start of the step (collision-limit restart)
+  std::shared_ptr<void> region_buffers_;              // the parallel processor's buffers, kept across steps
+  std::function<std::vector<long>()> region_counts_;  // their collisions per particle of the last step
+  std::vector<long> restored_counts_;                 // those of a checkpoint, for the next buffers
+  decltype(ParticleViews<Space, D>::w) w0_;           // the spins at the start of the step (collision-limit restart)
   long step_segments_ = 0, step_border_events_ = 0, step_undone_ = 0;
   int regions_ = 0, threads_ = 0;
   long total_segments_ = 0, total_border_events_ = 0, total_undone_ = 0, rollbacks_ = 0;

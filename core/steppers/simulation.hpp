@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/common/errors.hpp"
+#include "core/output/state_file.hpp"
 #include "core/placement/particles.hpp"
 #include "core/scene/scene.hpp"
 
@@ -90,6 +91,13 @@ class Simulation {
   virtual std::optional<EventProcessor> event_processor() const { return std::nullopt; }
   // The gas phase, or nullptr in a dry scene (which never builds one).
   virtual const GasSolver* gas() const { return nullptr; }
+  // A checkpoint between two steps (docs/output.md): everything the next
+  // steps depend on, so that a simulation built from the same scene and the
+  // checkpoint's particles and then restored continues bit for bit as this
+  // one would. restore_state throws std::runtime_error when the checkpoint
+  // does not fit the scene.
+  virtual void save_state(StateWriter& w) const = 0;
+  virtual void restore_state(const StateReader& r) = 0;
 };
 
 // Backends compiled into this build: "default" (Kokkos' default execution

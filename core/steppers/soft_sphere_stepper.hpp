@@ -13,6 +13,7 @@
 #include "core/steppers/particle_transfer.hpp"
 #include "core/steppers/simulation.hpp"
 #include "core/steppers/stepper_support.hpp"
+#include "core/steppers/view_state.hpp"
 #include "kernels/common/integrate.hpp"
 #include "kernels/soft_sphere/contact_forces.hpp"
 #include "kernels/soft_sphere/discrete_gradient.hpp"
@@ -168,6 +169,65 @@ class SoftSphereStepper final : public Simulation {
   }
 
   HostParticles snapshot() const override { return download_particles<Space, D>(p_); }
+
+  // The checkpoint (docs/output.md): the particles with their last contact
+  // forces and work, the contact list with its tangential histories and
+  // slots (its order fixes the order of every force sum), the counters, the
+  // elastic energy at t = 0 and the gas. The cell list, the
+  // discrete-gradient iterates and the build buffers are rebuilt or
+  // rewritten before they are read.
+  void save_state(StateWriter& w) const override {
+    save_particle_views(w, p_);
+    save_view(w, "contacts/offset", nl_.offset);
+    save_view(w, "contacts/partner", nl_.partner);
+    save_view(w, "contacts/slot", nl_.slot);
+    save_view(w, "contacts/first_slot", nl_.first_slot);
+    save_view(w, "contacts/xi", nl_.xi);
+    save_view(w, "contacts/sqrt_meff", nl_.sqrt_meff);
+    save_view(w, "contacts/force", nl_.force);
+    save_view(w, "contacts/arm", nl_.arm);
+    save_view(w, "contacts/x_build", nl_.x_build);
+    save_view(w, "contacts/own_force", nl_.own_force);
+    save_view(w, "contacts/own_torque", nl_.own_torque);
+    w.put("contacts/owned", nl_.owned);
+    w.put("contacts/total", nl_.total);
+    w.put("contacts/capacity", nl_.capacity);
+    w.put("stepper/step", step_);
+    w.put("stepper/substeps", substeps_);
+    w.put("stepper/rebuilds", rebuilds_);
+    w.put("stepper/iterations", iterations_);
+    w.put("stepper/elastic0", elastic0_);
+    if (gas_) gas_->save_state(w);
+  }
+
+  void restore_state(const StateReader& r) override {
+    load_particle_views(r, p_);
+    load_view(r, "contacts/offset", nl_.offset);
+    load_view(r, "contacts/partner", nl_.partner);
+    load_view(r, "contacts/slot", nl_.slot);
+    load_view(r, "contacts/first_slot", nl_.first_slot);
+    load_view(r, "contacts/xi", nl_.xi);
+    load_view(r, "contacts/sqrt_meff", nl_.sqrt_meff);
+    load_view(r, "contacts/force", nl_.force);
+    load_view(r, "contacts/arm", nl_.arm);
+    load_view(r, "contacts/x_build", nl_.x_build);
+    load_view(r, "contacts/own_force", nl_.own_force);
+    load_view(r, "contacts/own_torque", nl_.own_torque);
+    r.get("contacts/owned", nl_.owned);
+    r.get("contacts/total", nl_.total);
+    r.get("contacts/capacity", nl_.capacity);
+    r.get("stepper/step", step_);
+    r.get("stepper/substeps", substeps_);
+    r.get("stepper/rebuilds", rebuilds_);
+    r.get("stepper/iterations", iterations_);
+    r.get("stepper/elastic0", elastic0_);
+    time_ = step_ * dt_;
+    if (dg_.x0.extent(0) > 0 && dg_.xi_new.extent(0) != nl_.xi.extent(0)) {
+      dg_.xi_new = decltype(dg_.xi_new)("dpm::dg::xi_new", nl_.xi.extent(0));
+      dg_.f_t = decltype(dg_.f_t)("dpm::dg::f_t", nl_.xi.extent(0));
+    }
+    if (gas_) gas_->restore_state(r);
+  }
 
  private:
   void rebuild() {
