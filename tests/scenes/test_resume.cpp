@@ -19,6 +19,8 @@
 #include <chrono>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
 #include <string>
@@ -128,6 +130,12 @@ void check_resume(const Case& c, const std::vector<long>& stops) {
     REQUIRE(r.exit_code == (k < stops.size() ? 130 : 0));
   }
   require_same_file(dir.file("full") + "/" + c.name + ".h5", out + "/" + c.name + ".h5");
+  // the rewritten XDMF index is the uninterrupted run's
+  auto text = [](const std::string& f) {
+    std::ifstream in(f);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  CHECK(text(dir.file("full") + "/" + c.name + ".xdmf") == text(out + "/" + c.name + ".xdmf"));
 }
 
 // The steps of a run (series every step) after which the list was rebuilt.
