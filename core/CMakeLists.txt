@@ -1,7 +1,7 @@
 add_library(dpm_core
   scene/scene.cpp scene/parse_scene.cpp scene/table_reader.cpp
   scene/read_run.cpp scene/read_particles.cpp scene/read_collisions.cpp scene/read_contact_models.cpp
-  scene/read_effects.cpp scene/read_gas.cpp scene/read_probes.cpp
+  scene/read_effects.cpp scene/read_gas.cpp scene/read_probes.cpp scene/read_statistics.cpp
   placement/placement.cpp placement/rng.cpp placement/separate.cpp placement/initial_state.cpp
   gas/gas_solver.cpp gas/boundaries.cpp gas/momentum.cpp gas/pressure_correction.cpp gas/pressure_system.cpp
   gas/bubbles.cpp
@@ -9,7 +9,7 @@ add_library(dpm_core
   steppers/instance_default.cpp steppers/instance_serial.cpp
   steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp
   output/output_file.cpp output/xdmf.cpp output/snapshot_reader.cpp output/hdf5_helpers.cpp
-  output/series.cpp output/state_file.cpp
+  output/series.cpp output/state_file.cpp output/statistics_output.cpp
   app/version.cpp app/info.cpp app/check.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp
   app/thread_count.cpp)
 target_include_directories(dpm_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})

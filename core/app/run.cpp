@@ -427,6 +427,7 @@ int run_command(const RunOptions& o, std::ostream& out, std::ostream& err) {
   }
   try {
     r.file->flush_series();
+    r.file->write_statistics(r.sim->statistics());
   } catch (const std::exception& e) {
     err << "error: " << e.what() << "\n";
     if (code == 0) code = 1;

@@ -49,6 +49,7 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
   create_snapshots();
   if (s.gas.enabled) create_gas(s);
   create_series();
+  create_statistics(s);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
   create_xdmf();
 }

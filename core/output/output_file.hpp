@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "core/output/statistics_result.hpp"
 #include "core/placement/particles.hpp"
 #include "core/scene/scene.hpp"
 
@@ -73,6 +74,10 @@ class OutputFile {
   // `gas` is the gas phase of a scene with [gas] (nullptr in a dry scene).
   void write_snapshot(double time, long step, const HostParticles& p, const GasSolver* gas = nullptr);
   void append_series(const std::vector<double>& row);
+  // The averages of the scene's [[statistics]] from their running sums, in
+  // /statistics/<name> (core/output/statistics_output.cpp, docs/output.md);
+  // written at the end of a run (and when it stops), replacing earlier ones.
+  void write_statistics(const std::vector<StatisticsResult>& stats);
   void flush_series();
   long snapshots_written() const { return snapshots_; }
   long series_rows_written() const { return series_rows_ + static_cast<long>(pending_.size()); }
@@ -88,6 +93,7 @@ class OutputFile {
   void create_snapshots();
   void create_gas(const Scene& s);
   void create_series();
+  void create_statistics(const Scene& s);
   void create_xdmf();
   void append_xdmf(long k, double time);
   void write_xdmf_particles(std::ostream& x, long k) const;

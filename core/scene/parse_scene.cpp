@@ -112,6 +112,7 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
   read_hard_sphere(top, s);
   read_effects(top, s);
   read_probes(top, s);
+  read_statistics(top, s);
   top.finish();
   return s;
 }

@@ -19,5 +19,6 @@ void read_soft_sphere(TableReader& top, Scene& s);        // [soft_sphere]
 void read_hard_sphere(TableReader& top, Scene& s);        // [hard_sphere]
 void read_effects(TableReader& top, Scene& s);            // [effects]
 void read_probes(TableReader& top, Scene& s);             // [[probes]]
+void read_statistics(TableReader& top, Scene& s);         // [[statistics]]
 
 }  // namespace dpm

@@ -18,6 +18,7 @@
 #include "core/scene/probe_spec.hpp"
 #include "core/scene/run_spec.hpp"
 #include "core/scene/soft_sphere_spec.hpp"
+#include "core/scene/statistics_spec.hpp"
 
 namespace dpm {
 
@@ -39,6 +40,7 @@ struct Scene {
   EffectsSpec effects;
   GasSpec gas;  // gas.enabled = false: a dry scene
   std::vector<ProbeSpec> probes;
+  std::vector<StatisticsSpec> statistics;
 
   bool coupled() const { return gas.enabled && has_particles(); }
   bool hard_sphere_model() const { return particles.model == ParticleModel::HardSphere; }

@@ -49,6 +49,7 @@
 #include "core/steppers/coupling_stage.hpp"
 #include "core/steppers/particle_transfer.hpp"
 #include "core/steppers/simulation.hpp"
+#include "core/steppers/statistics_stage.hpp"
 #include "core/steppers/stepper_support.hpp"
 #include "core/steppers/view_state.hpp"
 #include "kernels/common/integrate.hpp"
@@ -76,7 +77,7 @@ class HardSphereStepper final : public Simulation {
 
  public:
   HardSphereStepper(const Scene& s, const HostParticles& hp, std::string backend)
-      : scene_(s), backend_(std::move(backend)) {
+      : scene_(s), backend_(std::move(backend)), stats_(s, hp.size()) {
     const long n = hp.size();
     if (D == 3) check_depth(s, hp);
     upload_particles<Space, D>(hp, p_);
@@ -119,6 +120,7 @@ class HardSphereStepper final : public Simulation {
     rebuild();
     const OverlapScan o = list_overlaps<Space, D>(p_.x, p_.radius, nl_, box_, s.hard_sphere.overlap_tolerance);
     if (o.max_overlap > s.hard_sphere.overlap_tolerance) fail_overlap(o.max_overlap, false, 0.0, true);
+    sample_statistics();
   }
 
   void advance() override {
@@ -199,6 +201,7 @@ class HardSphereStepper final : public Simulation {
     });
     const int every = scene_.hard_sphere.neighbor_list_interval;  // 0: no fixed schedule
     if ((every > 0 && since_build_ >= every) || 2.0 * end.max_displacement >= 0.25 * margin_) rebuild();
+    sample_statistics();
   }
 
   double time() const override { return time_; }
@@ -320,7 +323,10 @@ class HardSphereStepper final : public Simulation {
   // slab borders of the next step (hard_sphere.region_cuts = "balanced");
   // and the gas. The records and the event schedule are rebuilt from the
   // state at the start of every step.
+  std::vector<StatisticsResult> statistics() const override { return stats_.results(); }
+
   void save_state(StateWriter& w) const override {
+    stats_.save(w);
     save_particle_views(w, p_);
     save_view(w, "list/offset", nl_.offset);
     save_view(w, "list/partner", nl_.partner);
@@ -355,6 +361,7 @@ class HardSphereStepper final : public Simulation {
   }
 
   void restore_state(const StateReader& r) override {
+    stats_.restore(r);
     load_particle_views(r, p_);
     load_view(r, "list/offset", nl_.offset);
     load_view(r, "list/partner", nl_.partner);
@@ -410,6 +417,11 @@ class HardSphereStepper final : public Simulation {
     p.tangential_restitution = c.tangential_restitution;
     p.elastic_below = scene_.hard_sphere.elastic_below;
     return p;
+  }
+
+  void sample_statistics() {
+    if (stats_.empty()) return;
+    timer_("statistics", [&] { stats_.sample(p_, time_, gas_ ? &gas_->solver() : nullptr); });
   }
 
   DevicePredictInputs<Space, D> device_inputs() const { return predict_inputs<Space, D>(recs_, nl_, box_, dt_); }
@@ -663,6 +675,7 @@ class HardSphereStepper final : public Simulation {
   long step_segments_ = 0, step_border_events_ = 0, step_undone_ = 0;
   int regions_ = 0, threads_ = 0;
   long total_segments_ = 0, total_border_events_ = 0, total_undone_ = 0, rollbacks_ = 0;
+  ParticleStatistics<Space, D> stats_;  // the scene's [[statistics]] (none: nothing sampled)
   StageTimer timer_;
 };
 

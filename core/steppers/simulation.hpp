@@ -12,6 +12,7 @@
 
 #include "core/common/errors.hpp"
 #include "core/output/state_file.hpp"
+#include "core/output/statistics_result.hpp"
 #include "core/placement/particles.hpp"
 #include "core/scene/scene.hpp"
 
@@ -97,6 +98,8 @@ class Simulation {
   // one would. restore_state throws std::runtime_error when the checkpoint
   // does not fit the scene.
   virtual void save_state(StateWriter& w) const = 0;
+  // The running sums of the scene's [[statistics]] (empty without them).
+  virtual std::vector<StatisticsResult> statistics() const { return {}; }
   virtual void restore_state(const StateReader& r) = 0;
 };
 

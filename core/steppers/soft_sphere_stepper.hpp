@@ -12,6 +12,7 @@
 #include "core/steppers/coupling_stage.hpp"
 #include "core/steppers/particle_transfer.hpp"
 #include "core/steppers/simulation.hpp"
+#include "core/steppers/statistics_stage.hpp"
 #include "core/steppers/stepper_support.hpp"
 #include "core/steppers/view_state.hpp"
 #include "kernels/common/integrate.hpp"
@@ -28,7 +29,7 @@ class SoftSphereStepper final : public Simulation {
 
  public:
   SoftSphereStepper(const Scene& s, const HostParticles& hp, std::string backend)
-      : scene_(s), backend_(std::move(backend)) {
+      : scene_(s), backend_(std::move(backend)), stats_(s, hp.size()) {
     const long n = hp.size();
     upload_particles<Space, D>(hp, p_);
     // contact parameters per pair kind
@@ -80,6 +81,7 @@ class SoftSphereStepper final : public Simulation {
     timer_("contact", [&] { contact_forces<Space, D>(p_, nl_, tab_, box_, 0.0); });
     Ledger l0 = ledger();
     elastic0_ = l0.elastic;
+    sample_statistics();
   }
 
   void advance() override {
@@ -132,6 +134,7 @@ class SoftSphereStepper final : public Simulation {
     if (gas_ && !euler) gas_->kick(p_, h_gas, 0.0, timer_);
     ++step_;
     time_ = step_ * dt_;
+    sample_statistics();
   }
 
   double time() const override { return time_; }
@@ -176,7 +179,10 @@ class SoftSphereStepper final : public Simulation {
   // elastic energy at t = 0 and the gas. The cell list, the
   // discrete-gradient iterates and the build buffers are rebuilt or
   // rewritten before they are read.
+  std::vector<StatisticsResult> statistics() const override { return stats_.results(); }
+
   void save_state(StateWriter& w) const override {
+    stats_.save(w);
     save_particle_views(w, p_);
     save_view(w, "contacts/offset", nl_.offset);
     save_view(w, "contacts/partner", nl_.partner);
@@ -201,6 +207,7 @@ class SoftSphereStepper final : public Simulation {
   }
 
   void restore_state(const StateReader& r) override {
+    stats_.restore(r);
     load_particle_views(r, p_);
     load_view(r, "contacts/offset", nl_.offset);
     load_view(r, "contacts/partner", nl_.partner);
@@ -230,6 +237,11 @@ class SoftSphereStepper final : public Simulation {
   }
 
  private:
+  void sample_statistics() {
+    if (stats_.empty()) return;
+    timer_("statistics", [&] { stats_.sample(p_, time_, gas_ ? &gas_->solver() : nullptr); });
+  }
+
   void rebuild() {
     timer_("neighbor", [&] {
       bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
@@ -345,6 +357,7 @@ class SoftSphereStepper final : public Simulation {
   std::unique_ptr<GasCoupling<Space, D>> gas_;  // a coupled scene's gas and coupling stage, else null
   double dg_floor_ = 0.0;                       // round-off floor of the iteration's velocity change
   long step_ = 0, substeps_ = 0, rebuilds_ = 0, iterations_ = 0;
+  ParticleStatistics<Space, D> stats_;  // the scene's [[statistics]] (none: nothing sampled)
   StageTimer timer_;
 };
 

@@ -187,7 +187,7 @@ TEST_CASE("a run stopped by SIGINT and resumed writes the bits of the uninterrup
           "[resume]") {
   const Case c{"homogeneous bed, soft spheres", "cases/homogeneous_bed.toml",
                "--set scene.duration=0.03 --set time.output_interval=0.01 --set particles.model=\"soft-sphere\"" +
-                   std::string(kEverySet),
+                   std::string(kEverySet) + " --set 'statistics=[{name=\"bed\"}]'",
                "homogeneous_bed", "--threads 2"};
   const auto rb = rebuild_steps(c, 250);
   REQUIRE(rb.size() >= 1);
@@ -209,7 +209,8 @@ TEST_CASE("a run stopped by SIGINT and resumed writes the bits of the uninterrup
 
 TEST_CASE("resume is exact for the parallel hard-sphere processor with balanced slabs (2 threads)", "[resume]") {
   const Case c{"pour, parallel processor", pour("hs_par", 2, "hard-sphere"),
-               "--set hard_sphere.processor=\"parallel\" --set hard_sphere.regions=2" + std::string(kEverySet),
+               "--set hard_sphere.processor=\"parallel\" --set hard_sphere.regions=2" + std::string(kEverySet) +
+                   " --set 'statistics=[{name=\"all\",cells=[3,5],start=0.004}]'",
                "hs_par", "--threads 2"};
   check_resume(c, {1, 101, 217});
 }

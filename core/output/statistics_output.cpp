@@ -1,0 +1,120 @@
+// The [[statistics]] of a run in its output file (core/output/output_file.hpp,
+// docs/output.md): the averages over the samples from the running sums of
+// kernels/statistics/eulerian.hpp.
+#include <cmath>
+#include <string>
+
+#include "core/output/hdf5_helpers.hpp"
+#include "core/output/output_file.hpp"
+
+namespace dpm {
+
+using namespace h5;
+
+namespace {
+
+// writes a whole dataset created by create_statistics
+void write_whole(hid_t g, const char* name, hid_t type, const void* data) {
+  hid_t d = checked(H5Dopen2(g, name, H5P_DEFAULT), name);
+  check(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), name);
+  H5Dclose(d);
+}
+
+}  // namespace
+
+// Every dataset of the statistics, allocated with the file (NaN until the
+// run writes them), so that writing them changes no structure of the file
+// (docs/output.md, "Reading a running simulation, and kill -9").
+void OutputFile::create_statistics(const Scene& s) {
+  if (s.statistics.empty()) return;
+  hid_t top = checked(H5Gcreate2(file_, "statistics", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "statistics");
+  const double nan = std::nan("");
+  const long zero = 0;
+  for (const StatisticsSpec& sp : s.statistics) {
+    const hsize_t NX = sp.nx, NY = sp.ny, S = s.species_count();
+    hid_t g = checked(H5Gcreate2(top, sp.name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), sp.name.c_str());
+    attr_string(g, "kind", "eulerian");
+    attr_doubles(g, "start", {sp.start});
+    attr_doubles(g, "interval", {sp.interval});
+    attr_doubles(g, "region", {sp.x0, sp.x1, sp.y0, sp.y1});
+    H5Dclose(make_dataset(g, "samples", H5T_NATIVE_LONG, {1}, &zero));
+    H5Dclose(make_dataset(g, "sample_times", H5T_NATIVE_DOUBLE, {2}, &nan));
+    for (const char* f : {"solids_fraction", "occupancy", "granular_temperature", "particle_samples"})
+      H5Dclose(make_dataset(g, f, H5T_NATIVE_DOUBLE, {NY, NX}, &nan));
+    for (const char* f : {"velocity", "mass_flux"}) H5Dclose(make_dataset(g, f, H5T_NATIVE_DOUBLE, {NY, NX, 2}, &nan));
+    H5Dclose(make_dataset(g, "species_solids_fraction", H5T_NATIVE_DOUBLE, {S, NY, NX}, &nan));
+    H5Dclose(make_dataset(g, "species_mass_flux", H5T_NATIVE_DOUBLE, {S, NY, NX, 2}, &nan));
+    if (sp.gas_grid) {
+      H5Dclose(make_dataset(g, "void_fraction", H5T_NATIVE_DOUBLE, {NY, NX}, &nan));
+      H5Dclose(make_dataset(g, "gas_velocity", H5T_NATIVE_DOUBLE, {NY, NX, 2}, &nan));
+    }
+    H5Gclose(g);
+  }
+  H5Gclose(top);
+}
+
+void OutputFile::write_statistics(const std::vector<StatisticsResult>& stats) {
+  if (stats.empty()) return;
+  const double nan = std::nan("");
+  for (const StatisticsResult& r : stats) {
+    const StatisticsSpec& sp = r.spec;
+    const size_t NX = sp.nx, NY = sp.ny, S = r.species;
+    const size_t C = NX * NY;
+    const int Q = 7 + 3 * r.species, D = r.dimension;
+    const double dx = (sp.x1 - sp.x0) / sp.nx, dy = (sp.y1 - sp.y0) / sp.ny;
+    const double cell = D == 3 ? dx * dy * r.depth : dx * dy;  // the cell's area (2-D) or volume (3-D)
+    const double n = static_cast<double>(r.samples);
+    const std::string name = "statistics/" + sp.name;
+    hid_t g = checked(H5Gopen2(file_, name.c_str(), H5P_DEFAULT), name.c_str());
+    std::vector<double> frac(C), occ(C), temp(C), vel(2 * C), flux(2 * C), count(C);
+    std::vector<double> sfrac(S * C), sflux(S * C * 2);
+    for (size_t c = 0; c < C; ++c) {
+      const double* q = &r.sums[c * Q];
+      count[c] = q[0];
+      frac[c] = q[1] / (n * cell);
+      occ[c] = q[0] / (n * static_cast<double>(r.particles));
+      const double m = q[2];
+      const double ux = m > 0 ? q[3] / m : nan, uy = m > 0 ? q[4] / m : nan, uz = m > 0 ? q[5] / m : nan;
+      vel[2 * c] = ux;
+      vel[2 * c + 1] = uy;
+      temp[c] = m > 0 ? (q[6] / m - ux * ux - uy * uy - (D == 3 ? uz * uz : 0.0)) / D : nan;
+      flux[2 * c] = q[3] / (n * cell);
+      flux[2 * c + 1] = q[4] / (n * cell);
+      for (size_t s = 0; s < S; ++s) {
+        sfrac[s * C + c] = q[7 + 3 * s] / (n * cell);
+        sflux[(s * C + c) * 2] = q[7 + 3 * s + 1] / (n * cell);
+        sflux[(s * C + c) * 2 + 1] = q[7 + 3 * s + 2] / (n * cell);
+      }
+    }
+    const double times[2] = {r.samples > 0 ? r.first : nan, r.samples > 0 ? r.last : nan};
+    write_whole(g, "sample_times", H5T_NATIVE_DOUBLE, times);
+    write_whole(g, "solids_fraction", H5T_NATIVE_DOUBLE, frac.data());
+    write_whole(g, "occupancy", H5T_NATIVE_DOUBLE, occ.data());
+    write_whole(g, "velocity", H5T_NATIVE_DOUBLE, vel.data());
+    write_whole(g, "granular_temperature", H5T_NATIVE_DOUBLE, temp.data());
+    write_whole(g, "mass_flux", H5T_NATIVE_DOUBLE, flux.data());
+    write_whole(g, "species_solids_fraction", H5T_NATIVE_DOUBLE, sfrac.data());
+    write_whole(g, "species_mass_flux", H5T_NATIVE_DOUBLE, sflux.data());
+    write_whole(g, "particle_samples", H5T_NATIVE_DOUBLE, count.data());
+    if (!r.gas_eps.empty()) {
+      std::vector<double> eps(C), gv(2 * C);
+      for (size_t c = 0; c < C; ++c) {
+        eps[c] = r.gas_eps[c] / n;
+        gv[2 * c] = r.gas_u[c] / n;
+        gv[2 * c + 1] = r.gas_v[c] / n;
+      }
+      write_whole(g, "void_fraction", H5T_NATIVE_DOUBLE, eps.data());
+      write_whole(g, "gas_velocity", H5T_NATIVE_DOUBLE, gv.data());
+    }
+    H5Gclose(g);
+  }
+  // the data before the counts: a counted average is complete
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+  for (const StatisticsResult& r : stats) {
+    const std::string name = "statistics/" + r.spec.name + "/samples";
+    write_scalar_long(file_, name.c_str(), r.samples);
+  }
+  check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
+}
+
+}  // namespace dpm

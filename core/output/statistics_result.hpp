@@ -1,0 +1,22 @@
+#pragma once
+// The running sums of one [[statistics]] entry (core/scene/statistics_spec.hpp)
+// as the output file takes them (core/output/output_file.hpp,
+// write_statistics): host arrays, no Kokkos.
+#include <vector>
+
+#include "core/scene/statistics_spec.hpp"
+
+namespace dpm {
+
+struct StatisticsResult {
+  StatisticsSpec spec;
+  int dimension = 2, species = 1;
+  long particles = 0;                         // in the scene
+  double depth = 0.0;                         // 3-D: the domain's depth (the cells' volume dx dy depth)
+  long samples = 0;                           // samples taken
+  double first = 0.0, last = 0.0;             // their times, s
+  std::vector<double> sums;                   // [cell][q], kernels/statistics/eulerian.hpp
+  std::vector<double> gas_eps, gas_u, gas_v;  // on the gas grid: sums over the samples per cell, else empty
+};
+
+}  // namespace dpm

@@ -1,0 +1,24 @@
+#pragma once
+// The validated [[statistics]] of a scene (docs/scenes.md): time averages
+// taken during the run on a grid of cells over a region of the domain.
+// Host-only, no Kokkos.
+#include <string>
+
+namespace dpm {
+
+// kind = "eulerian": per cell of an nx x ny grid over the region
+// [x0, x1] x [y0, y1] (averaged over the depth in 3-D), the particles' solids
+// fraction, mass-weighted velocity, granular temperature and mass flux, per
+// species too, their occupancy, and on the gas grid the gas' void fraction
+// and velocity. An axial profile is a grid of 1 x ny cells, a radial one at
+// height h a grid of nx x 1 cells over a band around h.
+struct StatisticsSpec {
+  std::string name;                               // the group /statistics/<name> of the output file
+  double start = 0.0;                             // s: the first sample (the thesis discards the first 2 s)
+  double interval = 0.0;                          // s between samples (scene default: time.dt, every step)
+  double x0 = 0.0, x1 = 0.0, y0 = 0.0, y1 = 0.0;  // the region, m
+  int nx = 1, ny = 1;                             // its cells
+  bool gas_grid = false;                          // the grid is the gas grid: the gas fields are averaged too
+};
+
+}  // namespace dpm

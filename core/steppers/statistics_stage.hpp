@@ -1,0 +1,137 @@
+#pragma once
+// The in-run statistics of a particle stepper (the scene's [[statistics]],
+// docs/scenes.md; written by core/output/output_file.hpp): a sample at
+// t = start + k interval, at the end of the step that reaches it (t = 0 is
+// the state before the first step), of every entry's sums
+// (kernels/statistics/eulerian.hpp) and, on the gas grid, of the gas' void
+// fraction and cell-centred velocity. A scene without [[statistics]] holds
+// no entry and costs one empty check per step.
+#include <Kokkos_Core.hpp>
+#include <string>
+#include <vector>
+
+#include "core/gas/gas_solver.hpp"
+#include "core/output/statistics_result.hpp"
+#include "core/scene/scene.hpp"
+#include "core/steppers/view_state.hpp"
+#include "kernels/statistics/eulerian.hpp"
+
+namespace dpm {
+
+template <class Space, int D>
+class ParticleStatistics {
+  using mem = typename Space::memory_space;
+  using Sums = Kokkos::View<double**, Kokkos::LayoutRight, mem>;
+
+ public:
+  ParticleStatistics(const Scene& s, long particles) : eps_(1e-9 * s.time.dt) {
+    for (const StatisticsSpec& sp : s.statistics) {
+      Entry e;
+      e.r.spec = sp;
+      e.r.dimension = D;
+      e.r.species = s.species_count();
+      e.r.particles = particles;
+      e.r.depth = D == 3 ? s.domain.depth : 0.0;
+      e.grid.x0 = sp.x0;
+      e.grid.x1 = sp.x1;
+      e.grid.y0 = sp.y0;
+      e.grid.y1 = sp.y1;
+      e.grid.nx = sp.nx;
+      e.grid.ny = sp.ny;
+      e.grid.inv_dx = sp.nx / (sp.x1 - sp.x0);
+      e.grid.inv_dy = sp.ny / (sp.y1 - sp.y0);
+      e.sums = Sums("dpm::statistics::sums", static_cast<size_t>(sp.nx) * sp.ny, eulerian_quantities(e.r.species));
+      if (sp.gas_grid) {
+        const size_t c = static_cast<size_t>(sp.nx) * sp.ny;
+        e.r.gas_eps.assign(c, 0.0);
+        e.r.gas_u.assign(c, 0.0);
+        e.r.gas_v.assign(c, 0.0);
+      }
+      entries_.push_back(std::move(e));
+    }
+  }
+
+  bool empty() const { return entries_.empty(); }
+
+  // The samples due at time t (the end of a step, or t = 0).
+  template <class Layout>
+  void sample(const ParticleViews<Space, D, Layout>& p, double t, const GasSolver* gas) {
+    for (Entry& e : entries_) {
+      const StatisticsSpec& sp = e.r.spec;
+      if (t < sp.start + e.next * sp.interval - eps_) continue;
+      eulerian_sample<Space, D>(p, e.grid, e.r.species, e.cl, e.sums);
+      if (gas && sp.gas_grid)
+        for (int j = 0; j < sp.ny; ++j)
+          for (int i = 0; i < sp.nx; ++i) {
+            const size_t c = static_cast<size_t>(j) * sp.nx + i;
+            e.r.gas_eps[c] += gas->void_fraction_at(i + 1, j + 1);
+            e.r.gas_u[c] += gas->u_centre(i + 1, j + 1);
+            e.r.gas_v[c] += gas->v_centre(i + 1, j + 1);
+          }
+      if (e.r.samples == 0) e.r.first = t;
+      e.r.last = t;
+      ++e.r.samples;
+      while (sp.start + e.next * sp.interval <= t + eps_) ++e.next;
+    }
+  }
+
+  std::vector<StatisticsResult> results() const {
+    std::vector<StatisticsResult> out;
+    for (const Entry& e : entries_) {
+      StatisticsResult r = e.r;
+      auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.sums);
+      r.sums.assign(h.data(), h.data() + h.size());
+      out.push_back(std::move(r));
+    }
+    return out;
+  }
+
+  // The running sums and counters, for a checkpoint (docs/output.md).
+  void save(StateWriter& w) const {
+    for (const Entry& e : entries_) {
+      const std::string g = "statistics/" + e.r.spec.name + "/";
+      save_view(w, g + "sums", e.sums);
+      w.put(g + "gas_eps", e.r.gas_eps);
+      w.put(g + "gas_u", e.r.gas_u);
+      w.put(g + "gas_v", e.r.gas_v);
+      w.put(g + "samples", e.r.samples);
+      w.put(g + "next", e.next);
+      w.put(g + "first", e.r.first);
+      w.put(g + "last", e.r.last);
+    }
+  }
+  void restore(const StateReader& r) {
+    for (Entry& e : entries_) {
+      const std::string g = "statistics/" + e.r.spec.name + "/";
+      const auto cells = e.sums.extent(0), q = e.sums.extent(1);
+      load_view(r, g + "sums", e.sums);
+      if (e.sums.extent(0) != cells || e.sums.extent(1) != q)
+        throw std::runtime_error("the checkpoint " + r.path() + " holds statistics '" + e.r.spec.name +
+                                 "' on another grid");
+      const size_t gas = e.r.gas_eps.size();
+      r.get(g + "gas_eps", e.r.gas_eps);
+      r.get(g + "gas_u", e.r.gas_u);
+      r.get(g + "gas_v", e.r.gas_v);
+      if (e.r.gas_eps.size() != gas || e.r.gas_u.size() != gas || e.r.gas_v.size() != gas)
+        throw std::runtime_error("the checkpoint " + r.path() + " holds statistics '" + e.r.spec.name +
+                                 "' of another gas grid");
+      r.get(g + "samples", e.r.samples);
+      r.get(g + "next", e.next);
+      r.get(g + "first", e.r.first);
+      r.get(g + "last", e.r.last);
+    }
+  }
+
+ private:
+  struct Entry {
+    StatisticsResult r;  // its spec and counters (the sums live in `sums` until results())
+    StatisticsGrid grid;
+    Sums sums;
+    CellList<Space> cl;
+    long next = 0;  // the next sample is at start + next interval
+  };
+  double eps_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace dpm

@@ -1,0 +1,185 @@
+// The in-run [[statistics]] (docs/scenes.md, docs/output.md) against a
+// brute-force post-processing of the same run's snapshots: with the samples
+// at the snapshot times, every average of /statistics/<name> equals the one
+// computed here from the snapshots; the same bits on 1 and 2 threads, with
+// either model, and after a resume; a scene without statistics runs no
+// statistics stage; invalid entries are refused with exit code 2.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "tests/support/h5read.hpp"
+#include "tests/support/helpers.hpp"
+
+using namespace dpm::test;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A 2-D pour of two species with a statistics grid of 4 x 6 cells over the
+// lower part of the box, sampled at the snapshot times.
+std::string pour(const std::string& name, const std::string& model, const std::string& stats) {
+  return "[scene]\nname = \"" + name +
+         "\"\ndimension = 2\nduration = 0.03\nseed = 5\n[domain]\nwidth = 0.04\nheight = 0.06\n"
+         "[time]\ndt = 1.0e-4\noutput_interval = 0.005\n[particles]\nmodel = \"" +
+         model +
+         "\"\n[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 2.0e-3\n"
+         "size_distribution = { kind = \"lognormal\", geometric_std = 0.2e-3 }\ncount = 150\n"
+         "placement = { kind = \"random\", region = [0.0, 0.04, 0.0, 0.06] }\ninitial_velocity = [0.3, -0.2]\n"
+         "[[particles.species]]\nname = \"steel\"\ndensity = 7800.0\ndiameter = 3.0e-3\ncount = 20\n"
+         "placement = { kind = \"random\", region = [0.0, 0.04, 0.0, 0.06] }\n"
+         "[collisions]\nrestitution = 0.9\nfriction = 0.3\n[soft_sphere]\nnormal_stiffness = 2000.0\n" +
+         stats;
+}
+
+const char* kStats =
+    "[[statistics]]\nname = \"low\"\nregion = [0.0, 0.04, 0.0, 0.045]\ncells = [4, 6]\ninterval = 0.005\n";
+
+bool close(double a, double b) {
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+  return std::fabs(a - b) <= 1e-10 * std::max({std::fabs(a), std::fabs(b), 1e-30});
+}
+
+// The averages of the statistic "low" from the snapshots, as docs/output.md
+// defines them; the particle masses from /species/density and the radii
+// (the run's own masses are not in the file: a relative tolerance of 1e-10
+// covers their rounding).
+void check_against_snapshots(const std::string& h5) {
+  const long snaps = read_count(h5, "snapshots/count");
+  REQUIRE(snaps == 7);
+  const auto pos = read_doubles(h5, "particles/position"), vel = read_doubles(h5, "particles/velocity");
+  const auto rad = read_doubles(h5, "particles/radius"), spc = read_doubles(h5, "particles/species");
+  const auto dens = read_doubles(h5, "species/density");
+  const long N = static_cast<long>(rad.size() / read_doubles(h5, "snapshots/time").size());
+  const int nx = 4, ny = 6, S = 2;
+  const double x0 = 0.0, x1 = 0.04, y0 = 0.0, y1 = 0.045, dx = (x1 - x0) / nx, dy = (y1 - y0) / ny;
+  std::vector<double> count(nx * ny, 0.0), area(nx * ny, 0.0), mass(nx * ny, 0.0), mx(nx * ny, 0.0), my(nx * ny, 0.0),
+      e2(nx * ny, 0.0), sarea(S * nx * ny, 0.0), smx(S * nx * ny, 0.0);
+  for (long k = 0; k < snaps; ++k)
+    for (long i = 0; i < N; ++i) {
+      const long a = k * N + i;
+      const double x = pos[2 * a], y = pos[2 * a + 1];
+      if (!(x >= x0 && x < x1 && y >= y0 && y < y1)) continue;
+      const int ci = std::min(nx - 1, static_cast<int>((x - x0) * (nx / (x1 - x0))));
+      const int cj = std::min(ny - 1, static_cast<int>((y - y0) * (ny / (y1 - y0))));
+      const int c = cj * nx + ci, s = static_cast<int>(spc[a]);
+      const double r = rad[a], m = dens[s] * 4.0 / 3.0 * kPi * r * r * r, vx = vel[2 * a], vy = vel[2 * a + 1];
+      count[c] += 1.0;
+      area[c] += kPi * r * r;
+      mass[c] += m;
+      mx[c] += m * vx;
+      my[c] += m * vy;
+      e2[c] += m * (vx * vx + vy * vy);
+      sarea[s * nx * ny + c] += kPi * r * r;
+      smx[s * nx * ny + c] += m * vx;
+    }
+  const std::string g = "statistics/low/";
+  REQUIRE(read_count(h5, g + "samples") == snaps);
+  const auto frac = read_doubles(h5, g + "solids_fraction"), occ = read_doubles(h5, g + "occupancy");
+  const auto v = read_doubles(h5, g + "velocity"), th = read_doubles(h5, g + "granular_temperature");
+  const auto flux = read_doubles(h5, g + "mass_flux"), sfrac = read_doubles(h5, g + "species_solids_fraction");
+  const auto sflux = read_doubles(h5, g + "species_mass_flux"), ps = read_doubles(h5, g + "particle_samples");
+  const double n = static_cast<double>(snaps), cell = dx * dy;
+  long visited = 0, bad = 0;
+  for (int c = 0; c < nx * ny; ++c) {
+    const double ux = mass[c] > 0 ? mx[c] / mass[c] : NAN, uy = mass[c] > 0 ? my[c] / mass[c] : NAN;
+    const double theta = mass[c] > 0 ? (e2[c] / mass[c] - ux * ux - uy * uy) / 2.0 : NAN;
+    visited += count[c] > 0 ? 1 : 0;
+    bad += !(ps[c] == count[c]);
+    bad += !close(frac[c], area[c] / (n * cell));
+    bad += !close(occ[c], count[c] / (n * N));
+    bad += !close(v[2 * c], ux) + !close(v[2 * c + 1], uy);
+    bad += !close(th[c], theta);
+    bad += !close(flux[2 * c], mx[c] / (n * cell)) + !close(flux[2 * c + 1], my[c] / (n * cell));
+    for (int s = 0; s < S; ++s) {
+      bad += !close(sfrac[s * nx * ny + c], sarea[s * nx * ny + c] / (n * cell));
+      bad += !close(sflux[2 * (s * nx * ny + c)], smx[s * nx * ny + c] / (n * cell));
+    }
+  }
+  CHECK(visited > 12);  // the particles fill most of the region
+  CHECK(bad == 0);
+}
+
+}  // namespace
+
+TEST_CASE("in-run Eulerian statistics equal the averages of the run's snapshots (both models)", "[statistics]") {
+  for (const std::string model : {"soft-sphere", "hard-sphere"}) {
+    ScratchDir dir("stats");
+    const std::string scene = dir.write("s.toml", pour("st", model, kStats));
+    auto r1 = run_dpm("run " + scene + " --threads 1 --out " + dir.file("t1"));
+    INFO(model << "\n" << r1.output);
+    REQUIRE(r1.exit_code == 0);
+    CHECK(r1.output.find("statistics ") != std::string::npos);  // its stage in the summary
+    check_against_snapshots(dir.file("t1") + "/st.h5");
+    // 2 threads: the same bits
+    auto r2 = run_dpm("run " + scene + " -q --threads 2 --out " + dir.file("t2"));
+    REQUIRE(r2.exit_code == 0);
+    for (const char* d : {"solids_fraction", "velocity", "granular_temperature", "mass_flux", "occupancy",
+                          "species_solids_fraction", "species_mass_flux"}) {
+      const auto a = read_doubles(dir.file("t1") + "/st.h5", std::string("statistics/low/") + d);
+      const auto b = read_doubles(dir.file("t2") + "/st.h5", std::string("statistics/low/") + d);
+      REQUIRE(a.size() == b.size());
+      long diff = 0;
+      for (size_t k = 0; k < a.size(); ++k) diff += !(a[k] == b[k]) && !(std::isnan(a[k]) && std::isnan(b[k]));
+      INFO(d);
+      CHECK(diff == 0);
+    }
+  }
+}
+
+TEST_CASE("statistics on the gas grid average the gas fields of the snapshot times exactly", "[statistics]") {
+  ScratchDir dir("stats_gas");
+  const std::string sets =
+      " --set scene.duration=0.02 --set time.output_interval=0.005 --set particles.model=\"soft-sphere\""
+      " --set 'statistics=[{name=\"bed\",interval=0.005}]'";
+  auto r = run_dpm("run " + source_file("cases/homogeneous_bed.toml") + sets + " -q --out " + dir.file("o"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string h5 = dir.file("o") + "/homogeneous_bed.h5";
+  const long snaps = read_count(h5, "snapshots/count");
+  REQUIRE(read_count(h5, "statistics/bed/samples") == snaps);
+  const auto eps = read_doubles(h5, "gas/void_fraction"), cv = read_doubles(h5, "gas/cell_velocity");
+  const auto avg = read_doubles(h5, "statistics/bed/void_fraction"),
+             gv = read_doubles(h5, "statistics/bed/gas_velocity");
+  const size_t C = avg.size();
+  REQUIRE(C == 15 * 25);
+  long bad = 0;
+  for (size_t c = 0; c < C; ++c) {
+    double se = 0.0, su = 0.0, sv = 0.0;
+    for (long k = 0; k < snaps; ++k) {
+      se += eps[k * C + c];
+      su += cv[2 * (k * C + c)];
+      sv += cv[2 * (k * C + c) + 1];
+    }
+    bad += !(avg[c] == se / snaps) + !(gv[2 * c] == su / snaps) + !(gv[2 * c + 1] == sv / snaps);
+  }
+  CHECK(bad == 0);
+}
+
+TEST_CASE("a scene without statistics runs no statistics stage; invalid entries give exit code 2", "[statistics]") {
+  ScratchDir dir("stats_bad");
+  auto plain = run_dpm("run " + dir.write("p.toml", pour("plain", "soft-sphere", "")) + " --out " + dir.file("p"));
+  REQUIRE(plain.exit_code == 0);
+  CHECK(plain.output.find("statistics ") == std::string::npos);
+  struct Bad {
+    std::string stats, needle;
+  };
+  const std::vector<Bad> bad = {
+      {"[[statistics]]\nname = \"a\"\n", "cells"},  // a dry scene has no gas grid to default to
+      {"[[statistics]]\nname = \"a\"\ncells = [4, 4]\ninterval = 1e-5\n", "interval"},
+      {"[[statistics]]\nname = \"a\"\ncells = [4, 4]\nregion = [0.0, 0.05, 0.0, 0.01]\n", "region"},
+      {"[[statistics]]\nname = \"a b\"\ncells = [4, 4]\n", "name"},
+      {"[[statistics]]\nname = \"a\"\ncells = [4, 4]\n[[statistics]]\nname = \"a\"\ncells = [2, 2]\n", "duplicate"},
+      {"[[statistics]]\nkind = \"lagrangian\"\ncells = [4, 4]\n", "kind"},
+      {"[[statistics]]\ncells = [0, 4]\n", "cells"},
+  };
+  for (const Bad& b : bad) {
+    auto r = run_dpm("check " + dir.write("b.toml", pour("bad", "soft-sphere", b.stats)));
+    INFO(b.stats << "\n" << r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find(b.needle) != std::string::npos);
+  }
+}
