@@ -378,3 +378,39 @@ TEST_CASE("a coupled scene gives the same bits on 1, 2 and 3 threads, the Serial
     }
   }
 }
+
+TEST_CASE("SIGINT from outside, in the middle of a hard-sphere step's events, stops at the step's end; resume is exact",
+          "[resume]") {
+  // the homogeneous bed with hard spheres: about 20 collisions per step
+  // and most of a step's time in its events, where the signal lands
+  ScratchDir dir("sigint");
+  const std::string args = "run " + source_file("cases/homogeneous_bed.toml") +
+                           " -q --threads 1 --set scene.duration=0.3 --set time.output_interval=0.05 "
+                           "--set particles.model=\"hard-sphere\"" +
+                           std::string(kEverySet);
+  auto full = run_dpm(args + " --out " + dir.file("full"));
+  REQUIRE(full.exit_code == 0);
+  const std::string out = dir.file("stopped");
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    const std::string cmd = "exec " + std::string(DPM_BINARY) + " " + args + " --out " + out + " >/dev/null 2>&1";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::mt19937 rng(static_cast<unsigned>(std::chrono::steady_clock::now().time_since_epoch().count()));
+  const std::string h5 = out + "/homogeneous_bed.h5";
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(h5) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(60))
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(100, 600)(rng)));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 130);
+  auto r = run_dpm("run -q --threads 2 --resume " + out);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  require_same_file(dir.file("full") + "/homogeneous_bed.h5", h5);
+}
