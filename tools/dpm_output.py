@@ -1,7 +1,8 @@
 """Reading dpm output for the plot tools: user-facing errors, attribute
 decoding, opening and checking an output file, choosing a snapshot by
-time. Imported by tools/plot_snapshot.py and tools/plot_fields.py (the
-scripts' own directory is on the import path)."""
+time, reading a pressure probe's series and the RMS of its fluctuation.
+Imported by the scripts in tools/ (their own directory is on the import
+path)."""
 import os
 import sys
 
@@ -67,6 +68,52 @@ def pick_snapshot(times, want, path):
         raise ToolError(f"{path}: time {t:g} s is outside the run: its {len(times)} snapshot(s) cover "
                         f"t = {lo:g} s to {hi:g} s")
     return int(np.argmin(np.abs(times - t)))
+
+
+def series_rows(f, path):
+    """The number of valid time-series rows (`/series/count`, bounded by the
+    datasets' capacity; docs/output.md, "Fixed capacity and the two
+    counts"); ToolError when there is none."""
+    nt = int(np.asarray(f["series/count"]).reshape(-1)[0])
+    nt = min(nt, f["series/time"].shape[0])
+    if nt <= 0:
+        raise ToolError(f"{path}: holds no time-series row yet (series/count = 0)")
+    return nt
+
+
+def read_pressure_probe(f, path, probe):
+    """(name, t, p) of the pressure probe `probe` (series column p_NAME,
+    docs/output.md "Probe columns") over the valid rows; `probe` None picks
+    the run's only pressure probe. f must hold series/count and series/time."""
+    probes = sorted(k[2:] for k in f["series"].keys() if k.startswith("p_"))
+    if probe is None:
+        if len(probes) != 1:
+            raise ToolError(f"{path}: " + (f"holds {len(probes)} pressure probes ({', '.join(probes)}): "
+                                           "choose one with --probe" if probes else
+                                           "holds no pressure probe (series column p_<name>): the scene "
+                                           "has no [[probes]] kind = \"pressure\""))
+        probe = probes[0]
+    column = "series/p_" + probe
+    if column not in f:
+        raise ToolError(f"{path}: no series column p_{probe}; "
+                        + (f"its pressure probes are: {', '.join(probes)}" if probes
+                           else "the run has no pressure probe ([[probes]] kind = \"pressure\")"))
+    nt = series_rows(f, path)
+    t = np.asarray(f["series/time"][:nt], dtype=float)
+    p = np.asarray(f[column][:nt], dtype=float)
+    return probe, t, p
+
+
+def pressure_fluctuation(t, p, skip):
+    """(mean, RMS of p - mean, mask of the rows) over the rows with
+    t >= skip: RMS = sqrt(mean((p - mean p)^2)), the RMS of the pressure
+    fluctuation of thesis ch. 4 §3 (Figs 4.3-4.5), which leaves out the
+    first ~2 s of start-up. ValueError when no row is left."""
+    keep = t >= skip - 1e-12
+    if not np.any(keep):
+        raise ValueError
+    mean = float(np.mean(p[keep]))
+    return mean, float(np.sqrt(np.mean((p[keep] - mean) ** 2))), keep
 
 
 def run_tool(main, prog):

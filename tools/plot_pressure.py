@@ -30,19 +30,11 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from dpm_output import ToolError, decode, open_dpm, run_tool  # noqa: E402
+from dpm_output import (ToolError, decode, open_dpm, pressure_fluctuation, read_pressure_probe,  # noqa: E402
+                        run_tool)
 
 PROG = "plot_pressure.py"
 REQUIRED = ("series/count", "series/time")
-
-
-def pressure_fluctuation(t, p, skip):
-    """(mean, RMS of p - mean) over the rows with t >= skip."""
-    keep = t >= skip - 1e-12
-    if not np.any(keep):
-        raise ValueError
-    mean = float(np.mean(p[keep]))
-    return mean, float(np.sqrt(np.mean((p[keep] - mean) ** 2))), keep
 
 
 def main(argv=None):
@@ -62,25 +54,7 @@ def main(argv=None):
         ap.error("--skip must be a time of 0 s or more")
 
     with open_dpm(args.file, REQUIRED) as f:
-        probes = sorted(k[2:] for k in f["series"].keys() if k.startswith("p_"))
-        if args.probe is None:
-            if len(probes) != 1:
-                raise ToolError(f"{args.file}: " + (f"holds {len(probes)} pressure probes ({', '.join(probes)}): "
-                                                    "choose one with --probe" if probes else
-                                                    "holds no pressure probe (series column p_<name>): the scene "
-                                                    "has no [[probes]] kind = \"pressure\""))
-            args.probe = probes[0]
-        column = "series/p_" + args.probe
-        if column not in f:
-            raise ToolError(f"{args.file}: no series column p_{args.probe}; "
-                            + (f"its pressure probes are: {', '.join(probes)}" if probes
-                               else "the run has no pressure probe ([[probes]] kind = \"pressure\")"))
-        nt = int(np.asarray(f["series/count"]).reshape(-1)[0])
-        nt = min(nt, f["series/time"].shape[0])
-        if nt <= 0:
-            raise ToolError(f"{args.file}: holds no time-series row yet (series/count = 0)")
-        t = np.asarray(f["series/time"][:nt], dtype=float)
-        p = np.asarray(f[column][:nt], dtype=float)
+        args.probe, t, p = read_pressure_probe(f, args.file, args.probe)
         scene = decode(f.attrs["scene_name"]) if "scene_name" in f.attrs else os.path.basename(args.file)
     try:
         mean, rms, keep = pressure_fluctuation(t, p, args.skip)
