@@ -3,6 +3,8 @@
 // bad input gives exit code 2 with a message. tools/plot_bubbles.py and
 // tools/plot_pressure.py on short coupled runs of both particle models: the
 // PNGs, the values they print against the stored series, the errors.
+// tools/pressure_signal.py on made-up series of known RMS, frequency and
+// dissipation rate (tests/tools/write_signal.py) and on a short coupled run.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -376,4 +378,217 @@ TEST_CASE("plot_bubbles.py refuses runs without gas fields and files that are no
   r = run_command(tool("plot_bubbles.py") + " -o " + quoted(png));
   CHECK(r.exit_code == 2);
   CHECK_FALSE(std::filesystem::exists(png));
+}
+
+// ---- tools/pressure_signal.py: RMS, dominant frequency, dissipation rate ----
+
+namespace {
+
+// A dpm-like file of made-up series with known properties
+// (tests/tools/write_signal.py documents the options).
+std::string signal_file(const ScratchDir& dir, const std::string& name, const std::string& options) {
+  const std::string h5 = dir.file(name + ".h5");
+  auto r = run_command(std::string(DPM_PYTHON) + " " + quoted(source_file("tests/tools/write_signal.py")) + " " +
+                       quoted(h5) + " " + options);
+  INFO("write_signal.py " << options << ": " << r.output);
+  REQUIRE(r.exit_code == 0);
+  return h5;
+}
+
+CommandResult pressure_signal(const std::string& h5, const std::string& options) {
+  return run_command(tool("pressure_signal.py") + " " + quoted(h5) + " " + options);
+}
+
+}  // namespace
+
+TEST_CASE("pressure_signal.py finds the RMS, frequency and dissipation rate of known signals", "[tools][signal]") {
+  ScratchDir dir("signal");
+
+  SECTION("a sine of known amplitude and frequency about a mean, a linear dissipation") {
+    // 10 s at 1 ms: 10001 rows; the default segment is a quarter of them,
+    // 2500 rows = 2.5 s, so the resolution is 0.4 Hz and 3.3 Hz (33 whole
+    // periods in the record) lies 0.1 Hz from the bin at 3.2 Hz
+    const std::string h5 = signal_file(dir, "sine",
+                                       "--duration 10 --interval 0.001 --mean 101325 --sine 120:3.3 "
+                                       "--rate 0.25 --normal-fraction 0.7");
+    const std::string png = dir.file("sine.png");
+    auto r = pressure_signal(h5, "-o " + quoted(png));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    check_png(png);
+    CHECK(number_after(r.output, "mean ") == Approx(101325.0).epsilon(1e-12));
+    // the samples span whole periods plus the first one's phase again: an
+    // RMS of A/sqrt(2) to 1/(2 x 10000) relative
+    CHECK(number_after(r.output, "RMS of the fluctuation ") == Approx(120.0 / std::sqrt(2.0)).epsilon(1e-4));
+    CHECK(r.output.find("7 Hann segments of 2500 rows (2.5 s)") != std::string::npos);
+    const double resolution = number_after(r.output, "frequency resolution ");
+    CHECK(resolution == Approx(0.4).epsilon(1e-9));
+    const double f = number_after(r.output, "dominant frequency ");
+    CHECK(std::abs(f - 3.3) <= resolution / 2 + 1e-9);
+    CHECK(f == Approx(3.2).epsilon(1e-9));
+    CHECK(number_after(r.output, "mean collisional dissipation rate ") == Approx(0.25).epsilon(1e-12));
+    CHECK(number_after(r.output, "(normal ") == Approx(0.175).epsilon(1e-12));
+    CHECK(number_after(r.output, "tangential ") == Approx(0.075).epsilon(1e-12));
+
+    // a longer segment: 4 s, a resolution of 0.25 Hz, 3.3 Hz nearest to 3.25 Hz
+    r = pressure_signal(h5, "--segment 4 --no-plot");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(number_after(r.output, "frequency resolution ") == Approx(0.25).epsilon(1e-9));
+    CHECK(number_after(r.output, "dominant frequency ") == Approx(3.25).epsilon(1e-9));
+    CHECK(r.output.find("wrote") == std::string::npos);
+
+    // --json: one JSON object with the same numbers
+    const std::string json = dir.file("sine.json");
+    r = run_command(tool("pressure_signal.py") + " " + quoted(h5) + " --json --no-plot > " + quoted(json));
+    REQUIRE(r.exit_code == 0);
+    std::ifstream in(json);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    INFO(text);
+    CHECK(text.front() == '{');
+    CHECK(text.find('\n') == text.size() - 1);
+    CHECK(text[text.size() - 2] == '}');
+    CHECK(number_after(text, "\"rms_pa\": ") == Approx(120.0 / std::sqrt(2.0)).epsilon(1e-4));
+    CHECK(number_after(text, "\"dominant_frequency_hz\": ") == Approx(3.2).epsilon(1e-9));
+    CHECK(number_after(text, "\"frequency_resolution_hz\": ") == Approx(0.4).epsilon(1e-9));
+    CHECK(number_after(text, "\"dissipation_rate_w\": ") == Approx(0.25).epsilon(1e-12));
+    CHECK(number_after(text, "\"dissipation_rate_tangential_w\": ") == Approx(0.075).epsilon(1e-12));
+    CHECK(text.find("\"spectrum_png\": null") != std::string::npos);
+    r = run_command(std::string(DPM_PYTHON) + " -m json.tool " + quoted(json));
+    INFO(r.output);
+    CHECK(r.exit_code == 0);
+  }
+
+  SECTION("of two sines the stronger one is the dominant frequency") {
+    for (const auto& [sines, expect] : {std::pair<std::string, double>{"--sine 100:3.3 --sine 60:7.7", 3.2},
+                                        std::pair<std::string, double>{"--sine 60:3.3 --sine 100:7.7", 7.6}}) {
+      const std::string h5 = signal_file(dir, "two", "--duration 10 --interval 0.001 " + sines);
+      auto r = pressure_signal(h5, "--no-plot");
+      INFO(sines << ": " << r.output);
+      REQUIRE(r.exit_code == 0);
+      CHECK(number_after(r.output, "dominant frequency ") == Approx(expect).epsilon(1e-9));
+      CHECK(number_after(r.output, "RMS of the fluctuation ") ==
+            Approx(std::sqrt((100.0 * 100.0 + 60.0 * 60.0) / 2.0)).epsilon(1e-4));
+      // a ledger without dissipation: 0 W
+      CHECK(number_after(r.output, "mean collisional dissipation rate ") == 0.0);
+    }
+  }
+
+  SECTION("--skip removes a start-up transient from every number") {
+    // for t < 2 s: +800 Pa and a 1 Hz swing of 1500 Pa, dissipation at 2 W;
+    // after it a 3.3 Hz sine of 100 Pa and 0.25 W
+    const std::string h5 = signal_file(dir, "startup",
+                                       "--duration 12 --interval 0.001 --mean 2.0e4 --sine 100:3.3 "
+                                       "--transient 2:800:1500:1 --rate 0.25 --rate-before 2");
+    auto r = pressure_signal(h5, "--skip 2 --no-plot");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("10001 rows with t >= 2 s (t = 2 s to 12 s)") != std::string::npos);
+    // the sine's whole periods average out; the extra sample at the end
+    // shifts the mean by at most A / 10001
+    CHECK(number_after(r.output, "mean ") == Approx(2.0e4).margin(100.0 / 10000));
+    CHECK(number_after(r.output, "RMS of the fluctuation ") == Approx(100.0 / std::sqrt(2.0)).epsilon(1e-4));
+    CHECK(number_after(r.output, "dominant frequency ") == Approx(3.2).epsilon(1e-9));
+    CHECK(number_after(r.output, "mean collisional dissipation rate ") == Approx(0.25).epsilon(1e-12));
+    CHECK(r.output.find("split not recorded") != std::string::npos);
+
+    // without the skip the start-up dominates: its 1 Hz, its swing, its dissipation
+    r = pressure_signal(h5, "--no-plot");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(number_after(r.output, "RMS of the fluctuation ") > 300.0);
+    CHECK(number_after(r.output, "dominant frequency ") == Approx(1.0).epsilon(1e-9));
+    CHECK(number_after(r.output, "mean collisional dissipation rate ") ==
+          Approx((2.0 * 2.0 + 0.25 * 10.0) / 12.0).epsilon(1e-9));
+  }
+
+  SECTION("the row at a run's last step is left out of the spectrum only") {
+    // 1 s of rows plus one 0.4 ms after the last; 30 Hz, resolution 4 Hz
+    const std::string h5 =
+        signal_file(dir, "last", "--duration 1 --interval 0.001 --sine 10:30 --rate 1 --final-row 0.0004");
+    auto r = pressure_signal(h5, "--no-plot");
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.output.find("1002 rows with t >= 0 s") != std::string::npos);
+    CHECK(r.output.find("Welch spectrum of 1001 rows (the last row, at the run's last step, left out)") !=
+          std::string::npos);
+    CHECK(number_after(r.output, "frequency resolution ") == Approx(4.0).epsilon(1e-9));
+    CHECK(number_after(r.output, "dominant frequency ") == Approx(32.0).epsilon(1e-9));
+    CHECK(number_after(r.output, "mean collisional dissipation rate ") == Approx(1.0).epsilon(1e-12));
+  }
+
+  SECTION("bad input: exit 2 with a message, no PNG") {
+    const std::string png = dir.file("bad.png");
+    const std::string h5 = signal_file(dir, "ok", "--duration 1 --interval 0.001 --sine 1:5");
+    const std::vector<std::pair<std::string, std::string>> cases = {
+        {quoted(h5) + " --probe nope", "no series column p_nope; its pressure probes are: mid"},
+        {quoted(h5) + " --skip 5", "--skip 5 s leaves no row: the run's series ends at t = 1 s"},
+        {quoted(h5) + " --skip 0.95", "too few rows for a spectrum: 51 rows with t >= 0.95 s"},
+        {quoted(signal_file(dir, "short", "--duration 0.05 --interval 0.001 --sine 1:5")),
+         "too few rows for a spectrum: 51 rows with t >= 0 s"},
+        {quoted(signal_file(dir, "uneven", "--duration 1 --interval 0.001 --sine 1:5 --jitter")),
+         "the series rows are not uniformly spaced"},
+        {quoted(h5) + " --segment 2", "--segment 2 s is longer than the analysed signal"},
+        {quoted(h5) + " --segment 0.01", "--segment 0.01 s holds 10 rows of 0.001 s: a segment needs at least 16"},
+        {quoted(h5) + " --segment 0", "--segment must be a time of more than 0 s"},
+        {quoted(dir.file("none.h5")), "no such file"},
+        {quoted(dir.write("text.h5", "not HDF5\n")), "not a dpm output file"},
+    };
+    for (const auto& [args, message] : cases) {
+      auto r = run_command(tool("pressure_signal.py") + " " + args + " -o " + quoted(png));
+      INFO(args << ": " << r.output);
+      CHECK(r.exit_code == 2);
+      CHECK(r.output.find(message) != std::string::npos);
+      CHECK(r.output.find("Traceback") == std::string::npos);
+    }
+    CHECK_FALSE(std::filesystem::exists(png));
+  }
+}
+
+TEST_CASE("pressure_signal.py on a short coupled run agrees with plot_pressure.py and the ledger", "[tools][signal]") {
+  ScratchDir dir("signalrun");
+  // a series row every step (1e-4 s): 201 rows in 0.02 s; hard spheres, so
+  // that the ledger splits the dissipation into normal and tangential parts
+  const std::string h5 =
+      run_scene(dir, "sig", coupled_tools_scene("sig", "hard-sphere"), "--set time.series_interval=1.0e-4");
+  const long nt = read_count(h5, "series/count");
+  const auto t = read_doubles(h5, "series/time");
+  const auto d = read_doubles(h5, "series/dissipated");
+  const auto dn = read_doubles(h5, "series/dissipated_normal");
+  REQUIRE(nt == 201);
+  for (const double skip : {0.0, 0.005}) {
+    std::ostringstream opt;
+    opt << " --skip " << skip;
+    const std::string png = dir.file("psd" + std::to_string(skip) + ".png");
+    auto r = pressure_signal(h5, opt.str() + " -o " + quoted(png));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    check_png(png);
+    auto p = run_command(tool("plot_pressure.py") + " " + quoted(h5) + opt.str() + " -o " + quoted(dir.file("p.png")));
+    INFO(p.output);
+    REQUIRE(p.exit_code == 0);
+    const double rms = number_after(r.output, "RMS of the fluctuation ");
+    CHECK(rms > 0.0);
+    CHECK(rms == Approx(number_after(p.output, "RMS of the fluctuation ")).epsilon(1e-9));
+    CHECK(number_after(r.output, "mean ") == Approx(number_after(p.output, "mean ")).epsilon(1e-9));
+    // the rows after the skip, the segments of a quarter of them, the resolution
+    long first = 0;
+    while (t[first] < skip - 1e-12) ++first;
+    const long rows = nt - first;
+    CHECK(r.output.find(std::to_string(rows) + " rows with t >= ") != std::string::npos);
+    const long nperseg = rows / 4;
+    CHECK(r.output.find("Hann segments of " + std::to_string(nperseg) + " rows") != std::string::npos);
+    CHECK(number_after(r.output, "frequency resolution ") == Approx(1.0 / (nperseg * 1.0e-4)).epsilon(1e-6));
+    const double f = number_after(r.output, "dominant frequency ");
+    CHECK(f > 0.0);
+    CHECK(f <= 0.5 / 1.0e-4 + 1e-6);
+    const double bins = f * nperseg * 1.0e-4;  // a bin of the spectrum: a multiple of the resolution
+    CHECK(std::abs(bins - std::round(bins)) < 1e-4);
+    // the dissipation rate from the ledger over the same rows
+    const double span = t[nt - 1] - t[first];
+    const double rate = (d[nt - 1] - d[first]) / span;
+    CHECK(rate > 0.0);
+    CHECK(number_after(r.output, "mean collisional dissipation rate ") == Approx(rate).epsilon(1e-9));
+    CHECK(number_after(r.output, "(normal ") == Approx((dn[nt - 1] - dn[first]) / span).epsilon(1e-9));
+  }
 }
