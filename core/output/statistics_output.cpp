@@ -1,6 +1,7 @@
 // The [[statistics]] of a run in its output file (core/output/output_file.hpp,
 // docs/output.md): the averages over the samples from the running sums of
 // kernels/statistics/eulerian.hpp.
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -33,12 +34,36 @@ void OutputFile::create_statistics(const Scene& s) {
   for (const StatisticsSpec& sp : s.statistics) {
     const hsize_t NX = sp.nx, NY = sp.ny, S = s.species_count();
     hid_t g = checked(H5Gcreate2(top, sp.name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), sp.name.c_str());
-    attr_string(g, "kind", "eulerian");
+    attr_string(g, "kind", name_of(sp.kind));
     attr_doubles(g, "start", {sp.start});
     attr_doubles(g, "interval", {sp.interval});
-    attr_doubles(g, "region", {sp.x0, sp.x1, sp.y0, sp.y1});
     H5Dclose(make_dataset(g, "samples", H5T_NATIVE_LONG, {1}, &zero));
     H5Dclose(make_dataset(g, "sample_times", H5T_NATIVE_DOUBLE, {2}, &nan));
+    if (sp.kind == StatisticsKind::Frame) {
+      attr_doubles(g, "region", {sp.x0, sp.x1, sp.y0, sp.y1});
+      attr_string(g, "species", s.particles.species[sp.species].name);
+      const hsize_t B = sp.bins;
+      std::vector<double> edges(B + 1);
+      for (hsize_t k = 0; k <= B; ++k) edges[k] = static_cast<double>(k) / B;
+      write_1d(g, "bin_edges", edges);
+      H5Dclose(make_dataset(g, "histogram", H5T_NATIVE_LONG, {B}, &zero));
+      H5Dclose(make_dataset(g, "empty_frames", H5T_NATIVE_LONG, {1}, &zero));
+      H5Dclose(make_dataset(g, "mean_fraction", H5T_NATIVE_DOUBLE, {1}, &nan));
+      H5Dclose(make_dataset(g, "fraction_std", H5T_NATIVE_DOUBLE, {1}, &nan));
+      H5Gclose(g);
+      continue;
+    }
+    if (sp.kind == StatisticsKind::Particle) {
+      const hsize_t N = static_cast<hsize_t>(s.particle_count()), D = s.dimension;
+      const int minus = -1;
+      H5Dclose(make_dataset(g, "id", H5T_NATIVE_INT, {N}, &minus));
+      H5Dclose(make_dataset(g, "mean_velocity", H5T_NATIVE_DOUBLE, {N, D}, &nan));
+      H5Dclose(make_dataset(g, "mean_speed", H5T_NATIVE_DOUBLE, {N}, &nan));
+      H5Dclose(make_dataset(g, "mean_position", H5T_NATIVE_DOUBLE, {N, D}, &nan));
+      H5Gclose(g);
+      continue;
+    }
+    attr_doubles(g, "region", {sp.x0, sp.x1, sp.y0, sp.y1});
     for (const char* f : {"solids_fraction", "occupancy", "granular_temperature", "particle_samples"})
       H5Dclose(make_dataset(g, f, H5T_NATIVE_DOUBLE, {NY, NX}, &nan));
     for (const char* f : {"velocity", "mass_flux"}) H5Dclose(make_dataset(g, f, H5T_NATIVE_DOUBLE, {NY, NX, 2}, &nan));
@@ -58,14 +83,46 @@ void OutputFile::write_statistics(const std::vector<StatisticsResult>& stats) {
   const double nan = std::nan("");
   for (const StatisticsResult& r : stats) {
     const StatisticsSpec& sp = r.spec;
+    const double n = static_cast<double>(r.samples);
+    const std::string name = "statistics/" + sp.name;
+    hid_t g = checked(H5Gopen2(file_, name.c_str(), H5P_DEFAULT), name.c_str());
+    const double times[2] = {r.samples > 0 ? r.first : nan, r.samples > 0 ? r.last : nan};
+    write_whole(g, "sample_times", H5T_NATIVE_DOUBLE, times);
+    if (sp.kind == StatisticsKind::Frame) {
+      const long framed = r.samples - r.empty_frames;
+      const double mean = framed > 0 ? r.fraction_sum / framed : nan;
+      const double var = framed > 0 ? std::max(0.0, r.fraction_squares / framed - mean * mean) : nan;
+      const double sd = std::sqrt(var);
+      write_whole(g, "histogram", H5T_NATIVE_LONG, r.histogram.data());
+      write_whole(g, "empty_frames", H5T_NATIVE_LONG, &r.empty_frames);
+      write_whole(g, "mean_fraction", H5T_NATIVE_DOUBLE, &mean);
+      write_whole(g, "fraction_std", H5T_NATIVE_DOUBLE, &sd);
+      H5Gclose(g);
+      continue;
+    }
+    if (sp.kind == StatisticsKind::Particle) {
+      const int D = r.dimension, W = 2 * D + 1;
+      const size_t N = r.ids.size();
+      std::vector<double> mv(N * D), ms(N), mx(N * D);
+      for (size_t i = 0; i < N; ++i) {
+        for (int d = 0; d < D; ++d) {
+          mv[i * D + d] = r.particle_sums[i * W + d] / n;
+          mx[i * D + d] = r.particle_sums[i * W + D + 1 + d] / n;
+        }
+        ms[i] = r.particle_sums[i * W + D] / n;
+      }
+      write_whole(g, "id", H5T_NATIVE_INT, r.ids.data());
+      write_whole(g, "mean_velocity", H5T_NATIVE_DOUBLE, mv.data());
+      write_whole(g, "mean_speed", H5T_NATIVE_DOUBLE, ms.data());
+      write_whole(g, "mean_position", H5T_NATIVE_DOUBLE, mx.data());
+      H5Gclose(g);
+      continue;
+    }
     const size_t NX = sp.nx, NY = sp.ny, S = r.species;
     const size_t C = NX * NY;
     const int Q = 7 + 3 * r.species, D = r.dimension;
     const double dx = (sp.x1 - sp.x0) / sp.nx, dy = (sp.y1 - sp.y0) / sp.ny;
     const double cell = D == 3 ? dx * dy * r.depth : dx * dy;  // the cell's area (2-D) or volume (3-D)
-    const double n = static_cast<double>(r.samples);
-    const std::string name = "statistics/" + sp.name;
-    hid_t g = checked(H5Gopen2(file_, name.c_str(), H5P_DEFAULT), name.c_str());
     std::vector<double> frac(C), occ(C), temp(C), vel(2 * C), flux(2 * C), count(C);
     std::vector<double> sfrac(S * C), sflux(S * C * 2);
     for (size_t c = 0; c < C; ++c) {
@@ -86,8 +143,6 @@ void OutputFile::write_statistics(const std::vector<StatisticsResult>& stats) {
         sflux[(s * C + c) * 2 + 1] = q[7 + 3 * s + 2] / (n * cell);
       }
     }
-    const double times[2] = {r.samples > 0 ? r.first : nan, r.samples > 0 ? r.last : nan};
-    write_whole(g, "sample_times", H5T_NATIVE_DOUBLE, times);
     write_whole(g, "solids_fraction", H5T_NATIVE_DOUBLE, frac.data());
     write_whole(g, "occupancy", H5T_NATIVE_DOUBLE, occ.data());
     write_whole(g, "velocity", H5T_NATIVE_DOUBLE, vel.data());

@@ -17,6 +17,15 @@ struct StatisticsResult {
   double first = 0.0, last = 0.0;             // their times, s
   std::vector<double> sums;                   // [cell][q], kernels/statistics/eulerian.hpp
   std::vector<double> gas_eps, gas_u, gas_v;  // on the gas grid: sums over the samples per cell, else empty
+  // kind = "frame": the histogram of the species' mass fraction, the frames
+  // with no particle in the region, and the sums of the fraction and its square
+  std::vector<long> histogram;
+  long empty_frames = 0;
+  double fraction_sum = 0.0, fraction_squares = 0.0;
+  // kind = "particle": per particle (N x (2 D + 1)): the sums of v, |v|, x;
+  // and the particles' ids
+  std::vector<double> particle_sums;
+  std::vector<int> ids;
 };
 
 }  // namespace dpm

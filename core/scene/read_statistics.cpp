@@ -10,8 +10,7 @@ namespace {
 
 StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
   StatisticsSpec st;
-  const std::string kind = r.string("kind", "eulerian");
-  if (kind != "eulerian") r.fail("kind", "must be \"eulerian\" (got \"" + kind + "\")");
+  st.kind = r.choice<StatisticsKind>("kind", StatisticsKind::Eulerian);
   st.name = r.string("name", "statistics" + std::to_string(k + 1));
   if (st.name.empty()) r.fail("name", "must not be empty");
   for (char c : st.name)
@@ -39,6 +38,22 @@ StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
     st.y1 = reg[3];
   }
   const bool whole = st.x0 == 0.0 && st.x1 == w && st.y0 == 0.0 && st.y1 == h;
+  if (st.kind != StatisticsKind::Eulerian) {
+    for (const char* key : {"cells"})
+      if (r.has(key)) r.fail(key, "is a key of kind = \"eulerian\" only");
+    if (st.kind == StatisticsKind::Frame) {
+      const std::string sp = r.string("species", std::nullopt);
+      st.species = s.species_index(sp);
+      if (st.species < 0) r.fail("species", "names no species of [particles] (\"" + sp + "\")");
+      st.bins = static_cast<int>(r.integer("bins", 20, 1, 100000));
+    } else if (r.has("region")) {
+      r.fail("region", "is not a key of kind = \"particle\" (every particle is averaged)");
+    }
+    r.finish();
+    return st;
+  }
+  for (const char* key : {"species", "bins"})
+    if (r.has(key)) r.fail(key, "is a key of kind = \"frame\" only");
   if (r.has("cells")) {
     const auto c = r.numbers("cells", 2, 2);
     for (double v : c)

@@ -4,7 +4,17 @@
 // Host-only, no Kokkos.
 #include <string>
 
+#include "core/scene/choices.hpp"
+
 namespace dpm {
+
+enum class StatisticsKind { Eulerian, Frame, Particle };
+template <>
+struct Choices<StatisticsKind> {
+  static constexpr std::array<Choice<StatisticsKind>, 3> all{{{StatisticsKind::Eulerian, "eulerian"},
+                                                              {StatisticsKind::Frame, "frame"},
+                                                              {StatisticsKind::Particle, "particle"}}};
+};
 
 // kind = "eulerian": per cell of an nx x ny grid over the region
 // [x0, x1] x [y0, y1] (averaged over the depth in 3-D), the particles' solids
@@ -12,8 +22,16 @@ namespace dpm {
 // species too, their occupancy, and on the gas grid the gas' void fraction
 // and velocity. An axial profile is a grid of 1 x ny cells, a radial one at
 // height h a grid of nx x 1 cells over a band around h.
+// kind = "frame": per sample, the mass fraction of one species among the
+// particles in the region, kept as a histogram of `bins` bins over [0, 1]
+// (thesis Fig 6.7).
+// kind = "particle": per particle, the time averages of its velocity, speed
+// and position (thesis ch. 8 §4).
 struct StatisticsSpec {
+  StatisticsKind kind = StatisticsKind::Eulerian;
   std::string name;                               // the group /statistics/<name> of the output file
+  int species = 0;                                // frame: the species whose mass fraction is taken
+  int bins = 20;                                  // frame: histogram bins over [0, 1]
   double start = 0.0;                             // s: the first sample (the thesis discards the first 2 s)
   double interval = 0.0;                          // s between samples (scene default: time.dt, every step)
   double x0 = 0.0, x1 = 0.0, y0 = 0.0, y1 = 0.0;  // the region, m

@@ -323,7 +323,7 @@ class HardSphereStepper final : public Simulation {
   // slab borders of the next step (hard_sphere.region_cuts = "balanced");
   // and the gas. The records and the event schedule are rebuilt from the
   // state at the start of every step.
-  std::vector<StatisticsResult> statistics() const override { return stats_.results(); }
+  std::vector<StatisticsResult> statistics() const override { return stats_.results(p_); }
 
   void save_state(StateWriter& w) const override {
     stats_.save(w);

@@ -179,7 +179,7 @@ class SoftSphereStepper final : public Simulation {
   // elastic energy at t = 0 and the gas. The cell list, the
   // discrete-gradient iterates and the build buffers are rebuilt or
   // rewritten before they are read.
-  std::vector<StatisticsResult> statistics() const override { return stats_.results(); }
+  std::vector<StatisticsResult> statistics() const override { return stats_.results(p_); }
 
   void save_state(StateWriter& w) const override {
     stats_.save(w);

@@ -14,7 +14,10 @@
 #include "core/output/statistics_result.hpp"
 #include "core/scene/scene.hpp"
 #include "core/steppers/view_state.hpp"
+#include "kernels/common/reduce.hpp"
 #include "kernels/statistics/eulerian.hpp"
+#include "kernels/statistics/frame.hpp"
+#include "kernels/statistics/particle_means.hpp"
 
 namespace dpm {
 
@@ -40,8 +43,14 @@ class ParticleStatistics {
       e.grid.ny = sp.ny;
       e.grid.inv_dx = sp.nx / (sp.x1 - sp.x0);
       e.grid.inv_dy = sp.ny / (sp.y1 - sp.y0);
-      e.sums = Sums("dpm::statistics::sums", static_cast<size_t>(sp.nx) * sp.ny, eulerian_quantities(e.r.species));
-      if (sp.gas_grid) {
+      if (sp.kind == StatisticsKind::Eulerian)
+        e.sums = Sums("dpm::statistics::sums", static_cast<size_t>(sp.nx) * sp.ny, eulerian_quantities(e.r.species));
+      if (sp.kind == StatisticsKind::Frame) {
+        e.vals = decltype(e.vals)("dpm::statistics::frame_masses", particles, 2);
+        e.r.histogram.assign(sp.bins, 0);
+      }
+      if (sp.kind == StatisticsKind::Particle) e.sums = Sums("dpm::statistics::particle_sums", particles, 2 * D + 1);
+      if (sp.gas_grid && sp.kind == StatisticsKind::Eulerian) {
         const size_t c = static_cast<size_t>(sp.nx) * sp.ny;
         e.r.gas_eps.assign(c, 0.0);
         e.r.gas_u.assign(c, 0.0);
@@ -59,8 +68,22 @@ class ParticleStatistics {
     for (Entry& e : entries_) {
       const StatisticsSpec& sp = e.r.spec;
       if (t < sp.start + e.next * sp.interval - eps_) continue;
-      eulerian_sample<Space, D>(p, e.grid, e.r.species, e.cl, e.sums);
-      if (gas && sp.gas_grid)
+      if (sp.kind == StatisticsKind::Eulerian) eulerian_sample<Space, D>(p, e.grid, e.r.species, e.cl, e.sums);
+      if (sp.kind == StatisticsKind::Particle) particle_sums<Space, D>(p, e.sums);
+      if (sp.kind == StatisticsKind::Frame) {
+        frame_masses<Space, D>(p, e.grid, sp.species, e.vals);
+        const std::vector<double> m = block_column_sums<Space>(e.vals, e.blocks);
+        if (m[0] > 0.0) {
+          const double f = m[1] / m[0];
+          const int k = std::min(sp.bins - 1, static_cast<int>(f * sp.bins));
+          ++e.r.histogram[k];
+          e.r.fraction_sum += f;
+          e.r.fraction_squares += f * f;
+        } else {
+          ++e.r.empty_frames;
+        }
+      }
+      if (gas && sp.gas_grid && sp.kind == StatisticsKind::Eulerian)
         for (int j = 0; j < sp.ny; ++j)
           for (int i = 0; i < sp.nx; ++i) {
             const size_t c = static_cast<size_t>(j) * sp.nx + i;
@@ -75,12 +98,19 @@ class ParticleStatistics {
     }
   }
 
-  std::vector<StatisticsResult> results() const {
+  template <class Layout>
+  std::vector<StatisticsResult> results(const ParticleViews<Space, D, Layout>& p) const {
     std::vector<StatisticsResult> out;
     for (const Entry& e : entries_) {
       StatisticsResult r = e.r;
       auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.sums);
-      r.sums.assign(h.data(), h.data() + h.size());
+      if (e.r.spec.kind == StatisticsKind::Particle) {
+        r.particle_sums.assign(h.data(), h.data() + h.size());
+        auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.id);
+        r.ids.assign(id.data(), id.data() + id.size());
+      } else {
+        r.sums.assign(h.data(), h.data() + h.size());
+      }
       out.push_back(std::move(r));
     }
     return out;
@@ -95,6 +125,9 @@ class ParticleStatistics {
       w.put(g + "gas_u", e.r.gas_u);
       w.put(g + "gas_v", e.r.gas_v);
       w.put(g + "samples", e.r.samples);
+      w.put(g + "histogram", e.r.histogram);
+      w.put(g + "empty_frames", e.r.empty_frames);
+      w.put(g + "fraction_sums", std::vector<double>{e.r.fraction_sum, e.r.fraction_squares});
       w.put(g + "next", e.next);
       w.put(g + "first", e.r.first);
       w.put(g + "last", e.r.last);
@@ -116,6 +149,16 @@ class ParticleStatistics {
         throw std::runtime_error("the checkpoint " + r.path() + " holds statistics '" + e.r.spec.name +
                                  "' of another gas grid");
       r.get(g + "samples", e.r.samples);
+      const size_t bins = e.r.histogram.size();
+      r.get(g + "histogram", e.r.histogram);
+      if (e.r.histogram.size() != bins)
+        throw std::runtime_error("the checkpoint " + r.path() + " holds statistics '" + e.r.spec.name +
+                                 "' with another number of bins");
+      r.get(g + "empty_frames", e.r.empty_frames);
+      const auto fs = r.vec<double>(g + "fraction_sums");
+      if (fs.size() != 2) throw std::runtime_error("the checkpoint " + r.path() + ": bad fraction sums");
+      e.r.fraction_sum = fs[0];
+      e.r.fraction_squares = fs[1];
       r.get(g + "next", e.next);
       r.get(g + "first", e.r.first);
       r.get(g + "last", e.r.last);
@@ -126,7 +169,8 @@ class ParticleStatistics {
   struct Entry {
     StatisticsResult r;  // its spec and counters (the sums live in `sums` until results())
     StatisticsGrid grid;
-    Sums sums;
+    Sums sums;                                 // eulerian: per cell; particle: per particle
+    Kokkos::View<double**, mem> vals, blocks;  // frame: each particle's masses, their block sums
     CellList<Space> cl;
     long next = 0;  // the next sample is at start + next interval
   };

@@ -208,10 +208,12 @@ TEST_CASE("a run stopped by SIGINT and resumed writes the bits of the uninterrup
 }
 
 TEST_CASE("resume is exact for the parallel hard-sphere processor with balanced slabs (2 threads)", "[resume]") {
-  const Case c{"pour, parallel processor", pour("hs_par", 2, "hard-sphere"),
-               "--set hard_sphere.processor=\"parallel\" --set hard_sphere.regions=2" + std::string(kEverySet) +
-                   " --set 'statistics=[{name=\"all\",cells=[3,5],start=0.004}]'",
-               "hs_par", "--threads 2"};
+  const Case c{
+      "pour, parallel processor", pour("hs_par", 2, "hard-sphere"),
+      "--set hard_sphere.processor=\"parallel\" --set hard_sphere.regions=2" + std::string(kEverySet) +
+          " --set 'statistics=[{name=\"all\",cells=[3,5],start=0.004},{name=\"f\",kind=\"frame\",species=\"glass\","
+          "region=[0.0,0.04,0.0,0.02]},{name=\"p\",kind=\"particle\",interval=0.0005}]'",
+      "hs_par", "--threads 2"};
   check_resume(c, {1, 101, 217});
 }
 

@@ -130,6 +130,72 @@ TEST_CASE("in-run Eulerian statistics equal the averages of the run's snapshots 
   }
 }
 
+TEST_CASE("frame and per-particle statistics equal those of the run's snapshots", "[statistics]") {
+  ScratchDir dir("stats_frame");
+  const std::string stats =
+      "[[statistics]]\nname = \"mix\"\nkind = \"frame\"\nspecies = \"steel\"\nbins = 10\n"
+      "region = [0.0, 0.04, 0.0, 0.02]\ninterval = 0.005\n"
+      "[[statistics]]\nname = \"each\"\nkind = \"particle\"\ninterval = 0.005\n";
+  auto r = run_dpm("run " + dir.write("f.toml", pour("fr", "soft-sphere", stats)) + " -q --out " + dir.file("o"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string h5 = dir.file("o") + "/fr.h5";
+  const long snaps = read_count(h5, "snapshots/count");
+  const auto pos = read_doubles(h5, "particles/position"), vel = read_doubles(h5, "particles/velocity");
+  const auto rad = read_doubles(h5, "particles/radius"), spc = read_doubles(h5, "particles/species");
+  const auto dens = read_doubles(h5, "species/density");
+  const long N = static_cast<long>(rad.size() / read_doubles(h5, "snapshots/time").size());
+  // the frame histogram: the steel mass fraction below y = 0.02 m per snapshot
+  std::vector<long> hist(10, 0);
+  long empty = 0;
+  double sum = 0.0;
+  for (long k = 0; k < snaps; ++k) {
+    double all = 0.0, steel = 0.0;
+    for (long i = 0; i < N; ++i) {
+      const long a = k * N + i;
+      if (!(pos[2 * a] >= 0.0 && pos[2 * a] < 0.04 && pos[2 * a + 1] >= 0.0 && pos[2 * a + 1] < 0.02)) continue;
+      const int s = static_cast<int>(spc[a]);
+      const double m = dens[s] * 4.0 / 3.0 * kPi * rad[a] * rad[a] * rad[a];
+      all += m;
+      steel += s == 1 ? m : 0.0;
+    }
+    if (all > 0.0) {
+      const double f = steel / all;
+      ++hist[std::min(9, static_cast<int>(f * 10))];
+      sum += f;
+    } else {
+      ++empty;
+    }
+  }
+  REQUIRE(read_count(h5, "statistics/mix/samples") == snaps);
+  const auto got = read_doubles(h5, "statistics/mix/histogram");
+  REQUIRE(got.size() == 10);
+  for (int b = 0; b < 10; ++b) CHECK(got[b] == static_cast<double>(hist[b]));
+  CHECK(read_count(h5, "statistics/mix/empty_frames") == empty);
+  CHECK(read_doubles(h5, "statistics/mix/mean_fraction")[0] == Approx(sum / (snaps - empty)).epsilon(1e-10));
+  // per particle: the means over the snapshots
+  const auto mv = read_doubles(h5, "statistics/each/mean_velocity"),
+             ms = read_doubles(h5, "statistics/each/mean_speed");
+  const auto mx = read_doubles(h5, "statistics/each/mean_position"), id = read_doubles(h5, "statistics/each/id");
+  REQUIRE(mv.size() == static_cast<size_t>(2 * N));
+  long bad = 0;
+  for (long i = 0; i < N; ++i) {
+    double sv[2] = {0, 0}, sx[2] = {0, 0}, sp = 0.0;
+    for (long k = 0; k < snaps; ++k) {
+      const long a = k * N + i;
+      for (int d = 0; d < 2; ++d) {
+        sv[d] += vel[2 * a + d];
+        sx[d] += pos[2 * a + d];
+      }
+      sp += std::sqrt(vel[2 * a] * vel[2 * a] + vel[2 * a + 1] * vel[2 * a + 1]);
+    }
+    for (int d = 0; d < 2; ++d) bad += !(mv[2 * i + d] == sv[d] / snaps) + !(mx[2 * i + d] == sx[d] / snaps);
+    bad += !close(ms[i], sp / snaps);
+    bad += !(id[i] == static_cast<double>(i));  // the ids of a fresh placement are the indices
+  }
+  CHECK(bad == 0);
+}
+
 TEST_CASE("statistics on the gas grid average the gas fields of the snapshot times exactly", "[statistics]") {
   ScratchDir dir("stats_gas");
   const std::string sets =
@@ -175,6 +241,9 @@ TEST_CASE("a scene without statistics runs no statistics stage; invalid entries 
       {"[[statistics]]\nname = \"a\"\ncells = [4, 4]\n[[statistics]]\nname = \"a\"\ncells = [2, 2]\n", "duplicate"},
       {"[[statistics]]\nkind = \"lagrangian\"\ncells = [4, 4]\n", "kind"},
       {"[[statistics]]\ncells = [0, 4]\n", "cells"},
+      {"[[statistics]]\nkind = \"frame\"\nspecies = \"gold\"\n", "species"},
+      {"[[statistics]]\nkind = \"frame\"\nspecies = \"steel\"\ncells = [2, 2]\n", "cells"},
+      {"[[statistics]]\nkind = \"particle\"\nbins = 4\n", "bins"},
   };
   for (const Bad& b : bad) {
     auto r = run_dpm("check " + dir.write("b.toml", pour("bad", "soft-sphere", b.stats)));
