@@ -84,7 +84,7 @@ void print_gas(std::ostream& out, const Scene& s, const GasSolver& gas) {
 }
 
 // A coupled scene: each species' u_mf (Wen & Yu) in the scene's gas.
-void print_minimum_fluidisation(std::ostream& out, const Scene& s) {
+void print_minimum_fluidisation(std::ostream& out, const Scene& s, const GasSolver* gas) {
   if (!s.coupled() || !(s.effects.g() > 0)) return;
   const std::streamsize precision = out.precision(3);
   out << "  u_mf (Wen-Yu, the scene's gas):";
@@ -97,6 +97,34 @@ void print_minimum_fluidisation(std::ostream& out, const Scene& s) {
     sep = ", ";
   }
   out << "\n";
+  // the packing's own: Ergun at the mean void fraction of the dense cells
+  // (below 0.8, Ergun's range in eq 2.67: the freeboard and bubbles left out)
+  if (gas) {
+    double sum = 0.0;
+    long cells = 0;
+    for (int j = 1; j <= gas->ny(); ++j)
+      for (int i = 1; i <= gas->nx(); ++i) {
+        const double e = gas->void_fraction_at(i, j);
+        if (e < 0.8) {
+          sum += e;
+          ++cells;
+        }
+      }
+    if (cells > 0) {
+      const double eps = sum / cells;
+      out << "  u_mf (Ergun at the bed's mean void fraction " << eps << " over its " << cells
+          << " cells below 0.8, now):";
+      sep = " ";
+      for (const SpeciesSpec& sp : s.particles.species) {
+        out << sep << sp.name << " "
+            << ergun_minimum_fluidisation_velocity(eps, sp.diameter, sp.density, s.gas.reference_density(),
+                                                   s.gas.viscosity, s.effects.g())
+            << " m/s";
+        sep = ", ";
+      }
+      out << "\n";
+    }
+  }
   out.precision(precision);
 }
 
@@ -128,7 +156,7 @@ void print_summary(std::ostream& out, const Scene& s, const Simulation& sim, con
     out << " " << name << " " << std::fixed << std::setprecision(3) << st.seconds << " s (" << st.calls << " calls);";
   out << std::defaultfloat << " output " << std::setprecision(3) << t.output << " s\n";
   if (const GasSolver* gas = sim.gas()) print_gas(out, s, *gas);
-  print_minimum_fluidisation(out, s);
+  print_minimum_fluidisation(out, s, sim.gas());
   if (s.has_particles()) print_particles(out, sim, last);
   reports.print(out);
   out << "  output: " << file.path() << " (" << file.snapshots_written() << " snapshots), " << file.xdmf_path() << "\n";

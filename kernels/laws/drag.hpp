@@ -90,4 +90,24 @@ KOKKOS_INLINE_FUNCTION double wen_yu_minimum_fluidisation_velocity(double diamet
   return re * gas_viscosity / (gas_density * diameter);
 }
 
+// The minimum-fluidisation velocity that Ergun's equation (eq 2.67 as a
+// pressure drop) gives for a packing of void fraction eps: the superficial
+// velocity U at which the bed's pressure gradient carries its weight,
+//   150 (1 - eps)^2 mu U / (eps^3 d^2) + 1.75 (1 - eps) rho_g U^2 / (eps^3 d)
+//     = (1 - eps) (rho_p - rho_g) g,
+// the positive root of a U^2 + b U - c = 0 (divided by 1 - eps), written
+// as 2 c / (b + sqrt(b^2 + 4 a c)) so that it stays exact in the viscous
+// limit. The thesis starts its beds at u_mf (ch. 4 §3): the prepared
+// packing's own u_mf, beside Wen & Yu's correlation above, which assumes a
+// void fraction at minimum fluidisation.
+KOKKOS_INLINE_FUNCTION double ergun_minimum_fluidisation_velocity(double eps, double diameter, double particle_density,
+                                                                  double gas_density, double gas_viscosity,
+                                                                  double gravity) {
+  const double e3 = eps * eps * eps;
+  const double a = 1.75 * gas_density / (e3 * diameter);
+  const double b = 150.0 * (1.0 - eps) * gas_viscosity / (e3 * diameter * diameter);
+  const double c = (particle_density - gas_density) * gravity;
+  return 2.0 * c / (b + ::sqrt(b * b + 4.0 * a * c));
+}
+
 }  // namespace dpm

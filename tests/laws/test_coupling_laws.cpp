@@ -885,3 +885,31 @@ TEST_CASE("Wen and Yu's minimum fluidisation velocity gives the thesis' u_mf of 
   CHECK(wen_yu_minimum_fluidisation_velocity(d, rho_p, rho_g, mu, g) ==
         Approx((rho_p - rho_g) * g * d * d / (1651.96 * mu)).epsilon(1e-3));
 }
+
+TEST_CASE("Ergun's minimum fluidisation velocity balances the bed's weight at the packing's void fraction",
+          "[coupling][laws]") {
+  const double rho_g = 101325.0 * 28.8e-3 / (8.314 * 293.0), mu = 1.8e-5, g = 9.81;
+  for (const double eps : {0.36, 0.4, 0.45, 0.5}) {
+    for (const double d : {50e-6, 5e-4, 4e-3}) {
+      const double rho_p = 2700.0;
+      const double u = ergun_minimum_fluidisation_velocity(eps, d, rho_p, rho_g, mu, g);
+      // the pressure gradient of eq 2.67's Ergun form at U = u equals the
+      // buoyant weight per volume (1 - eps)(rho_p - rho_g) g
+      const double grad = 150.0 * (1 - eps) * (1 - eps) * mu * u / (eps * eps * eps * d * d) +
+                          1.75 * (1 - eps) * rho_g * u * u / (eps * eps * eps * d);
+      INFO("eps " << eps << ", d " << d);
+      CHECK(grad == Approx((1 - eps) * (rho_p - rho_g) * g).epsilon(1e-12));
+    }
+  }
+  // the viscous limit: u = (rho_p - rho_g) g eps^3 d^2 / (150 (1 - eps) mu)
+  const double eps = 0.4, d = 20e-6;
+  CHECK(ergun_minimum_fluidisation_velocity(eps, d, 2500.0, rho_g, mu, g) ==
+        Approx((2500.0 - rho_g) * g * eps * eps * eps * d * d / (150.0 * (1 - eps) * mu)).epsilon(1e-4));
+  // looser packings fluidise later; and Wen & Yu's correlation sits between
+  // the u_mf of eps = 0.38 and 0.45 for the thesis' 4 mm aluminium
+  CHECK(ergun_minimum_fluidisation_velocity(0.45, 4e-3, 2700.0, rho_g, mu, g) >
+        ergun_minimum_fluidisation_velocity(0.40, 4e-3, 2700.0, rho_g, mu, g));
+  const double wy = wen_yu_minimum_fluidisation_velocity(4e-3, 2700.0, rho_g, mu, g);
+  CHECK(ergun_minimum_fluidisation_velocity(0.38, 4e-3, 2700.0, rho_g, mu, g) < wy);
+  CHECK(ergun_minimum_fluidisation_velocity(0.45, 4e-3, 2700.0, rho_g, mu, g) > wy);
+}

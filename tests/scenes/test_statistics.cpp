@@ -201,7 +201,7 @@ TEST_CASE("statistics on the gas grid average the gas fields of the snapshot tim
   const std::string sets =
       " --set scene.duration=0.02 --set time.output_interval=0.005 --set particles.model=\"soft-sphere\""
       " --set 'statistics=[{name=\"bed\",interval=0.005}]'";
-  auto r = run_dpm("run " + source_file("cases/homogeneous_bed.toml") + sets + " -q --out " + dir.file("o"));
+  auto r = run_dpm("run " + source_file("cases/homogeneous_bed.toml") + sets + " --out " + dir.file("o"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
   const std::string h5 = dir.file("o") + "/homogeneous_bed.h5";
@@ -223,6 +223,23 @@ TEST_CASE("statistics on the gas grid average the gas fields of the snapshot tim
     bad += !(avg[c] == se / snaps) + !(gv[2 * c] == su / snaps) + !(gv[2 * c + 1] == sv / snaps);
   }
   CHECK(bad == 0);
+  // the summary's Ergun u_mf at the mean void fraction of the final state's
+  // cells below 0.8 (the last snapshot is that state)
+  double sum = 0.0;
+  long dense = 0;
+  for (size_t c = 0; c < C; ++c) {
+    const double e = eps[(snaps - 1) * C + c];
+    if (e < 0.8) {
+      sum += e;
+      ++dense;
+    }
+  }
+  REQUIRE(dense > 0);
+  const std::string tag = "u_mf (Ergun at the bed's mean void fraction ";
+  const size_t at = r.output.find(tag);
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(r.output.substr(at + tag.size())) == Approx(sum / dense).epsilon(2e-3));
+  CHECK(r.output.find("over its " + std::to_string(dense) + " cells below 0.8") != std::string::npos);
 }
 
 TEST_CASE("a scene without statistics runs no statistics stage; invalid entries give exit code 2", "[statistics]") {
