@@ -126,6 +126,57 @@ def dissipation_rates(f, path, rows, t):
     return total / span, dn / span, dt / span
 
 
+def analyse(path, probe=None, skip=0.0, segment=None):
+    """The numbers of the module docstring for the dpm output file `path`:
+    a dict with the probe's name, the mean and RMS of its pressure over the
+    rows with t >= skip, the Welch spectrum (segments of `segment` s, None:
+    a quarter of the rows) and its dominant frequency, and the mean
+    dissipation rates. ToolError for input that gives none of them
+    (tools/study.py computes its metrics with it)."""
+    with open_dpm(path, REQUIRED) as f:
+        probe, t, p = read_pressure_probe(f, path, probe)
+        scene = decode(f.attrs["scene_name"]) if "scene_name" in f.attrs else os.path.basename(path)
+        try:
+            mean, rms, keep = pressure_fluctuation(t, p, skip)
+        except ValueError:
+            raise ToolError(f"--skip {skip:g} s leaves no row: the run's series ends at t = {t[-1]:g} s")
+        rows = np.flatnonzero(keep)
+        n = len(rows)
+        where = f"{n} rows with t >= {skip:g} s (t = {t[rows[0]]:g} s to {t[rows[-1]]:g} s)"
+        if not np.all(np.isfinite(p[rows])):
+            raise ToolError(f"{path}: the probe column p_{probe} holds non-finite values in the "
+                            f"{where}")
+        need = DEFAULT_SEGMENTS * MIN_SEGMENT_ROWS
+        too_few = ToolError(f"{path}: too few rows for a spectrum: {where}; the Welch spectrum needs at "
+                            f"least {need} uniformly spaced rows (a longer run, a smaller --skip or a smaller "
+                            "time.series_interval)")
+        if n < need:
+            raise too_few
+        m, h = uniform_rows(t[rows], path)
+        if m < need:
+            raise too_few
+        rate, rate_n, rate_t = dissipation_rates(f, path, rows, t)
+
+    if segment is None:
+        nperseg = m // DEFAULT_SEGMENTS
+    else:
+        nperseg = int(round(segment / h))
+        if nperseg > m:
+            raise ToolError(f"--segment {segment:g} s is longer than the analysed signal "
+                            f"({m} rows of {h:g} s, {(m - 1) * h:g} s)")
+        if nperseg < MIN_SEGMENT_ROWS:
+            raise ToolError(f"--segment {segment:g} s holds {nperseg} rows of {h:g} s: a segment needs "
+                            f"at least {MIN_SEGMENT_ROWS}")
+    freq, psd, segments = welch_spectrum(p[rows[:m]], h, nperseg)
+    k = dominant_frequency(freq, psd)
+    f_peak = None if k is None else float(freq[k])
+    return {"probe": probe, "scene": scene, "t": t, "rows": rows, "rows_n": n, "where": where,
+            "mean": mean, "rms": rms, "m": m, "h": h, "nperseg": nperseg,
+            "rate": rate, "rate_n": rate_n, "rate_t": rate_t,
+            "freq": freq, "psd": psd, "segments": segments, "resolution": 1.0 / (nperseg * h), "k": k,
+            "f_peak": f_peak, "periods": None if k is None else f_peak * nperseg * h}
+
+
 def fmt(x, unit):
     return "n/a" if x is None else f"{x:.10g} {unit}"
 
@@ -156,45 +207,13 @@ def main(argv=None):
     if args.fmax is not None and not (np.isfinite(args.fmax) and args.fmax > 0):
         ap.error("--fmax must be a frequency of more than 0 Hz")
 
-    with open_dpm(args.file, REQUIRED) as f:
-        args.probe, t, p = read_pressure_probe(f, args.file, args.probe)
-        scene = decode(f.attrs["scene_name"]) if "scene_name" in f.attrs else os.path.basename(args.file)
-        try:
-            mean, rms, keep = pressure_fluctuation(t, p, args.skip)
-        except ValueError:
-            raise ToolError(f"--skip {args.skip:g} s leaves no row: the run's series ends at t = {t[-1]:g} s")
-        rows = np.flatnonzero(keep)
-        n = len(rows)
-        where = f"{n} rows with t >= {args.skip:g} s (t = {t[rows[0]]:g} s to {t[rows[-1]]:g} s)"
-        if not np.all(np.isfinite(p[rows])):
-            raise ToolError(f"{args.file}: the probe column p_{args.probe} holds non-finite values in the "
-                            f"{where}")
-        need = DEFAULT_SEGMENTS * MIN_SEGMENT_ROWS
-        too_few = ToolError(f"{args.file}: too few rows for a spectrum: {where}; the Welch spectrum needs at "
-                            f"least {need} uniformly spaced rows (a longer run, a smaller --skip or a smaller "
-                            "time.series_interval)")
-        if n < need:
-            raise too_few
-        m, h = uniform_rows(t[rows], args.file)
-        if m < need:
-            raise too_few
-        rate, rate_n, rate_t = dissipation_rates(f, args.file, rows, t)
-
-    if args.segment is None:
-        nperseg = m // DEFAULT_SEGMENTS
-    else:
-        nperseg = int(round(args.segment / h))
-        if nperseg > m:
-            raise ToolError(f"--segment {args.segment:g} s is longer than the analysed signal "
-                            f"({m} rows of {h:g} s, {(m - 1) * h:g} s)")
-        if nperseg < MIN_SEGMENT_ROWS:
-            raise ToolError(f"--segment {args.segment:g} s holds {nperseg} rows of {h:g} s: a segment needs "
-                            f"at least {MIN_SEGMENT_ROWS}")
-    freq, psd, segments = welch_spectrum(p[rows[:m]], h, nperseg)
-    resolution = 1.0 / (nperseg * h)
-    k = dominant_frequency(freq, psd)
-    f_peak = None if k is None else float(freq[k])
-    periods = None if k is None else f_peak * nperseg * h
+    a = analyse(args.file, args.probe, args.skip, args.segment)
+    args.probe = a["probe"]
+    scene, t, rows, n, where = a["scene"], a["t"], a["rows"], a["rows_n"], a["where"]
+    mean, rms, m, h, nperseg = a["mean"], a["rms"], a["m"], a["h"], a["nperseg"]
+    rate, rate_n, rate_t = a["rate"], a["rate_n"], a["rate_t"]
+    freq, psd, segments, resolution = a["freq"], a["psd"], a["segments"], a["resolution"]
+    k, f_peak, periods = a["k"], a["f_peak"], a["periods"]
 
     out = None
     if not args.no_plot:
