@@ -176,7 +176,9 @@ int open_run(const RunOptions& o, Run& r, std::ostream& out, std::ostream& err) 
     }
   } catch (const std::exception& e) {
     err << "error: " << e.what() << "\n";
-    return 1;
+    // a resume into a missing output file or one of another layout is
+    // invalid input; a new file that cannot be written is an output error
+    return r.resumed ? 2 : 1;
   }
   r.checkpoint_path = checkpoint_file(dir, r.scene.name);
   return 0;

@@ -246,6 +246,11 @@ TEST_CASE("resume refuses a checkpoint of another scene or another build with ex
   CHECK(b.exit_code == 2);
   CHECK(b.output.find("the scene differs from the checkpoint's") != std::string::npos);
   CHECK(b.output.find("restitution") != std::string::npos);
+  // an output folder without the run's output file
+  auto f = run_dpm("run -q --resume " + dir.file("o") + " --out " + dir.file("elsewhere"));
+  INFO(f.output);
+  CHECK(f.exit_code == 2);
+  CHECK(f.output.find("cannot resume into the output file") != std::string::npos);
   // another build: the checkpoint's build record replaced
   const std::string ckpt = dir.file("o") + "/refuse.checkpoint.h5";
   {
