@@ -5,13 +5,14 @@ add_library(dpm_core
   placement/placement.cpp placement/rng.cpp placement/separate.cpp placement/initial_state.cpp
   gas/gas_solver.cpp gas/boundaries.cpp gas/momentum.cpp gas/pressure_correction.cpp gas/pressure_system.cpp
   gas/bubbles.cpp
-  steppers/simulation.cpp steppers/gas_only.cpp
+  steppers/simulation.cpp steppers/memory_estimate.cpp steppers/gas_only.cpp
   steppers/instance_default.cpp steppers/instance_serial.cpp
   steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp
   output/output_file.cpp output/xdmf.cpp output/snapshot_reader.cpp output/hdf5_helpers.cpp
   output/series.cpp
   app/version.cpp app/info.cpp app/check.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp
-  app/thread_count.cpp)
+  app/thread_count.cpp
+  common/machine_memory.cpp)
 target_include_directories(dpm_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(dpm_core PUBLIC Kokkos::kokkos Eigen3::Eigen tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
 target_compile_options(dpm_core PRIVATE ${DPM_WARNINGS})

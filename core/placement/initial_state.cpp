@@ -31,7 +31,7 @@ void check_initial_state(const Scene& s, const HostParticles& p) {
                          " m) lies outside the domain [0, " + fmt(L[k]) + "] m");
     }
   }
-  PlacementGrid grid(s, std::max(dmax, 1e-300));
+  PlacementGrid grid(s, std::max(dmax, 1e-300), p.size());
   for (long i = 0; i < p.size(); ++i) {
     const double* xi = &p.position[i * D];
     long bad = -1;

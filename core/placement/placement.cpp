@@ -3,6 +3,7 @@
 // written by dpm; then stable ids, the id order, the optional separation of
 // overlapping restored particles, and the check of the initial state.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -57,11 +58,18 @@ class Placer {
     std::vector<long> fresh;
     for (long i = 0; i < N; ++i)
       if (p_.id[i] < 0) fresh.push_back(i);
-    std::vector<size_t> key(N, 0);
+    // the cells of the largest diameter (those of grid_ unless it had to
+    // coarsen them), in doubles: any domain, no overflow
+    const double cell = s_.max_diameter(), L[3] = {s_.domain.width, s_.domain.height, s_.domain.depth};
+    auto coord = [&](const double* x, int k) {
+      if (k >= D_) return 0.0;
+      const double c = std::floor(x[k] / cell), top = std::max(1.0, std::ceil(L[k] / cell)) - 1.0;
+      return !(c >= 0.0) ? 0.0 : std::min(c, top);
+    };
+    std::vector<std::array<double, 3>> key(N);
     for (long i : fresh) {
       const double* x = &p_.position[i * D_];
-      const size_t cx = grid_.coord(x[0], 0), cy = grid_.coord(x[1], 1), cz = D_ == 3 ? grid_.coord(x[2], 2) : 0;
-      key[i] = (cy * grid_.n[2] + cz) * grid_.n[0] + cx;
+      key[i] = {coord(x, 1), coord(x, 2), coord(x, 0)};
     }
     std::stable_sort(fresh.begin(), fresh.end(), [&](long a, long b) { return key[a] < key[b]; });
     for (long i : fresh) p_.id[i] = next_id++;
@@ -126,13 +134,17 @@ class Placer {
     const SpeciesSpec& sp = s_.particles.species[si];
     const auto& reg = sp.placement.region;
     const double a = sp.placement.spacing > 0.0 ? sp.placement.spacing : 1.05 * sp.max_diameter();
-    long n[3] = {1, 1, 1};
-    for (int k = 0; k < D_; ++k) n[k] = static_cast<long>(std::floor((reg[2 * k + 1] - reg[2 * k]) / a + 1e-9));
-    const long capacity = n[0] * n[1] * n[2];
-    if (capacity < sp.count)
+    // sites per axis in doubles (a pitch of 1e-300 m gives 1e303 of them),
+    // then at most count: the fill below never gets further along an axis
+    double sites[3] = {1, 1, 1};
+    for (int k = 0; k < D_; ++k) sites[k] = std::floor((reg[2 * k + 1] - reg[2 * k]) / a + 1e-9);
+    const double capacity = sites[0] * sites[1] * sites[2];
+    if (capacity < static_cast<double>(sp.count))
       throw SceneError(placement_where(s_, si) + ": key '" + key(si) + "': a lattice of pitch " + fmt(a) + " m holds " +
-                       std::to_string(capacity) + " particles in this region, fewer than count = " +
-                       std::to_string(sp.count) + "; enlarge the region or lower the spacing");
+                       fmt(capacity) + " particles in this region, fewer than count = " + std::to_string(sp.count) +
+                       "; enlarge the region or lower the spacing");
+    long n[3];
+    for (int k = 0; k < 3; ++k) n[k] = static_cast<long>(std::min(sites[k], static_cast<double>(sp.count)));
     for (long q = 0; q < sp.count; ++q) {
       long ix = q % n[0];
       long iz = D_ == 3 ? (q / n[0]) % n[2] : 0;

@@ -12,18 +12,36 @@
 namespace dpm {
 
 // Uniform grid over the domain holding particle indices, for the fill and
-// the t = 0 overlap check.
+// the t = 0 overlap check. The cells are at least `cell_size` wide, and
+// wider where a large domain would need more than kBaseCells + 4 cells per
+// particle (a box of 1e3 m filled with 1 mm particles): the queries stay
+// correct, with more particles per cell, and the grid's memory stays
+// proportional to the particles.
 struct PlacementGrid {
+  static constexpr double kBaseCells = 1 << 20;
   int dim;
   double cell;
   int n[3];
   std::vector<std::vector<int>> cells;
-  PlacementGrid(const Scene& s, double cell_size) : dim(s.dimension), cell(cell_size) {
-    double L[3] = {s.domain.width, s.domain.height, s.dimension == 3 ? s.domain.depth : cell_size};
-    for (int k = 0; k < 3; ++k) n[k] = std::max(1, static_cast<int>(std::ceil(L[k] / cell)));
+  // `particles`: how many the grid will hold (-1: the scene's counts)
+  PlacementGrid(const Scene& s, double cell_size, long particles = -1) : dim(s.dimension), cell(cell_size) {
+    const double L[3] = {s.domain.width, s.domain.height, s.domain.depth};
+    const double cap = kBaseCells + 4.0 * static_cast<double>(particles >= 0 ? particles : s.particle_count());
+    if (!(cell > 0.0) || !std::isfinite(cell)) cell = std::max(L[0], L[1]);
+    auto count = [&](double c) {
+      double t = 1.0;
+      for (int k = 0; k < dim; ++k) t *= std::max(1.0, std::ceil(L[k] / c));
+      return t;
+    };
+    while (count(cell) > cap) cell *= 2.0;
+    for (int k = 0; k < 3; ++k) n[k] = k < dim ? std::max(1, static_cast<int>(std::ceil(L[k] / cell))) : 1;
     cells.resize(static_cast<size_t>(n[0]) * n[1] * n[2]);
   }
-  int coord(double x, int k) const { return std::clamp(static_cast<int>(std::floor(x / cell)), 0, n[k] - 1); }
+  // the cell of coordinate x along axis k (clamped to the grid; 0 for NaN)
+  int coord(double x, int k) const {
+    const double c = std::floor(x / cell);
+    return !(c >= 0.0) ? 0 : c >= n[k] - 1 ? n[k] - 1 : static_cast<int>(c);
+  }
   size_t index(int i, int j, int l) const { return (static_cast<size_t>(l) * n[1] + j) * n[0] + i; }
   size_t index_of(const double* x) const {
     return index(coord(x[0], 0), coord(x[1], 1), dim == 3 ? coord(x[2], 2) : 0);

@@ -89,7 +89,7 @@ class Separation {
  private:
   // every particle in the cell grid of the largest diameter
   PlacementGrid binned() const {
-    PlacementGrid grid(s_, std::max(dmax_, 1e-300));
+    PlacementGrid grid(s_, std::max(dmax_, 1e-300), N_);
     for (long i = 0; i < N_; ++i) grid.cells[grid.index_of(&p_.position[i * D_])].push_back(static_cast<int>(i));
     return grid;
   }

@@ -1,11 +1,14 @@
 // Reading a scene file: the TOML text, the --set overrides, then the tables
 // in order (core/scene/readers.hpp). docs/scenes.md is the user-facing schema.
+#include <algorithm>
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "core/scene/readers.hpp"
 #include "core/scene/toml_node.hpp"
+#include "core/steppers/memory_estimate.hpp"
 
 namespace dpm {
 
@@ -59,6 +62,8 @@ void apply_override(toml::table& root, const std::string& spec) {
   if (eq == std::string::npos || eq == 0) throw SceneError("--set '" + spec + "': expected key.path=value");
   const std::string value = spec.substr(eq + 1);
   const std::vector<std::string> parts = key_path(spec, spec.substr(0, eq));
+  if (parts.size() > 64)
+    throw SceneError("--set '" + spec.substr(0, 80) + "...': a key path of more than 64 components");
   toml::table parsed;
   bool is_toml = true;
   try {
@@ -81,9 +86,54 @@ void apply_override(toml::table& root, const std::string& spec) {
   }
 }
 
+// ---- nesting depth ----------------------------------------------------------
+
+// A key of more components than any scene has ([a.b.c] or a.b.c = ...): the
+// TOML library builds, prints and frees its tables recursively, and a
+// dotted key of 1e5 components overflows the stack. Arrays and inline tables
+// it limits itself (256 levels). Outside strings and comments, the dots of a
+// run of key characters are counted; a float or a date has one at most.
+void check_key_depth(const std::string& text, const std::string& label) {
+  constexpr int kMaxDots = 63;
+  int dots = 0;
+  long line = 1;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') ++line;
+    if (c == '#') {  // a comment, to the end of the line
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      dots = 0;
+    } else if (c == '"' || c == '\'') {  // a string (quoted key parts too): skipped whole
+      const bool multi = text.compare(i, 3, std::string(3, c)) == 0;
+      const std::string close = multi ? std::string(3, c) : std::string(1, c);
+      std::size_t j = i + close.size();
+      for (; j < text.size(); ++j) {
+        if (text[j] == '\n') ++line;
+        if (c == '"' && text[j] == '\\') {
+          ++j;
+          continue;
+        }
+        if (text.compare(j, close.size(), close) == 0) break;
+        if (!multi && text[j] == '\n') break;  // unterminated: the parser reports it
+      }
+      i = std::min(text.size(), j + close.size()) - 1;
+    } else if (c == '.') {
+      if (++dots > kMaxDots) {
+        std::ostringstream o;
+        o << label << ":" << line << ": a key of more than " << kMaxDots + 1
+          << " dotted components (no scene key nests deeper than 4)";
+        throw SceneError(o.str());
+      }
+    } else if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == ' ' || c == '\t')) {
+      dots = 0;
+    }
+  }
+}
+
 }  // namespace
 
 Scene parse_scene_text(const std::string& text, const std::string& label, const std::vector<std::string>& overrides) {
+  check_key_depth(text, label);
   toml::table root;
   try {
     root = toml::parse(std::string_view(text), std::string_view(label));
@@ -113,6 +163,9 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
   read_effects(top, s);
   read_probes(top, s);
   top.finish();
+  // last: a scene that needs more memory than the machine has is refused
+  // before the placement or the run allocates it
+  check_memory(s);
   return s;
 }
 

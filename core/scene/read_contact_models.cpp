@@ -27,9 +27,11 @@ void check_contact_time(TableReader& r, const Scene& s) {
   if (worst / dtc > 3.0) return;
   std::ostringstream o;
   o << "contact time " << fmt(worst) << " s (eq 2.55, pair " << worst_pair << ") spans only " << fmt(worst / dtc)
-    << " contact steps of " << fmt(dtc)
-    << " s; the thesis needs more than 3 (§5.3). Raise time.contact_substeps to at least "
-    << static_cast<long>(std::floor(3.0 * s.time.dt / worst)) + 1 << " or lower the stiffness";
+    << " contact steps of " << fmt(dtc) << " s; the thesis needs more than 3 (§5.3). ";
+  const double substeps = std::floor(3.0 * s.time.dt / worst) + 1;  // inf for a zero contact time
+  if (substeps <= 1e6)
+    o << "Raise time.contact_substeps to at least " << static_cast<long>(substeps) << " or lower the stiffness";
+  else o << "No time.contact_substeps up to 1e6 suffices: lower the stiffness or time.dt, or use heavier particles";
   r.fail("normal_stiffness", o.str());
 }
 

@@ -1,7 +1,10 @@
 // The [gas] table (docs/scenes.md): the grid, the gas, the solver and the
 // boundary segments, validated against the domain and the time step.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "core/common/format.hpp"
@@ -66,8 +69,13 @@ void read_segment_values(TableReader& b, GasBoundarySpec& seg, double reference_
     b.fail("pressure", "applies only to segments of kind \"pressure\" (this one is \"" + kind + "\")");
 }
 
+// The segments read so far, per side by their lower end (they do not
+// overlap), as indices into GasSpec::boundaries: a side of 1e5 cells may
+// hold 1e5 segments, which must not be compared pair by pair.
+using SidesByStart = std::array<std::map<double, std::size_t>, 4>;
+
 // One entry of gas.boundaries; it may not overlap the segments before it.
-GasBoundarySpec read_segment(TableReader& b, const GasSpec& g, const DomainSpec& d) {
+GasBoundarySpec read_segment(TableReader& b, const GasSpec& g, const DomainSpec& d, SidesByStart& sides) {
   GasBoundarySpec seg;
   seg.key = b.prefix();
   seg.side = b.choice<GasSide>("side", std::nullopt);
@@ -79,13 +87,23 @@ GasBoundarySpec read_segment(TableReader& b, const GasSpec& g, const DomainSpec&
   read_segment_values(b, seg, g.pressure);
   b.finish();
   const std::string along = horizontal ? "x" : "y";
-  for (const GasBoundarySpec& o : g.boundaries)
-    if (o.side == seg.side && seg.lo < o.hi && o.lo < seg.hi) {
-      const std::string what = "overlaps " + o.key + " (" + name_of(seg.side) + ", " + along + " = [" + fmt(o.lo) +
-                               ", " + fmt(o.hi) + "] m): every part of a side has one kind";
-      if (b.has(along)) b.fail(along, what);
-      b.fail("side", what + " (without " + along + " the segment is the whole side)");
-    }
+  // the segments that overlap [lo, hi) are those just before the first that
+  // starts at or after hi; the message names the earliest of them
+  std::map<double, std::size_t>& side = sides[static_cast<int>(seg.side)];
+  std::size_t first = g.boundaries.size();
+  for (auto it = side.lower_bound(seg.hi); it != side.begin();) {
+    --it;
+    if (!(g.boundaries[it->second].hi > seg.lo)) break;
+    first = std::min(first, it->second);
+  }
+  if (first < g.boundaries.size()) {
+    const GasBoundarySpec& o = g.boundaries[first];
+    const std::string what = "overlaps " + o.key + " (" + name_of(seg.side) + ", " + along + " = [" + fmt(o.lo) + ", " +
+                             fmt(o.hi) + "] m): every part of a side has one kind";
+    if (b.has(along)) b.fail(along, what);
+    b.fail("side", what + " (without " + along + " the segment is the whole side)");
+  }
+  side.emplace(seg.lo, g.boundaries.size());
   return seg;
 }
 
@@ -143,9 +161,10 @@ void read_gas(TableReader& top, Scene& s, long dt_line) {
   g.drag = r.choice<DragLaw>("drag", DragLaw::ErgunWenYu);
   g.void_fraction_floor = r.number("void_fraction_floor", 0.1, 0.0, 1.0, true, "");
   g.convection = r.choice<GasConvection>("convection", GasConvection::Upwind);
+  SidesByStart sides;
   for (TableReader& b :
        r.tables("boundaries", "must be an array of tables (inline { side = ..., kind = ... } or [[gas.boundaries]])"))
-    g.boundaries.push_back(read_segment(b, g, s.domain));
+    g.boundaries.push_back(read_segment(b, g, s.domain, sides));
   check_outlet(r, g);
   r.finish();
   check_viscous_limit(s, g, top.file(), dt_line);

@@ -10,6 +10,8 @@ namespace dpm {
 
 namespace {
 
+constexpr std::size_t kMaxSpecies = 1000;  // docs/scenes.md, [particles]
+
 PlacementSpec read_placement(TableReader& sp, int dim, double max_diameter) {
   PlacementSpec p;
   TableReader r = *sp.table("placement", true);
@@ -93,9 +95,12 @@ void read_particles(TableReader& top, Scene& s) {
   TableReader& r = *t;
   s.particles.model = r.choice<ParticleModel>("model", ParticleModel::SoftSphere);
   if (!r.has("species")) r.fail("species", "is required: at least one [[particles.species]] table");
-  for (TableReader& sp :
-       r.tables("species", "must be an array of tables ([[particles.species]]) with at least one entry"))
-    s.particles.species.push_back(read_species(sp, s));
+  std::vector<TableReader> species =
+      r.tables("species", "must be an array of tables ([[particles.species]]) with at least one entry");
+  // the collision tables hold every pair of species
+  if (species.size() > kMaxSpecies)
+    r.fail("species", "holds " + std::to_string(species.size()) + " species, more than " + std::to_string(kMaxSpecies));
+  for (TableReader& sp : species) s.particles.species.push_back(read_species(sp, s));
   r.finish();
 }
 

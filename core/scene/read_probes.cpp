@@ -2,6 +2,8 @@
 // bubble that holds a point, or the largest bubble in the bed
 // (core/gas/bubbles.hpp), each a series column.
 #include <cctype>
+#include <set>
+#include <string>
 
 #include "core/common/format.hpp"
 #include "core/scene/readers.hpp"
@@ -44,15 +46,15 @@ void read_bubble_settings(TableReader& r, ProbeSpec& pr) {
     if (!(tr >= 0.0 && tr <= 1e6)) r.fail("report_times", "each time must lie in [0, 1e6] s, got " + fmt(tr));
 }
 
-ProbeSpec read_probe(TableReader& r, const Scene& s, std::size_t k) {
+// `names`: those of the probes before it (a set: a scene may hold many probes)
+ProbeSpec read_probe(TableReader& r, const Scene& s, std::size_t k, std::set<std::string>& names) {
   ProbeSpec pr;
   pr.kind = r.choice<ProbeKind>("kind", std::nullopt);
   pr.name = r.string("name", "probe" + std::to_string(k + 1));
   for (char c : pr.name)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_'))
       r.fail("name", "may hold letters, digits and '_' only (it names a series column)");
-  for (const ProbeSpec& o : s.probes)
-    if (o.name == pr.name) r.fail("name", "duplicate probe name \"" + pr.name + "\"");
+  if (!names.insert(pr.name).second) r.fail("name", "duplicate probe name \"" + pr.name + "\"");
   if (pr.kind == ProbeKind::Bubble) pr.at = r.choice<BubbleTarget>("at", BubbleTarget::Position);
   read_probe_position(r, s, pr);
   if (pr.kind == ProbeKind::Bubble) read_bubble_settings(r, pr);
@@ -66,7 +68,8 @@ void read_probes(TableReader& top, Scene& s) {
   std::vector<TableReader> entries = top.tables("probes", "must be an array of tables ([[probes]])");
   if (entries.empty()) return;  // no probes (an empty array is not an array of tables)
   if (!s.gas.enabled) top.fail("probes", "probes (gas pressure, bubbles) need an enabled [gas]");
-  for (std::size_t k = 0; k < entries.size(); ++k) s.probes.push_back(read_probe(entries[k], s, k));
+  std::set<std::string> names;
+  for (std::size_t k = 0; k < entries.size(); ++k) s.probes.push_back(read_probe(entries[k], s, k, names));
 }
 
 }  // namespace dpm

@@ -8,6 +8,13 @@
 
 namespace dpm {
 
+namespace {
+
+// At most this many steps, snapshots and series rows (docs/scenes.md, [time]).
+constexpr double kMaxSteps = 1e12, kMaxSnapshots = 1e6, kMaxSeriesRows = 1e8;
+
+}  // namespace
+
 void read_scene_table(TableReader& top, Scene& s) {
   TableReader r = *top.table("scene", true);
   s.name = r.string("name", std::nullopt);
@@ -46,6 +53,16 @@ long read_time(TableReader& top, Scene& s) {
   t.iteration_tolerance = r.number("iteration_tolerance", 1e-10, 1e-15, 1e-3, false, "");
   t.max_iterations = static_cast<int>(r.integer("max_iterations", 30, 2, 10000));
   if (t.dt > s.duration) r.fail("dt", "is longer than scene.duration (" + fmt(s.duration) + " s)");
+  // the step and record counts a run keeps in integers and the output file
+  // allocates at its creation (docs/output.md)
+  if (s.duration / t.dt > kMaxSteps)
+    r.fail("dt", "scene.duration / dt = " + fmt(s.duration / t.dt) + " steps, more than " + fmt(kMaxSteps));
+  if (s.duration / t.output_interval > kMaxSnapshots)
+    r.fail("output_interval", "scene.duration / output_interval = " + fmt(s.duration / t.output_interval) +
+                                  " snapshots, more than " + fmt(kMaxSnapshots));
+  if (s.duration / t.series_interval > kMaxSeriesRows)
+    r.fail("series_interval", "scene.duration / series_interval = " + fmt(s.duration / t.series_interval) +
+                                  " rows of the time series, more than " + fmt(kMaxSeriesRows));
   r.finish();
   return r.line_of("dt");
 }

@@ -24,6 +24,12 @@ const char* type_name(const toml::node& n) {
   }
 }
 
+// A key or value as a message quotes it: at most 100 characters.
+std::string shortened(const std::string& v) {
+  if (v.size() <= 100) return v;
+  return v.substr(0, 60) + "... (" + std::to_string(v.size()) + " characters)";
+}
+
 const toml::table& as_table(const TableReader::Node* t) { return *toml_node(t)->as_table(); }
 
 }  // namespace
@@ -38,7 +44,7 @@ void TableReader::fail_node(const std::string& key, const std::string& msg, cons
   std::ostringstream o;
   o << file_;
   if (line > 0) o << ":" << line;
-  o << ": key '" << full(key) << "': " << msg;
+  o << ": key '" << shortened(full(key)) << "': " << msg;
   throw SceneError(o.str());
 }
 
@@ -121,7 +127,7 @@ std::string TableReader::string(const std::string& key, std::optional<std::strin
   if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end()) {
     std::string c;
     for (auto& x : choices) c += (c.empty() ? "\"" : ", \"") + x + "\"";
-    fail_node(key, "must be one of " + c + ", got \"" + v + "\"", nn);
+    fail_node(key, "must be one of " + c + ", got \"" + shortened(v) + "\"", nn);
   }
   if (choices.empty() && v.empty()) fail_node(key, "must not be empty", nn);
   return v;

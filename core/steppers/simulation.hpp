@@ -13,6 +13,7 @@
 #include "core/common/errors.hpp"
 #include "core/placement/particles.hpp"
 #include "core/scene/scene.hpp"
+#include "core/steppers/memory_estimate.hpp"
 
 namespace dpm {
 
@@ -100,8 +101,5 @@ int backend_concurrency(const std::string& backend);
 
 std::unique_ptr<Simulation> make_simulation(const Scene& scene, const HostParticles& particles,
                                             const std::string& backend = "default");
-
-// Memory the run will hold, estimated before it starts (dpm check).
-std::size_t estimate_bytes(const Scene& scene);
 
 }  // namespace dpm
