@@ -13,6 +13,9 @@ option(DPM_BUILD_PERF "Build the benchmarks" ON)
 # architecture. Results are bitwise reproducible for a given binary on any
 # thread count either way, but differ between a native and a generic build
 # (fused multiply-adds round once).
+# The scene reader's libFuzzer target (tests/fuzz/, clang only): builds
+# fuzz_scene beside the rest; build only it with --target fuzz_scene.
+option(DPM_FUZZ "Build the libFuzzer target of the scene reader (clang)" OFF)
 option(DPM_NATIVE "Optimise for the build machine's CPU (-march=native)" OFF)
 set(DPM_REQUIRE_BACKEND "" CACHE STRING "Kokkos backend the preset needs (OPENMP, CUDA, or empty)")
 
@@ -53,4 +56,7 @@ if(DPM_BUILD_TESTS)
 endif()
 if(DPM_BUILD_PERF)
   add_subdirectory(perf)
+endif()
+if(DPM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

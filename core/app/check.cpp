@@ -210,6 +210,14 @@ void print_with_particles(const Scene& s, const HostParticles& p, std::ostream& 
 
 }  // namespace
 
+void print_check(const Scene& s, const HostParticles& p, std::ostream& out) {
+  out << "scene \"" << s.name << "\" (" << s.path << "): valid\n";
+  out << "  " << s.dimension << "-D, domain " << s.domain.width << " x " << s.domain.height;
+  if (s.dimension == 3) out << " x " << s.domain.depth;
+  if (!s.has_particles()) print_gas_only(s, out);
+  else print_with_particles(s, p, out);
+}
+
 int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::ostream& err) {
   try {
     Scene s = parse_scene(o.scene_file, o.overrides);
@@ -217,12 +225,7 @@ int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::o
       out << s.name << "\n";
       return 0;
     }
-    HostParticles p = place_particles(s);
-    out << "scene \"" << s.name << "\" (" << s.path << "): valid\n";
-    out << "  " << s.dimension << "-D, domain " << s.domain.width << " x " << s.domain.height;
-    if (s.dimension == 3) out << " x " << s.domain.depth;
-    if (!s.has_particles()) print_gas_only(s, out);
-    else print_with_particles(s, p, out);
+    print_check(s, place_particles(s), out);
     return 0;
   } catch (const SceneError& e) {
     err << "error: " << e.what() << "\n";

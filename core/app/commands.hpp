@@ -6,6 +6,9 @@
 
 namespace dpm {
 
+struct Scene;
+struct HostParticles;
+
 struct RunOptions {
   std::string scene_file;
   std::vector<std::string> overrides;  // --set key=value
@@ -20,6 +23,8 @@ struct RunOptions {
 // written, 2 invalid input, 3 numerically invalid.
 int run_command(const RunOptions& o, std::ostream& out, std::ostream& err);
 int check_command(const RunOptions& o, bool name_only, std::ostream& out, std::ostream& err);
+// What `dpm check` prints for a validated scene and its placed particles.
+void print_check(const Scene& s, const HostParticles& p, std::ostream& out);
 // `series_columns`: print the time-series column lists of docs/output.md
 // instead (core/output/series.hpp).
 int info_command(std::ostream& out, const std::string& default_backend = "default", bool series_columns = false);
