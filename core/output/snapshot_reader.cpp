@@ -115,7 +115,6 @@ class Reader {
   }
 
   double time(long index) const {
-    std::vector<double> t;
     Handle ds(-1, H5Dclose);
     const std::vector<hsize_t> dims = shape("snapshots/time", H5T_FLOAT, 1, ds);
     if (dims[0] <= static_cast<hsize_t>(index))
