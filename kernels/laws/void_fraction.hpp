@@ -23,12 +23,16 @@ constexpr double kPi = 3.14159265358979323846;
 
 // Area of the disc of radius r centred at the origin beyond the line x = d
 // (x > d): r^2 acos(d/r) - d sqrt(r^2 - d^2) (eq 3.6), 0 for d >= r and
-// pi r^2 for d <= -r.
+// pi r^2 for d <= -r. Here and below 1 - c^2 is formed as (1 - c)(1 + c):
+// near a tangent (c -> 1) the sliver is the small difference of the two
+// terms, and c * c would lose the c^2 - 1 it differs from 1 by to rounding
+// (with a fused multiply-add it does not, so builds with and without FMA
+// agree only in this form).
 KOKKOS_INLINE_FUNCTION double disc_segment_area(double r, double d) {
   if (d >= r) return 0.0;
   if (d <= -r) return kPi * r * r;
   const double c = d / r;
-  return r * r * ::acos(c) - d * r * ::sqrt(1.0 - c * c);
+  return r * r * ::acos(c) - d * r * ::sqrt((1.0 - c) * (1.0 + c));
 }
 
 // Area of the disc beyond x = a and beyond y = b (the quarter region
@@ -39,8 +43,9 @@ KOKKOS_INLINE_FUNCTION double disc_segment_area(double r, double d) {
 KOKKOS_INLINE_FUNCTION double disc_corner_area_positive(double r, double a, double b) {
   if (a * a + b * b >= r * r) return 0.0;
   const double ca = a / r, cb = b / r;
-  const double q =
-      a * b - 0.5 * r * (a * ::sqrt(1.0 - ca * ca) + b * ::sqrt(1.0 - cb * cb) - r * (::acos(ca) - ::asin(cb)));
+  const double q = a * b - 0.5 * r *
+                               (a * ::sqrt((1.0 - ca) * (1.0 + ca)) + b * ::sqrt((1.0 - cb) * (1.0 + cb)) -
+                                r * (::acos(ca) - ::asin(cb)));
   return q > 0.0 ? q : 0.0;
 }
 KOKKOS_INLINE_FUNCTION double disc_corner_area(double r, double a, double b) {
@@ -93,13 +98,13 @@ KOKKOS_INLINE_FUNCTION void disc_cross_areas(double r, double a, double b, bool 
   double sa = 0.0, sb = 0.0, ra = 0.0, rb = 0.0, acos_a = 0.0, acos_b = 0.0;
   if (split_x) {
     const double c = aa < r ? aa / r : 1.0;  // a line at r by round-off is a tangent
-    ra = ::sqrt(1.0 - c * c);
+    ra = ::sqrt((1.0 - c) * (1.0 + c));
     acos_a = ::acos(c);
     sa = r * r * acos_a - aa * r * ra;  // S(|a|), eq 3.6
   }
   if (split_y) {
     const double c = bb < r ? bb / r : 1.0;
-    rb = ::sqrt(1.0 - c * c);
+    rb = ::sqrt((1.0 - c) * (1.0 + c));
     acos_b = ::acos(c);
     sb = r * r * acos_b - bb * r * rb;
   }
