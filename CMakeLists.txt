@@ -6,6 +6,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
 option(DPM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# ThreadSanitizer over the OpenMP kernels (scripts/test-tsan): clang, LLVM's
+# libomp with its Archer tool, and a Kokkos built with -fsanitize=thread
+option(DPM_SANITIZE_THREAD "Build with ThreadSanitizer (clang; see scripts/test-tsan)" OFF)
 option(DPM_BUILD_TESTS "Build the Catch2 tests" ON)
 option(DPM_BUILD_PERF "Build the benchmarks" ON)
 # Code for the CPU of the build machine (-march=native: AVX2/AVX-512 and FMA
@@ -45,8 +48,17 @@ if(DPM_NATIVE)
   add_compile_options(-march=native)
 endif()
 if(DPM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  # -O1 (after the build type's -O0): what AddressSanitizer recommends; the
+  # Kokkos abstractions are not inlined at -O0, and the suite then takes hours
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(DPM_SANITIZE_THREAD)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "dpm: DPM_SANITIZE_THREAD needs clang with LLVM's libomp (scripts/test-tsan)")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 add_subdirectory(core)

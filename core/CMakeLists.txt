@@ -58,3 +58,15 @@ else()
   list(APPEND DPM_HS_OPTIONS "-ffp-contract=off")
 endif()
 set_source_files_properties(steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp PROPERTIES COMPILE_OPTIONS "${DPM_HS_OPTIONS}")
+
+# Under the sanitizers (DPM_SANITIZE): Eigen 3.4's IncompleteLUT (the
+# preconditioner of BiCGSTAB, gas.linear_solver = "iterative" with outflow
+# cells) leaves its m_info unset until the first factorisation, and
+# IterativeSolverBase::analyzePattern copies it; the value is overwritten by
+# factorize before anything reads it. UBSan's enum check reports that load
+# (the whole run aborts: no recovery); it is Eigen's, not dpm's, so the check
+# is off for the one translation unit that instantiates the solver. A
+# runtime suppression file cannot do this: non-recoverable reports ignore it.
+if(DPM_SANITIZE)
+  set_property(SOURCE gas/pressure_system.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=enum)
+endif()

@@ -22,6 +22,11 @@ file(GLOB DPM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_
 list(REMOVE_ITEM DPM_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
 foreach(src ${DPM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  # ctest labels: the group (the folder) and the executable, so that a
+  # subset can be chosen with ctest -L (scripts/test-sanitize)
+  get_filename_component(group_dir ${src} DIRECTORY)
+  get_filename_component(group ${group_dir} NAME)
+  set(labels "${group};${name}")
   add_executable(${name} ${src} $<TARGET_OBJECTS:dpm_test_main>)
   target_link_libraries(${name} PRIVATE dpm_core Catch2::Catch2)
   target_compile_options(${name} PRIVATE ${DPM_WARNINGS})
@@ -69,7 +74,7 @@ foreach(src ${DPM_TEST_SOURCES})
   if(NOT DPM_DISCOVER_TESTS)
     # one ctest test per executable (its Catch2 cases run in one process)
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES ENVIRONMENT "${env}")
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "${env}" LABELS "${labels}")
     continue()
   endif()
   # The environment is set on the discovered tests by a script of our own:
@@ -81,7 +86,7 @@ foreach(src ${DPM_TEST_SOURCES})
   set(env_script "${CMAKE_CURRENT_BINARY_DIR}/${name}_environment.cmake")
   file(WRITE "${env_script}"
     "foreach(test IN LISTS ${name}_TESTS)\n"
-    "  set_tests_properties(\"\${test}\" PROPERTIES ENVIRONMENT \"${env}\")\n"
+    "  set_tests_properties(\"\${test}\" PROPERTIES ENVIRONMENT \"${env}\" LABELS \"${labels}\")\n"
     "endforeach()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${env_script}")
 endforeach()
