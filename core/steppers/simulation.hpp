@@ -15,6 +15,7 @@
 #include "core/output/statistics_result.hpp"
 #include "core/placement/particles.hpp"
 #include "core/scene/scene.hpp"
+#include "core/steppers/memory_estimate.hpp"
 
 namespace dpm {
 
@@ -111,8 +112,5 @@ int backend_concurrency(const std::string& backend);
 
 std::unique_ptr<Simulation> make_simulation(const Scene& scene, const HostParticles& particles,
                                             const std::string& backend = "default");
-
-// Memory the run will hold, estimated before it starts (dpm check).
-std::size_t estimate_bytes(const Scene& scene);
 
 }  // namespace dpm
