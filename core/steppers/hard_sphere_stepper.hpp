@@ -327,82 +327,17 @@ class HardSphereStepper final : public Simulation {
 
   void save_state(StateWriter& w) const override {
     stats_.save(w);
-    save_particle_views(w, p_);
-    save_view(w, "list/offset", nl_.offset);
-    save_view(w, "list/partner", nl_.partner);
-    save_view(w, "list/gap", nl_.gap);
-    save_view(w, "list/x_build", nl_.x_build);
-    w.put("list/entries", nl_.entries);
-    w.put("list/capacity", nl_.capacity);
-    w.put("stepper/step", step_);
-    w.put("stepper/rebuilds", rebuilds_);
-    w.put("stepper/since_build", since_build_);
-    w.put("stepper/missed_checks", missed_checks_);
-    w.put("stepper/skip_pairs", skip_pairs_);
-    w.put("stepper/since_skip", since_skip_);
-    const std::vector<double> td = {tally_.dissipated_normal, tally_.dissipated_tangential};
-    const std::vector<long> tl = {tally_.pair,
-                                  tally_.wall,
-                                  tally_.sliding,
-                                  tally_.sticking,
-                                  tally_.elastic,
-                                  tally_.step_collisions,
-                                  tally_.step_max_per_particle};
-    w.put("stepper/tally_energies", td);
-    w.put("stepper/tally_counts", tl);
-    w.put("stepper/per_particle", per_particle_);
-    w.put("stepper/cuts", cuts_);
-    const std::vector<long> rs = {
-        step_segments_, step_border_events_, step_undone_, total_segments_, total_border_events_,
-        total_undone_,  rollbacks_,          regions_,     threads_};
-    w.put("stepper/region_counters", rs);
+    for_each_state(*this, w);
     w.put("stepper/last_counts", region_counts_ ? region_counts_() : std::vector<long>());
     if (gas_) gas_->save_state(w);
   }
 
   void restore_state(const StateReader& r) override {
     stats_.restore(r);
-    load_particle_views(r, p_);
-    load_view(r, "list/offset", nl_.offset);
-    load_view(r, "list/partner", nl_.partner);
-    load_view(r, "list/gap", nl_.gap);
-    load_view(r, "list/x_build", nl_.x_build);
-    r.get("list/entries", nl_.entries);
-    r.get("list/capacity", nl_.capacity);
-    r.get("stepper/step", step_);
+    for_each_state(*this, r);
     time_ = step_ * dt_;
-    r.get("stepper/rebuilds", rebuilds_);
-    r.get("stepper/since_build", since_build_);
-    r.get("stepper/missed_checks", missed_checks_);
-    r.get("stepper/skip_pairs", skip_pairs_);
-    r.get("stepper/since_skip", since_skip_);
-    const auto td = r.vec<double>("stepper/tally_energies");
-    const auto tl = r.vec<long>("stepper/tally_counts");
-    const auto rs = r.vec<long>("stepper/region_counters");
-    if (td.size() != 2 || tl.size() != 7 || rs.size() != 9)
-      throw std::runtime_error("the checkpoint " + r.path() + " holds hard-sphere counters of another layout");
-    tally_.dissipated_normal = td[0];
-    tally_.dissipated_tangential = td[1];
-    tally_.pair = tl[0];
-    tally_.wall = tl[1];
-    tally_.sliding = tl[2];
-    tally_.sticking = tl[3];
-    tally_.elastic = tl[4];
-    tally_.step_collisions = tl[5];
-    tally_.step_max_per_particle = tl[6];
-    r.get("stepper/per_particle", per_particle_);
     if (static_cast<long>(per_particle_.size()) != p_.size())
       throw std::runtime_error("the checkpoint " + r.path() + " holds collision counts of another particle count");
-    r.get("stepper/cuts", cuts_);
-    step_segments_ = rs[0];
-    step_border_events_ = rs[1];
-    step_undone_ = rs[2];
-    total_segments_ = rs[3];
-    total_border_events_ = rs[4];
-    total_undone_ = rs[5];
-    rollbacks_ = rs[6];
-    regions_ = static_cast<int>(rs[7]);
-    threads_ = static_cast<int>(rs[8]);
     restored_counts_ = r.vec<long>("stepper/last_counts");
     region_buffers_.reset();
     region_counts_ = nullptr;
@@ -417,6 +352,45 @@ class HardSphereStepper final : public Simulation {
     p.tangential_restitution = c.tangential_restitution;
     p.elastic_below = scene_.hard_sphere.elastic_below;
     return p;
+  }
+
+  // The checkpoint's items (save_state, restore_state): S is this stepper
+  // (const when saving), A a StateWriter or a const StateReader.
+  template <class S, class A>
+  static void for_each_state(S& s, A& a) {
+    particle_state(a, s.p_);
+    state_item(a, "list/offset", s.nl_.offset);
+    state_item(a, "list/partner", s.nl_.partner);
+    state_item(a, "list/gap", s.nl_.gap);
+    state_item(a, "list/x_build", s.nl_.x_build);
+    state_item(a, "list/entries", s.nl_.entries);
+    state_item(a, "list/capacity", s.nl_.capacity);
+    state_item(a, "stepper/step", s.step_);
+    state_item(a, "stepper/rebuilds", s.rebuilds_);
+    state_item(a, "stepper/since_build", s.since_build_);
+    state_item(a, "stepper/missed_checks", s.missed_checks_);
+    state_item(a, "stepper/skip_pairs", s.skip_pairs_);
+    state_item(a, "stepper/since_skip", s.since_skip_);
+    state_item(a, "stepper/tally/pair", s.tally_.pair);
+    state_item(a, "stepper/tally/wall", s.tally_.wall);
+    state_item(a, "stepper/tally/sliding", s.tally_.sliding);
+    state_item(a, "stepper/tally/sticking", s.tally_.sticking);
+    state_item(a, "stepper/tally/elastic", s.tally_.elastic);
+    state_item(a, "stepper/tally/dissipated_normal", s.tally_.dissipated_normal);
+    state_item(a, "stepper/tally/dissipated_tangential", s.tally_.dissipated_tangential);
+    state_item(a, "stepper/tally/step_collisions", s.tally_.step_collisions);
+    state_item(a, "stepper/tally/step_max_per_particle", s.tally_.step_max_per_particle);
+    state_item(a, "stepper/per_particle", s.per_particle_);
+    state_item(a, "stepper/cuts", s.cuts_);
+    state_item(a, "stepper/step_segments", s.step_segments_);
+    state_item(a, "stepper/step_border_events", s.step_border_events_);
+    state_item(a, "stepper/step_undone", s.step_undone_);
+    state_item(a, "stepper/segments", s.total_segments_);
+    state_item(a, "stepper/border_events", s.total_border_events_);
+    state_item(a, "stepper/undone", s.total_undone_);
+    state_item(a, "stepper/rollbacks", s.rollbacks_);
+    state_item(a, "stepper/regions", s.regions_);
+    state_item(a, "stepper/threads", s.threads_);
   }
 
   void sample_statistics() {

@@ -183,51 +183,13 @@ class SoftSphereStepper final : public Simulation {
 
   void save_state(StateWriter& w) const override {
     stats_.save(w);
-    save_particle_views(w, p_);
-    save_view(w, "contacts/offset", nl_.offset);
-    save_view(w, "contacts/partner", nl_.partner);
-    save_view(w, "contacts/slot", nl_.slot);
-    save_view(w, "contacts/first_slot", nl_.first_slot);
-    save_view(w, "contacts/xi", nl_.xi);
-    save_view(w, "contacts/sqrt_meff", nl_.sqrt_meff);
-    save_view(w, "contacts/force", nl_.force);
-    save_view(w, "contacts/arm", nl_.arm);
-    save_view(w, "contacts/x_build", nl_.x_build);
-    save_view(w, "contacts/own_force", nl_.own_force);
-    save_view(w, "contacts/own_torque", nl_.own_torque);
-    w.put("contacts/owned", nl_.owned);
-    w.put("contacts/total", nl_.total);
-    w.put("contacts/capacity", nl_.capacity);
-    w.put("stepper/step", step_);
-    w.put("stepper/substeps", substeps_);
-    w.put("stepper/rebuilds", rebuilds_);
-    w.put("stepper/iterations", iterations_);
-    w.put("stepper/elastic0", elastic0_);
+    for_each_state(*this, w);
     if (gas_) gas_->save_state(w);
   }
 
   void restore_state(const StateReader& r) override {
     stats_.restore(r);
-    load_particle_views(r, p_);
-    load_view(r, "contacts/offset", nl_.offset);
-    load_view(r, "contacts/partner", nl_.partner);
-    load_view(r, "contacts/slot", nl_.slot);
-    load_view(r, "contacts/first_slot", nl_.first_slot);
-    load_view(r, "contacts/xi", nl_.xi);
-    load_view(r, "contacts/sqrt_meff", nl_.sqrt_meff);
-    load_view(r, "contacts/force", nl_.force);
-    load_view(r, "contacts/arm", nl_.arm);
-    load_view(r, "contacts/x_build", nl_.x_build);
-    load_view(r, "contacts/own_force", nl_.own_force);
-    load_view(r, "contacts/own_torque", nl_.own_torque);
-    r.get("contacts/owned", nl_.owned);
-    r.get("contacts/total", nl_.total);
-    r.get("contacts/capacity", nl_.capacity);
-    r.get("stepper/step", step_);
-    r.get("stepper/substeps", substeps_);
-    r.get("stepper/rebuilds", rebuilds_);
-    r.get("stepper/iterations", iterations_);
-    r.get("stepper/elastic0", elastic0_);
+    for_each_state(*this, r);
     time_ = step_ * dt_;
     if (dg_.x0.extent(0) > 0 && dg_.xi_new.extent(0) != nl_.xi.extent(0)) {
       dg_.xi_new = decltype(dg_.xi_new)("dpm::dg::xi_new", nl_.xi.extent(0));
@@ -237,6 +199,32 @@ class SoftSphereStepper final : public Simulation {
   }
 
  private:
+  // The checkpoint's items (save_state, restore_state): S is this stepper
+  // (const when saving), A a StateWriter or a const StateReader.
+  template <class S, class A>
+  static void for_each_state(S& s, A& a) {
+    particle_state(a, s.p_);
+    state_item(a, "contacts/offset", s.nl_.offset);
+    state_item(a, "contacts/partner", s.nl_.partner);
+    state_item(a, "contacts/slot", s.nl_.slot);
+    state_item(a, "contacts/first_slot", s.nl_.first_slot);
+    state_item(a, "contacts/xi", s.nl_.xi);
+    state_item(a, "contacts/sqrt_meff", s.nl_.sqrt_meff);
+    state_item(a, "contacts/force", s.nl_.force);
+    state_item(a, "contacts/arm", s.nl_.arm);
+    state_item(a, "contacts/x_build", s.nl_.x_build);
+    state_item(a, "contacts/own_force", s.nl_.own_force);
+    state_item(a, "contacts/own_torque", s.nl_.own_torque);
+    state_item(a, "contacts/owned", s.nl_.owned);
+    state_item(a, "contacts/total", s.nl_.total);
+    state_item(a, "contacts/capacity", s.nl_.capacity);
+    state_item(a, "stepper/step", s.step_);
+    state_item(a, "stepper/substeps", s.substeps_);
+    state_item(a, "stepper/rebuilds", s.rebuilds_);
+    state_item(a, "stepper/iterations", s.iterations_);
+    state_item(a, "stepper/elastic0", s.elastic0_);
+  }
+
   void sample_statistics() {
     if (stats_.empty()) return;
     timer_("statistics", [&] { stats_.sample(p_, time_, gas_ ? &gas_->solver() : nullptr); });

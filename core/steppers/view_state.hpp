@@ -7,6 +7,7 @@
 // reallocated.
 #include <Kokkos_Core.hpp>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/output/state_file.hpp"
@@ -45,33 +46,40 @@ void load_view(const StateReader& r, const std::string& name, V& v) {
   Kokkos::deep_copy(v, h);
 }
 
-// Every array of the particle state (kernels/common/particle_views.hpp).
-template <class Space, int D, class Layout>
-void save_particle_views(StateWriter& w, const ParticleViews<Space, D, Layout>& p) {
-  save_view(w, "particles/x", p.x);
-  save_view(w, "particles/v", p.v);
-  save_view(w, "particles/w", p.w);
-  save_view(w, "particles/f", p.f);
-  save_view(w, "particles/t", p.t);
-  save_view(w, "particles/radius", p.radius);
-  save_view(w, "particles/mass", p.mass);
-  save_view(w, "particles/work", p.work);
-  save_view(w, "particles/species", p.species);
-  save_view(w, "particles/id", p.id);
+// One item of a state, saved or restored by the same list of items (the
+// steppers' for_each_state, particle_state below): a view, a std::vector
+// or a scalar, written with a StateWriter or read with a StateReader.
+template <class V>
+std::enable_if_t<Kokkos::is_view<V>::value> state_item(StateWriter& w, const std::string& name, const V& v) {
+  save_view(w, name, v);
+}
+template <class V>
+std::enable_if_t<Kokkos::is_view<V>::value> state_item(const StateReader& r, const std::string& name, V& v) {
+  load_view(r, name, v);
+}
+template <class T>
+std::enable_if_t<!Kokkos::is_view<T>::value> state_item(StateWriter& w, const std::string& name, const T& v) {
+  w.put(name, v);
+}
+template <class T>
+std::enable_if_t<!Kokkos::is_view<T>::value> state_item(const StateReader& r, const std::string& name, T& v) {
+  r.get(name, v);
 }
 
-template <class Space, int D, class Layout>
-void load_particle_views(const StateReader& r, ParticleViews<Space, D, Layout>& p) {
-  load_view(r, "particles/x", p.x);
-  load_view(r, "particles/v", p.v);
-  load_view(r, "particles/w", p.w);
-  load_view(r, "particles/f", p.f);
-  load_view(r, "particles/t", p.t);
-  load_view(r, "particles/radius", p.radius);
-  load_view(r, "particles/mass", p.mass);
-  load_view(r, "particles/work", p.work);
-  load_view(r, "particles/species", p.species);
-  load_view(r, "particles/id", p.id);
+// Every array of the particle state (kernels/common/particle_views.hpp);
+// A is a StateWriter (P const) or a const StateReader.
+template <class A, class P>
+void particle_state(A& a, P& p) {
+  state_item(a, "particles/x", p.x);
+  state_item(a, "particles/v", p.v);
+  state_item(a, "particles/w", p.w);
+  state_item(a, "particles/f", p.f);
+  state_item(a, "particles/t", p.t);
+  state_item(a, "particles/radius", p.radius);
+  state_item(a, "particles/mass", p.mass);
+  state_item(a, "particles/work", p.work);
+  state_item(a, "particles/species", p.species);
+  state_item(a, "particles/id", p.id);
 }
 
 }  // namespace dpm
