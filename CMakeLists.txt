@@ -49,8 +49,11 @@ if(DPM_NATIVE)
 endif()
 if(DPM_SANITIZE)
   # -O1 (after the build type's -O0): what AddressSanitizer recommends; the
-  # Kokkos abstractions are not inlined at -O0, and the suite then takes hours
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1)
+  # Kokkos abstractions are not inlined at -O0, and the suite then takes
+  # hours. -g1 (after the build type's -g): line tables only, which is what
+  # the sanitizers' reports need for file and line; the full debug
+  # information took 40 % of the compile time.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(DPM_SANITIZE_THREAD)

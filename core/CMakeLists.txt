@@ -1,20 +1,35 @@
-add_library(dpm_core
+# Two libraries. dpm_host: the host-side code that runs no particle
+# kernel (the scene reader, placement, the gas solver, the output and
+# checkpoint files, the memory estimate and `dpm check`); it is also what
+# the scene reader's fuzz target (tests/fuzz/) and the sanitizer stage of
+# CI (scripts/test-sanitize --ci) build, without the stepper instances,
+# which are most of the build time. dpm_core: the steppers (the Kokkos
+# kernels of both particle models and the coupling, instantiated once per
+# execution space) and the commands of the dpm binary.
+set(DPM_HOST_SOURCES
   scene/scene.cpp scene/parse_scene.cpp scene/table_reader.cpp
   scene/read_run.cpp scene/read_particles.cpp scene/read_collisions.cpp scene/read_contact_models.cpp
   scene/read_effects.cpp scene/read_gas.cpp scene/read_probes.cpp scene/read_statistics.cpp
   placement/placement.cpp placement/rng.cpp placement/separate.cpp placement/initial_state.cpp
   gas/gas_solver.cpp gas/boundaries.cpp gas/momentum.cpp gas/pressure_correction.cpp gas/pressure_system.cpp
   gas/bubbles.cpp
-  steppers/simulation.cpp steppers/memory_estimate.cpp steppers/gas_only.cpp
-  steppers/instance_default.cpp steppers/instance_serial.cpp
-  steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp
   output/output_file.cpp output/xdmf.cpp output/snapshot_reader.cpp output/hdf5_helpers.cpp
   output/series.cpp output/state_file.cpp output/statistics_output.cpp
-  app/version.cpp app/info.cpp app/check.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp
-  app/thread_count.cpp
-  common/machine_memory.cpp)
-target_include_directories(dpm_core PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(dpm_core PUBLIC Kokkos::kokkos Eigen3::Eigen tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
+  steppers/memory_estimate.cpp common/machine_memory.cpp
+  app/check.cpp app/thread_count.cpp)
+list(TRANSFORM DPM_HOST_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE DPM_HOST_SOURCE_PATHS)
+set(DPM_HOST_SOURCES ${DPM_HOST_SOURCE_PATHS} PARENT_SCOPE)
+add_library(dpm_host ${DPM_HOST_SOURCES})
+target_include_directories(dpm_host PUBLIC ${CMAKE_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(dpm_host PUBLIC Kokkos::kokkos Eigen3::Eigen tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
+target_compile_options(dpm_host PRIVATE ${DPM_WARNINGS})
+
+add_library(dpm_core
+  steppers/simulation.cpp steppers/gas_only.cpp
+  steppers/instance_default.cpp steppers/instance_serial.cpp
+  steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp
+  app/version.cpp app/info.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp)
+target_link_libraries(dpm_core PUBLIC dpm_host)
 target_compile_options(dpm_core PRIVATE ${DPM_WARNINGS})
 # only app/version.cpp needs the version (nvcc_wrapper's host-only path mangles
 # quoted definitions, so the TOML files must not get it)

@@ -16,26 +16,55 @@ include(Catch)
 find_package(Python3 COMPONENTS Interpreter)
 
 add_library(dpm_test_main OBJECT support/test_main.cpp)
-target_link_libraries(dpm_test_main PUBLIC dpm_core Catch2::Catch2)
+target_link_libraries(dpm_test_main PUBLIC Kokkos::kokkos Catch2::Catch2)
+# Catch2's own implementation (compiled here, CATCH_CONFIG_RUNNER) is
+# neither what the tests time nor what the sanitizers test: unoptimised,
+# and without the sanitizers, it compiles in half the time of a Release
+# build and a sixth of a sanitizer build (the tests themselves keep the
+# build's options)
+target_compile_options(dpm_test_main PRIVATE -O0)
+if(DPM_SANITIZE)
+  target_compile_options(dpm_test_main PRIVATE -fno-sanitize=all)
+endif()
+
+# Tests of the host-side code alone (the pure laws, the scene reader and
+# its fuzz corpus, placement, the gas solver, the output and restart files)
+# and of the particle kernels compiled in the test itself: they link
+# dpm_host, not the stepper instances of dpm_core, and do not run the dpm
+# binary, so that they build in a fraction of the project's time (the
+# sanitizer stage of CI, scripts/test-sanitize --ci; the target
+# dpm_host_tests builds them all).
+set(DPM_HOST_TESTS test_coupling_laws test_gas_laws test_hard_sphere_law test_soft_sphere_law
+    test_fuzz_corpus test_placement test_gas test_output test_restart_file test_series test_kernels)
+add_custom_target(dpm_host_tests)
 
 file(GLOB DPM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
 list(REMOVE_ITEM DPM_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/support/test_main.cpp)
 foreach(src ${DPM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  # ctest labels: the group (the folder) and the executable, so that a
-  # subset can be chosen with ctest -L (scripts/test-sanitize)
+  # ctest labels: the group (the folder), the executable, and `host` for
+  # DPM_HOST_TESTS, so that a subset can be chosen with ctest -L
+  # (scripts/test-sanitize)
   get_filename_component(group_dir ${src} DIRECTORY)
   get_filename_component(group ${group_dir} NAME)
   set(labels "${group};${name}")
+  if(name IN_LIST DPM_HOST_TESTS)
+    list(APPEND labels host)
+  endif()
   add_executable(${name} ${src} $<TARGET_OBJECTS:dpm_test_main>)
-  target_link_libraries(${name} PRIVATE dpm_core Catch2::Catch2)
+  if(name IN_LIST DPM_HOST_TESTS)
+    target_link_libraries(${name} PRIVATE dpm_host Catch2::Catch2)
+    add_dependencies(dpm_host_tests ${name})
+  else()
+    target_link_libraries(${name} PRIVATE dpm_core Catch2::Catch2)
+    add_dependencies(${name} dpm)
+  endif()
   target_compile_options(${name} PRIVATE ${DPM_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     DPM_BINARY="$<TARGET_FILE:dpm>"
     DPM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     DPM_TEST_SCENES="${CMAKE_CURRENT_SOURCE_DIR}/data/scenes"
     DPM_PYTHON="/usr/bin/python3")
-  add_dependencies(${name} dpm)
   # ctest runs two tests at a time on two cores: one OpenMP thread each, and
   # passive waiting, so that they do not spin against each other. Tests that
   # need two threads ask for them (the kernel tests here, the determinism

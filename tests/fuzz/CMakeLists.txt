@@ -13,7 +13,7 @@ add_library(dpm_scene_fuzz STATIC
   ${core}/scene/scene.cpp ${core}/scene/parse_scene.cpp ${core}/scene/table_reader.cpp
   ${core}/scene/read_run.cpp ${core}/scene/read_particles.cpp ${core}/scene/read_collisions.cpp
   ${core}/scene/read_contact_models.cpp ${core}/scene/read_effects.cpp ${core}/scene/read_gas.cpp
-  ${core}/scene/read_probes.cpp
+  ${core}/scene/read_probes.cpp ${core}/scene/read_statistics.cpp
   ${core}/placement/placement.cpp ${core}/placement/rng.cpp ${core}/placement/separate.cpp
   ${core}/placement/initial_state.cpp
   ${core}/output/snapshot_reader.cpp ${core}/steppers/memory_estimate.cpp ${core}/common/machine_memory.cpp
