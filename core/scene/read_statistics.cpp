@@ -80,6 +80,7 @@ void read_statistics(TableReader& top, Scene& s) {
   if (entries.empty()) return;
   if (!s.has_particles())
     top.fail("statistics", "the statistics average particle quantities; this scene has no [particles]");
+  if (entries.size() > 100) top.fail("statistics", "holds " + std::to_string(entries.size()) + " entries; at most 100");
   for (std::size_t k = 0; k < entries.size(); ++k) s.statistics.push_back(read_statistic(entries[k], s, k));
 }
 

@@ -45,6 +45,22 @@ double particle_estimate(const Scene& s) {
   return n * (state + fixed + entries * per_entry);
 }
 
+// [[statistics]] (core/steppers/statistics_stage.hpp): the running sums per
+// cell (eulerian, with the gas fields on the gas grid and a cell list) or
+// per particle (particle: 2 D + 1 doubles; frame: 2 and their block sums).
+double statistics_estimate(const Scene& s) {
+  const double n = static_cast<double>(s.particle_count());
+  double b = 0.0;
+  for (const StatisticsSpec& st : s.statistics) {
+    const double cells = static_cast<double>(st.nx) * st.ny;
+    if (st.kind == StatisticsKind::Eulerian)
+      b += cells * (7.0 + 3.0 * s.species_count() + 3.0) * sizeof(double) + (2.0 * n + cells) * sizeof(int);
+    else if (st.kind == StatisticsKind::Particle) b += n * (2.0 * s.dimension + 1.0) * sizeof(double);
+    else b += n * 2.0 * sizeof(double);
+  }
+  return b;
+}
+
 // A double as a size_t, saturating.
 std::size_t to_bytes(double b) {
   const double top = static_cast<double>(static_cast<std::size_t>(-1));
@@ -55,14 +71,19 @@ std::size_t to_bytes(double b) {
 
 std::size_t gas_bytes(const Scene& s) { return to_bytes(gas_estimate(s)); }
 std::size_t particle_bytes(const Scene& s) { return to_bytes(particle_estimate(s)); }
-std::size_t estimate_bytes(const Scene& s) { return to_bytes(gas_estimate(s) + particle_estimate(s)); }
+std::size_t estimate_bytes(const Scene& s) {
+  return to_bytes(gas_estimate(s) + particle_estimate(s) + statistics_estimate(s));
+}
 
 void check_memory(const Scene& s) {
   const double machine = static_cast<double>(machine_memory_bytes());
-  const double gas = gas_estimate(s), particles = particle_estimate(s), need = gas + particles;
+  const double gas = gas_estimate(s), particles = particle_estimate(s), stats = statistics_estimate(s);
+  const double need = gas + particles + stats;
   if (machine <= 0.0 || need <= machine) return;
   std::string key = "gas.cells";
-  if (particles >= gas) {
+  if (stats >= gas && stats >= particles) {
+    key = "statistics";
+  } else if (particles >= gas) {
     std::size_t largest = 0;
     for (std::size_t k = 1; k < s.particles.species.size(); ++k)
       if (s.particles.species[k].count > s.particles.species[largest].count) largest = k;
@@ -72,8 +93,9 @@ void check_memory(const Scene& s) {
   o << s.path << ": key '" << key << "': the run would need about " << human_bytes(need) << " of memory ("
     << s.particle_count() << " particles: " << human_bytes(particles);
   if (s.gas.enabled) o << "; gas grid " << s.gas.nx << " x " << s.gas.ny << ": " << human_bytes(gas);
+  if (stats > 0.0) o << "; [[statistics]]: " << human_bytes(stats);
   o << "; dpm check's estimate), more than this machine has (" << describe_machine_memory()
-    << "): lower the particle counts or the gas cells, or run on a larger machine";
+    << "): lower the particle counts, the gas cells or the statistics' cells, or run on a larger machine";
   throw SceneError(o.str());
 }
 

@@ -188,6 +188,46 @@ dt = 1e-3
                         Catch::Contains("more than this machine has"));
 }
 
+TEST_CASE("statistics that need more memory than the machine has are refused, and at most 100 of them",
+          "[scenes][fuzz]") {
+  const std::size_t machine = dpm::machine_memory_bytes();
+  REQUIRE(machine > 0);
+  // 1000 species of one particle: an Eulerian grid of 4e6 cells keeps
+  // three running sums per species and cell (solids fraction, mass flux x
+  // and y), 4e6 x 3000 doubles = 96 GB per entry; enough entries to exceed
+  // the machine (at most 100 entries: machines up to 9.6 TB)
+  std::string t = R"([scene]
+name = "stats"
+dimension = 2
+duration = 1.0
+[domain]
+width = 1.0
+height = 1.0
+[time]
+dt = 1e-3
+[particles]
+)";
+  for (int k = 0; k < 1000; ++k)
+    t += "[[particles.species]]\nname = \"s" + std::to_string(k) +
+         "\"\ndensity = 2500.0\ndiameter = 1e-3\ncount = 1\n"
+         "placement = { kind = \"random\", region = [0.0, 1.0, 0.0, 1.0] }\n";
+  t += "[soft_sphere]\nnormal_stiffness = 1.0\n";
+  const std::string entry = "[[statistics]]\ncells = [2000, 2000]\n";
+  const std::size_t per_entry = 4000000ul * 3000ul * sizeof(double);
+  const std::size_t entries = machine / per_entry + 2;
+  REQUIRE(entries <= 100);
+  std::string stats = t;
+  for (std::size_t k = 0; k < entries; ++k) stats += entry;
+  CHECK_THROWS_WITH(dpm::fuzz::check_scene_input(stats),
+                    Catch::Contains("key 'statistics': the run would need about") &&
+                        Catch::Contains("[[statistics]]: ") && Catch::Contains("more than this machine has"));
+  // one small grid is no memory to speak of; 101 entries are refused by count
+  CHECK_NOTHROW(dpm::fuzz::check_scene_input(t + "[[statistics]]\ncells = [2, 2]\n"));
+  std::string many = t;
+  for (int k = 0; k < 101; ++k) many += "[[statistics]]\ncells = [2, 2]\n";
+  CHECK_THROWS_WITH(dpm::fuzz::check_scene_input(many), Catch::Contains("holds 101 entries; at most 100"));
+}
+
 TEST_CASE("duplicates among many probes and overlaps among many boundary segments are found", "[scenes][fuzz]") {
   // (the readers keep sets of names and of segment ends: a pairwise
   // comparison of 1e5 entries took minutes)
