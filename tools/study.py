@@ -87,8 +87,8 @@ METRIC_KINDS = {
     "rms": {"probe": str, "skip": float},
     "frequency": {"probe": str, "skip": float, "segment": float},
     "dissipation_rate": {"skip": float, "part": str},
-    "series": {"column": str, "at": float, "skip": float, "reduce": str},
-    "bubble": {"probe": str, "at": float, "skip": float, "reduce": str},
+    "series": {"column": str, "at": float, "skip": float, "until": float, "reduce": str},
+    "bubble": {"probe": str, "at": float, "skip": float, "until": float, "reduce": str},
     "statistic": {"statistics": str, "dataset": str, "reduce": str, "component": int, "species": int},
 }
 SERIES_REDUCTIONS = ("mean", "min", "max", "rms", "first", "last")
@@ -208,7 +208,9 @@ def metric_name(m):
         return kind + ("" if m.get("part", "total") == "total" else "_" + m["part"])
     if kind in ("series", "bubble"):
         column = m["column"] if kind == "series" else "d_" + m["probe"]
-        return f"{column}_at_{m['at']:g}" if "at" in m else f"{column}_{m.get('reduce', 'mean')}"
+        if "at" in m:
+            return f"{column}_at_{m['at']:g}"
+        return f"{column}_{m.get('reduce', 'mean')}" + (f"_until_{m['until']:g}" if "until" in m else "")
     return f"{m['statistics']}_{m['dataset']}_{m.get('reduce', 'mean')}"
 
 
@@ -298,8 +300,10 @@ def read_study(path, args):
             raise ToolError(f"{where}: 'skip' must be a time of 0 s or more")
         if "segment" in m and not (math.isfinite(m["segment"]) and m["segment"] > 0):
             raise ToolError(f"{where}: 'segment' must be a time of more than 0 s")
-        if "at" in m and ("reduce" in m or "skip" in m):
-            raise ToolError(f"{where}: give either 'at' (the value at a time) or 'reduce' and 'skip'")
+        if "at" in m and ("reduce" in m or "skip" in m or "until" in m):
+            raise ToolError(f"{where}: give either 'at' (the value at a time) or 'reduce' with 'skip' and 'until'")
+        if "until" in m and not (math.isfinite(m["until"]) and m["until"] > m.get("skip", 0.0)):
+            raise ToolError(f"{where}: 'until' must be a time after 'skip' (default 0 s)")
         if kind in ("series", "bubble") and m.get("reduce", "mean") not in SERIES_REDUCTIONS:
             raise ToolError(f"{where}: reduce '{m['reduce']}': one of {', '.join(SERIES_REDUCTIONS)}")
         if kind == "statistic" and m.get("reduce", "mean") not in STATISTIC_REDUCTIONS:
@@ -552,8 +556,11 @@ def series_value(f, path, column, m):
             raise ToolError(f"{path}: t = {at:g} s is outside the series (t = {t[0]:g} s to {t[-1]:g} s)")
         return float(x[int(np.argmin(np.abs(t - at)))])
     keep = t >= m.get("skip", 0.0) - 1e-12
+    if "until" in m:
+        keep &= t <= m["until"] + 1e-12
     if not np.any(keep):
-        raise ToolError(f"{path}: skip {m.get('skip', 0.0):g} s leaves no row: the series ends at t = {t[-1]:g} s")
+        window = f"skip {m.get('skip', 0.0):g} s" + (f" and until {m['until']:g} s" if "until" in m else "")
+        raise ToolError(f"{path}: {window} leave no row: the series runs from t = {t[0]:g} s to {t[-1]:g} s")
     x = x[keep]
     red = m.get("reduce", "mean")
     if red == "rms":

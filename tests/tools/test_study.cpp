@@ -168,6 +168,13 @@ name = "solids"
 statistics = "bed"
 dataset = "solids_fraction"
 
+[[metrics]]
+kind = "series"
+column = "collisions"
+reduce = "max"
+skip = 0.005
+until = 0.01
+
 [[figures]]
 x = "e"
 y = "rms_mid"
@@ -237,7 +244,8 @@ TEST_CASE("study.py runs a grid of variants, writes the CSV of their metrics and
                                            "dissipation_rate_normal",
                                            "collisions_last",
                                            "d_jet_at_0.01",
-                                           "solids"};
+                                           "solids",
+                                           "collisions_max_until_0.01"};
   CHECK(rows[0] == header);
   const std::vector<std::string> es = {"0.9", "0.9", "0.95", "0.95"}, mus = {"0.1", "0.3", "0.1", "0.3"};
   std::vector<double> rms_values;
@@ -281,6 +289,9 @@ TEST_CASE("study.py runs a grid of variants, writes the CSV of their metrics and
     for (const double x : solids) sum += x;
     CHECK(std::stod(row[12]) == Approx(sum / solids.size()).epsilon(1e-12));
     CHECK(std::stod(row[12]) > 0.0);
+    // the window [skip, until] of a reduction: the cumulative count's largest value in it is the one at until
+    CHECK(std::stod(row[13]) == read_doubles(h5, "series/collisions")[100]);
+    CHECK(std::stod(row[13]) < read_doubles(h5, "series/collisions")[nt - 1]);
     rms_values.push_back(std::stod(row[6]));
   }
   // the overrides reached the runs: four different signals
@@ -442,6 +453,8 @@ TEST_CASE("study.py refuses bad study files with exit 2 and records a run that d
       {base + "[[metrics]]\nkind = \"rms_of_everything\"\n", "unknown metric kind 'rms_of_everything'"},
       {base + "[[metrics]]\nkind = \"series\"\n", "the key 'column' is required"},
       {base + "[[metrics]]\nkind = \"rms\"\nskip = -1\n", "'skip' must be a time of 0 s or more"},
+      {base + "[[metrics]]\nkind = \"series\"\ncolumn = \"time\"\nskip = 1\nuntil = 0.5\n",
+       "'until' must be a time after 'skip'"},
       {base + "jobz = 2\n", "unknown key 'jobz'"},
       {base + "[[grid]]\nkey = \"collisions.friction\"\nvalues = []\n", "'values' is empty"},
       {base + "[[figures]]\nx = \"collisions.friction\"\ny = \"rms\"\n",
