@@ -5,13 +5,16 @@
 // PNGs, the values they print against the stored series, the errors.
 // tools/pressure_signal.py on made-up series of known RMS, frequency and
 // dissipation rate (tests/tools/write_signal.py) and on a short coupled run.
+// tools/layer_mixing.py against a brute-force count of the same snapshots.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -185,6 +188,77 @@ TEST_CASE("plot tools draw a 2-D run in every colour mode", "[tools]") {
 TEST_CASE("plot tools draw a 3-D run (front view) in every colour mode", "[tools]") {
   ScratchDir dir("tools3d");
   run_and_plot(dir, kScene3d, "tools_3d");
+}
+
+TEST_CASE("layer_mixing.py gives the layer persistence of a brute-force count over every snapshot", "[tools]") {
+  ScratchDir dir("mixing");
+  const std::string scene = dir.write("tools_2d.toml", kScene2d);
+  // 0.2 s: the pour lands and reorders some of its particles
+  auto run = run_dpm("run " + quoted(scene) + " --threads 1 --set scene.duration=0.2 --out " + quoted(dir.file("out")));
+  INFO(run.output);
+  REQUIRE(run.exit_code == 0);
+  const std::string h5 = dir.file("out/tools_2d.h5");
+  const int layers = 4;
+  auto r = run_command(tool("layer_mixing.py") + " " + quoted(h5) + " --layers 4 --json");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+
+  // brute force: rank the particles by (height, id) in each snapshot, cut
+  // the ranks into 4 equal layers, and count those in their t = 0 layer
+  const long snaps = read_count(h5, "snapshots/count");
+  REQUIRE(snaps == 21);
+  const auto pos = read_doubles(h5, "particles/position");
+  const auto ids = read_doubles(h5, "particles/id");
+  const size_t n = 200;
+  REQUIRE(ids.size() >= static_cast<size_t>(snaps) * n);
+  REQUIRE(pos.size() >= static_cast<size_t>(snaps) * n * 2);
+  auto layer_of = [&](long k) {
+    std::vector<std::pair<std::pair<double, long>, long>> v;  // ((y, id), id)
+    for (size_t i = 0; i < n; ++i) {
+      const long id = static_cast<long>(ids[k * n + i]);
+      v.push_back({{pos[(k * n + i) * 2 + 1], id}, id});  // 2-D positions: (x, y)
+    }
+    std::sort(v.begin(), v.end());
+    std::map<long, int> layer;
+    for (size_t rank = 0; rank < n; ++rank) layer[v[rank].second] = static_cast<int>(rank * layers / n);
+    return layer;
+  };
+  const auto first = layer_of(0);
+  size_t at = 0;
+  double last = 1.0;
+  for (long k = 0; k < snaps; ++k) {
+    const auto now = layer_of(k);
+    size_t same = 0;
+    for (const auto& [id, l] : now) same += first.at(id) == l;
+    const double expected = static_cast<double>(same) / n;
+    at = r.output.find("\"persistence\": ", at);
+    REQUIRE(at != std::string::npos);
+    at += 15;
+    const double p = std::stod(r.output.substr(at));
+    INFO("snapshot " << k);
+    CHECK(p == Approx(expected).epsilon(1e-15));
+    last = p;
+  }
+  CHECK(r.output.find("\"persistence\": ", at) == std::string::npos);
+  // the first snapshot is intact; the landed pour has reordered some
+  // particles but is far from shuffled
+  CHECK(r.output.find("\"persistence\": 1.0, \"mixing\": 0.0") != std::string::npos);
+  CHECK(last < 1.0);
+  CHECK(last > 1.0 / layers);
+
+  // the table, a snapshot chosen by time, and refusals
+  r = run_command(tool("layer_mixing.py") + " " + quoted(h5) + " --time 0.02 --time last");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("random heights: persistence 0.167 on average") != std::string::npos);
+  r = run_command(tool("layer_mixing.py") + " " + quoted(h5) + " --time 9");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("outside the run") != std::string::npos);
+  r = run_command(tool("layer_mixing.py") + " " + quoted(h5) + " --layers 1");
+  CHECK(r.exit_code == 2);
+  r = run_command(tool("layer_mixing.py") + " " + quoted(dir.file("none.h5")));
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("no such file") != std::string::npos);
 }
 
 TEST_CASE("plot tools reject missing files and files that are not dpm output", "[tools]") {
