@@ -318,7 +318,7 @@ def read_study(path, args):
         s.metrics.append(m)
 
     s.figures = []
-    known = s.columns + [m["name"] for m in s.metrics]
+    known = ["folder"] + s.columns + [m["name"] for m in s.metrics]
     for i, fg in enumerate(doc.get("figures", [])):
         where = f"{path}: [[figures]] {i + 1}"
         check_table(fg, where, FIGURE_KEYS, required=("x", "y"))

@@ -184,6 +184,11 @@ series = "mu"
 x = "dissipation_rate"
 y = "rms_mid"
 file = "rms_vs_rate.png"
+
+[[figures]]
+x = "folder"
+y = "rms_mid"
+file = "rms_by_run.png"
 )";
 
 const std::vector<std::string> kFolders = {"e=0.9_mu=0.1", "e=0.9_mu=0.3", "e=0.95_mu=0.1", "e=0.95_mu=0.3"};
@@ -299,6 +304,8 @@ TEST_CASE("study.py runs a grid of variants, writes the CSV of their metrics and
     for (size_t j = i + 1; j < 4; ++j) CHECK(rms_values[i] != rms_values[j]);
   check_png(out + "/rms_mid_vs_e.png");
   check_png(out + "/rms_vs_rate.png");
+  check_png(out + "/rms_by_run.png");
+  CHECK(contains(r.output, "rms_by_run.png (4 points)"));
   CHECK(contains(r.output, "rms_mid_vs_e.png (4 points)"));
   CHECK(contains(r.output, "e=0.95_mu=0.3  done"));
 
