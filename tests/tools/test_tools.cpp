@@ -5,7 +5,8 @@
 // PNGs, the values they print against the stored series, the errors.
 // tools/pressure_signal.py on made-up series of known RMS, frequency and
 // dissipation rate (tests/tools/write_signal.py) and on a short coupled run.
-// tools/layer_mixing.py against a brute-force count of the same snapshots.
+// tools/layer_mixing.py and tools/plot_layers.py against a brute-force count
+// of the same snapshots.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -259,6 +260,36 @@ TEST_CASE("layer_mixing.py gives the layer persistence of a brute-force count ov
   r = run_command(tool("layer_mixing.py") + " " + quoted(dir.file("none.h5")));
   CHECK(r.exit_code == 2);
   CHECK(r.output.find("no such file") != std::string::npos);
+
+  // plot_layers.py (the panels of Fig 4.1): two rows (the same run twice)
+  // by two columns; each panel's mixing index is the brute-force count's,
+  // M = (1 - P) / (1 - 1/N), printed to three decimals
+  const std::string png = dir.file("layers.png");
+  r = run_command(tool("plot_layers.py") + " " + quoted(h5) + " " + quoted(h5) +
+                  " --time 0 --time last --layers 4 --label first --label second -o " + quoted(png));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  check_png(png);
+  CHECK(r.output.find("2 run(s) x 2 time(s)") != std::string::npos);
+  for (const char* row : {"first", "second"}) {
+    const auto line = r.output.find(std::string("\n") + row + " ");
+    REQUIRE(line != std::string::npos);
+    std::istringstream in(r.output.substr(line + 1 + std::string(row).size()));
+    double t0 = -1.0, m0 = -1.0, t1 = -1.0, m1 = -1.0;
+    in >> t0 >> m0 >> t1 >> m1;
+    CHECK(t0 == 0.0);
+    CHECK(m0 == 0.0);
+    CHECK(t1 == Approx(0.2));
+    CHECK(m1 == Approx((1.0 - last) / (1.0 - 1.0 / layers)).margin(5e-4));
+  }
+  // refusals: a label count that does not match, a time outside the run
+  r = run_command(tool("plot_layers.py") + " " + quoted(h5) + " --time 0 --label a --label b -o " +
+                  quoted(dir.file("bad.png")));
+  CHECK(r.exit_code == 2);
+  r = run_command(tool("plot_layers.py") + " " + quoted(h5) + " --time 9 -o " + quoted(dir.file("bad.png")));
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("outside the run") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir.file("bad.png")));
 }
 
 TEST_CASE("plot tools reject missing files and files that are not dpm output", "[tools]") {

@@ -1,0 +1,158 @@
+#!/usr/bin/python3
+"""Coloured-layer panels of several runs at several times (thesis Fig 4.1, 4.11).
+
+    tools/plot_layers.py RUN.h5 [RUN.h5 ...] --time T [--time T ...]
+                         [--label TEXT ...] [--layers N] [-o fig.png] [--dpi DPI]
+
+One row per run, one column per time (the snapshot nearest to T, seconds, or
+`last`). The particles are split into N layers of equal count by their
+height in snapshot 0 (ties by id) and keep their layer's colour, alternating
+dark blue and yellow, as in the thesis' figures: the layers of
+tools/layer_mixing.py, whose mixing index M (0 intact, about 1 mixed) each
+panel's title gives and the tool prints as a table. 2-D runs are drawn in
+the x-y plane; 3-D runs as a front view (seen from +z, nearer particles
+drawn last). --label names the rows (default: the scene name of each file).
+
+Exit codes: 0 success, 2 bad input (missing file, not dpm output, time
+outside a run, a run whose particles changed, bad option), 1 anything
+unexpected.
+"""
+import argparse
+import os
+
+os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")
+
+import numpy as np  # noqa: E402
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import EllipseCollection  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+
+from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool  # noqa: E402
+from layer_mixing import layers_by_height  # noqa: E402
+
+PROG = "plot_layers.py"
+LAYER_COLOURS = ("#1f4e9c", "#f2b701")  # as plot_snapshot.py --color-by layer
+REQUIRED = ("snapshots/count", "snapshots/time", "particles/position", "particles/radius", "particles/id")
+
+
+def load_run(path, want_times, n_layers):
+    """The panels of one run: per requested time the snapshot's time, the
+    particles' positions and radii, their t = 0 layer and the mixing index."""
+    with open_dpm(path, REQUIRED) as f:
+        count = min(int(np.asarray(f["snapshots/count"]).reshape(-1)[0]), f["snapshots/time"].shape[0])
+        if count <= 0:
+            raise ToolError(f"{path}: holds no snapshot yet (snapshots/count = 0)")
+        times = np.asarray(f["snapshots/time"][:count], dtype=float)
+        picks = [pick_snapshot(times, t, path) for t in want_times]
+        dim = int(f.attrs["dimension"]) if "dimension" in f.attrs else f["particles/position"].shape[2]
+        domain = np.asarray(f.attrs["domain"], dtype=float) if "domain" in f.attrs else None
+        scene = decode(f.attrs["scene_name"]) if "scene_name" in f.attrs else os.path.basename(path)
+        ids0 = np.asarray(f["particles/id"][0], dtype=np.int64)
+        pos0 = np.asarray(f["particles/position"][0], dtype=float)
+        n = len(ids0)
+        if n < n_layers:
+            raise ToolError(f"{path}: {n} particles cannot fill {n_layers} layers")
+        if ids0.min() < 0 or len(np.unique(ids0)) != n or not np.all(np.isfinite(pos0)):
+            raise ToolError(f"{path}: snapshot 0 holds invalid particle ids or positions")
+        layer0 = np.full(ids0.max() + 1, -1, dtype=int)
+        layer0[ids0] = layers_by_height(pos0[:, 1], ids0, n_layers)
+        panels = []
+        for k in picks:
+            ids = np.asarray(f["particles/id"][k], dtype=np.int64)
+            pos = np.asarray(f["particles/position"][k], dtype=float)
+            rad = np.asarray(f["particles/radius"][k], dtype=float)
+            if len(ids) != n or ids.min() < 0 or ids.max() >= len(layer0) or np.any(layer0[ids] < 0) \
+                    or len(np.unique(ids)) != n:
+                raise ToolError(f"{path}: snapshot {k} holds other particles than snapshot 0 "
+                                "(particles left or entered the domain)")
+            if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rad))):
+                raise ToolError(f"{path}: snapshot {k} holds non-finite positions or radii")
+            before = layer0[ids]
+            now = layers_by_height(pos[:, 1], ids, n_layers)
+            mixing = (1.0 - float(np.mean(now == before))) / (1.0 - 1.0 / n_layers)
+            panels.append({"snapshot": int(k), "time": float(times[k]), "pos": pos, "rad": rad,
+                           "layer": before, "mixing": mixing})
+    if domain is None or len(domain) < 2:
+        p = np.concatenate([q["pos"] for q in panels])
+        r = np.concatenate([q["rad"] for q in panels])
+        domain = np.array([np.max(p[:, 0] + r), np.max(p[:, 1] + r), 0.0])
+    return {"path": path, "scene": scene, "dim": dim, "width": float(domain[0]), "height": float(domain[1]),
+            "panels": panels}
+
+
+def draw_panel(ax, run, panel, dpi, panel_height_in):
+    pos, rad, layer = panel["pos"], panel["rad"], panel["layer"]
+    order = np.arange(len(rad))
+    if run["dim"] == 3:
+        order = order[np.argsort(pos[:, 2], kind="stable")]  # back (small z) first
+    colours = np.array([matplotlib.colors.to_rgba(c) for c in LAYER_COLOURS])[layer[order] % 2]
+    d = 2.0 * rad[order]
+    px_per_m = panel_height_in * dpi / max(run["height"], 1e-30)
+    lw = 0.2 if float(np.mean(d)) * px_per_m > 6 else 0.0
+    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=pos[order, :2],
+                                        offset_transform=ax.transData, facecolors=colours, edgecolors="k",
+                                        linewidths=lw))
+    ax.add_patch(Rectangle((0.0, 0.0), run["width"], run["height"], fill=False, edgecolor="k", linewidth=1.5,
+                           zorder=3))
+    margin = 0.02 * max(run["width"], run["height"])
+    ax.set_xlim(-margin, run["width"] + margin)
+    ax.set_ylim(-margin, run["height"] + margin)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_frame_on(False)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
+    ap.add_argument("files", nargs="+", help="dpm output files, one row each")
+    ap.add_argument("--time", action="append", required=True,
+                    help="time in s of a column's snapshot (nearest is taken) or 'last'; repeat for more columns")
+    ap.add_argument("--label", action="append", default=None, help="row label, one per file (default: scene name)")
+    ap.add_argument("--layers", type=int, default=6, help="number of layers (default 6, as layer_mixing.py)")
+    ap.add_argument("-o", "--output", default="layers.png", help="PNG to write (default layers.png)")
+    ap.add_argument("--dpi", type=int, default=150, help="resolution of the PNG (default 150)")
+    args = ap.parse_args(argv)
+    if args.layers < 2:
+        ap.error("--layers must be at least 2")
+    if args.dpi < 10:
+        ap.error("--dpi must be at least 10")
+    if args.label is not None and len(args.label) != len(args.files):
+        ap.error(f"--label given {len(args.label)} times for {len(args.files)} files")
+
+    runs = [load_run(p, args.time, args.layers) for p in args.files]
+    labels = args.label or [r["scene"] for r in runs]
+    aspect = max(r["height"] / r["width"] if r["width"] > 0 else 1.0 for r in runs)
+    panel_w = 2.2
+    panel_h = min(panel_w * aspect, 6.0)
+    ncol, nrow = len(args.time), len(runs)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(panel_w * ncol + 0.6, (panel_h + 0.5) * nrow + 0.4),
+                             squeeze=False)
+    print(f"{'run':<24} " + " ".join(f"{'t (s)':>8} {'M':>6}" for _ in args.time))
+    for i, (run, label) in enumerate(zip(runs, labels)):
+        cells = []
+        for j, panel in enumerate(run["panels"]):
+            ax = axes[i][j]
+            draw_panel(ax, run, panel, args.dpi, panel_h)
+            ax.set_title(f"t = {panel['time']:.3g} s, M = {panel['mixing']:.2f}", fontsize=8)
+            if j == 0:
+                ax.set_ylabel(label, fontsize=9)
+            cells.append(f"{panel['time']:8.4g} {panel['mixing']:6.3f}")
+        print(f"{label:<24} " + " ".join(cells))
+    fig.suptitle(f"{args.layers} layers by initial height (equal counts); M: 0 intact, about 1 mixed", fontsize=9)
+    fig.tight_layout()
+    try:
+        fig.savefig(args.output, dpi=args.dpi)
+    except OSError as e:
+        raise ToolError(f"cannot write {args.output}: {e}")
+    plt.close(fig)
+    print(f"{args.output}: {nrow} run(s) x {ncol} time(s)")
+    return 0
+
+
+if __name__ == "__main__":
+    run_tool(main, PROG)
