@@ -50,6 +50,8 @@ wall_of() {  # wall_of CMD...: runs it, prints its wall seconds
 }
 
 LATTICE='particles.species.0.placement={kind="lattice", region=[0.0, 0.195, 0.0, 0.17], spacing=0.9e-3}'
+# the thesis' background of 0.5 m/s, which the lattice carries (the scene's 0.3 m/s is for its settled bed)
+BACKGROUND=(--set gas.boundaries.0.velocity=0.5 --set gas.boundaries.1.inactive_velocity=0.5 --set gas.boundaries.2.velocity=0.5)
 max_t=1
 for t in $THREADS; do
   ((t > cores)) && continue
@@ -67,7 +69,7 @@ for t in $THREADS; do
   w=$(wall_of "$BUILD_DIR/dpm" run cases/homogeneous_bed.toml -q --threads "$t" --out "$OUT/o" \
     --set "scene.duration=$HB_DURATION" --set "time.output_interval=$HB_DURATION")
   echo "strong,homogeneous_bed,$t,2400,$(echo "$HB_DURATION / $w" | bc -l),simulated s per wall s" | tee -a "$CSV"
-  w=$(wall_of "$BUILD_DIR/dpm" run cases/bubble_injection.toml -q --threads "$t" --out "$OUT/o" --set "$LATTICE" \
+  w=$(wall_of "$BUILD_DIR/dpm" run cases/bubble_injection.toml -q --threads "$t" --out "$OUT/o" --set "$LATTICE" "${BACKGROUND[@]}" \
     --set "scene.duration=$BI_DURATION" --set "time.output_interval=$BI_DURATION")
   echo "strong,bubble_injection,$t,40000,$(echo "$BI_DURATION / $w" | bc -l),simulated s per wall s" | tee -a "$CSV"
 done

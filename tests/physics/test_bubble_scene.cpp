@@ -5,9 +5,11 @@
 // and none with the latter ("the bubble seems to have disappeared", in both
 // models). Soft spheres, 0.2 s each.
 //
-// Two departures from the scene file, the same in both runs so that they
-// differ only in e and mu: the lattice start of the file's header (no
-// preparation step, no overlaps) and k_n = 1000 N/m, because without
+// Three departures from the scene file, the same in both runs so that they
+// differ only in e and mu: the thesis' background of u_mf = 0.5 m/s (the
+// scene runs 0.3 m/s, at which its settled bed rests; the lattice's looser
+// packing carries 0.5 m/s for the 0.2 s), the lattice start of the file's
+// header (no preparation step, no overlaps) and k_n = 1000 N/m, because without
 // damping the thesis' 100 N/m lets a contact pass 10 % of D before 0.2 s
 // (the header; table 5.2 also runs 1000 N/m with DT_contact = 1e-5 s, and
 // the thesis finds the results insensitive to k_n).
@@ -40,7 +42,12 @@ constexpr double kThreshold = 0.8;  // a bubble: void fraction above 0.8 (the ru
 
 Scene bubble_scene(bool ideal) {
   std::vector<std::string> o = {
-      "scene.duration=0.2", "time.output_interval=0.2", "soft_sphere.normal_stiffness=1000.0",
+      "scene.duration=0.2",
+      "time.output_interval=0.2",
+      "soft_sphere.normal_stiffness=1000.0",
+      "gas.boundaries.0.velocity=0.5",
+      "gas.boundaries.1.inactive_velocity=0.5",
+      "gas.boundaries.2.velocity=0.5",
       "particles.species.0.placement={kind=\"lattice\", region=[0.0, 0.195, 0.0, 0.17], spacing=0.9e-3}"};
   if (ideal)
     o.insert(o.end(), {"collisions.restitution=1.0", "collisions.friction=0.0",
@@ -105,8 +112,8 @@ BubbleRun run_bubble(bool ideal) {
 // above u_mf would make a bubble of 87 mm (two-phase theory, below). 20 mm is
 // a quarter of that and still 13 cells: well clear of single-cell gaps, and
 // well below a bubble that holds a fair part of the injected gas. The
-// scene's header documents 55-56 mm at 0.2 s for this start (k_n = 100 N/m),
-// and 31-32 mm at 0.1 s.
+// scene's header documents 30.4 mm at 0.1 s and 55.3 mm at 0.2 s for this
+// run.
 double no_bubble_below(const BubbleRun& r) { return std::sqrt(2.0) * r.cell_diameter; }
 constexpr double kBubbleAtLeast = 20e-3;
 
