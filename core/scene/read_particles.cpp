@@ -72,7 +72,8 @@ SpeciesSpec read_species(TableReader& sp, const Scene& s) {
   for (auto& other : s.particles.species)
     if (other.name == spec.name) sp.fail("name", "duplicate species name \"" + spec.name + "\"");
   spec.density = sp.number("density", std::nullopt, 0.0, 1e6, true, "kg/m^3");
-  spec.diameter = sp.number("diameter", std::nullopt, 0.0, 10.0, true, "m");
+  // from 1 nm: below it the masses and contact times underflow (docs/scenes.md)
+  spec.diameter = sp.number("diameter", std::nullopt, 1e-9, 10.0, false, "m");
   read_size_distribution(sp, spec);
   double lim = std::min(s.domain.width, s.domain.height);
   if (s.dimension == 3) lim = std::min(lim, s.domain.depth);
