@@ -144,7 +144,7 @@ def main(argv=None):
             cells.append(f"{panel['time']:8.4g} {panel['mixing']:6.3f}")
         print(f"{label:<24} " + " ".join(cells))
     fig.suptitle(f"{args.layers} layers by initial height (equal counts); M: 0 intact, about 1 mixed", fontsize=9)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.4 / fig.get_figheight()))  # room for the suptitle
     try:
         fig.savefig(args.output, dpi=args.dpi)
     except OSError as e:
