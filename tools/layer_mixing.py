@@ -40,6 +40,42 @@ def layers_by_height(y, ids, n_layers):
     return layer
 
 
+def initial_layers(f, path, n_layers):
+    """The layer of each particle in snapshot 0 of the open file f, as an
+    array indexed by particle id (-1 for ids not present), and the particle
+    count. ToolError for too few particles or invalid ids or heights."""
+    ids0 = np.asarray(f["particles/id"][0], dtype=np.int64)
+    y0 = np.asarray(f["particles/position"][0][:, 1], dtype=float)
+    n = len(ids0)
+    if n < n_layers:
+        raise ToolError(f"{path}: {n} particles cannot fill {n_layers} layers")
+    if ids0.min() < 0 or len(np.unique(ids0)) != n or not np.all(np.isfinite(y0)):
+        raise ToolError(f"{path}: snapshot 0 holds invalid particle ids or positions")
+    layer0 = np.full(ids0.max() + 1, -1, dtype=int)
+    layer0[ids0] = layers_by_height(y0, ids0, n_layers)
+    return layer0, n
+
+
+def snapshot_layers(layer0, n, ids, y, n_layers, path, k):
+    """For snapshot k (particle ids and heights): each particle's layer at
+    t = 0, in the snapshot's order, and the persistence P, the fraction of
+    particles still in that layer. ToolError when the snapshot holds other
+    particles than snapshot 0 or non-finite heights."""
+    if len(ids) != n or ids.min() < 0 or ids.max() >= len(layer0) or np.any(layer0[ids] < 0) \
+            or len(np.unique(ids)) != n:
+        raise ToolError(f"{path}: snapshot {k} holds other particles than snapshot 0 "
+                        "(particles left or entered the domain)")
+    if not np.all(np.isfinite(y)):
+        raise ToolError(f"{path}: snapshot {k} holds non-finite positions")
+    before = layer0[ids]
+    return before, float(np.mean(layers_by_height(y, ids, n_layers) == before))
+
+
+def mixing_index(persistence, n_layers):
+    """M = (1 - P) / (1 - 1/N): 0 intact, about 1 mixed."""
+    return (1.0 - persistence) / (1.0 - 1.0 / n_layers)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n\n")[0])
     ap.add_argument("file", help="dpm output file OUT/<scene-name>.h5")
@@ -58,27 +94,13 @@ def main(argv=None):
             raise ToolError(f"{args.file}: holds no snapshot yet (snapshots/count = 0)")
         times = np.asarray(f["snapshots/time"][:count], dtype=float)
         picks = range(count) if args.time is None else [pick_snapshot(times, t, args.file) for t in args.time]
-        ids0 = np.asarray(f["particles/id"][0], dtype=np.int64)
-        y0 = np.asarray(f["particles/position"][0][:, 1], dtype=float)
-        n = len(ids0)
-        if n < args.layers:
-            raise ToolError(f"{args.file}: {n} particles cannot fill {args.layers} layers")
-        if ids0.min() < 0 or len(np.unique(ids0)) != n or not np.all(np.isfinite(y0)):
-            raise ToolError(f"{args.file}: snapshot 0 holds invalid particle ids or positions")
-        layer0_by_id = dict(zip(ids0.tolist(), layers_by_height(y0, ids0, args.layers).tolist()))
+        layer0, n = initial_layers(f, args.file, args.layers)
         for k in picks:
             ids = np.asarray(f["particles/id"][k], dtype=np.int64)
             y = np.asarray(f["particles/position"][k][:, 1], dtype=float)
-            if len(ids) != n or set(ids.tolist()) != set(layer0_by_id):
-                raise ToolError(f"{args.file}: snapshot {k} holds other particles than snapshot 0 "
-                                "(particles left or entered the domain)")
-            if not np.all(np.isfinite(y)):
-                raise ToolError(f"{args.file}: snapshot {k} holds non-finite positions")
-            now = layers_by_height(y, ids, args.layers)
-            before = np.array([layer0_by_id[i] for i in ids.tolist()])
-            p = float(np.mean(now == before))
+            _, p = snapshot_layers(layer0, n, ids, y, args.layers, args.file, k)
             rows.append({"snapshot": int(k), "time_s": float(times[k]), "persistence": p,
-                         "mixing": (1.0 - p) / (1.0 - 1.0 / args.layers)})
+                         "mixing": mixing_index(p, args.layers)})
 
     if args.json:
         print(json.dumps({"file": args.file, "layers": args.layers, "particles": n, "snapshots": rows}))

@@ -32,7 +32,7 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
 from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool  # noqa: E402
-from layer_mixing import layers_by_height  # noqa: E402
+from layer_mixing import initial_layers, mixing_index, snapshot_layers  # noqa: E402
 
 PROG = "plot_layers.py"
 LAYER_COLOURS = ("#1f4e9c", "#f2b701")  # as plot_snapshot.py --color-by layer
@@ -51,31 +51,17 @@ def load_run(path, want_times, n_layers):
         dim = int(f.attrs["dimension"]) if "dimension" in f.attrs else f["particles/position"].shape[2]
         domain = np.asarray(f.attrs["domain"], dtype=float) if "domain" in f.attrs else None
         scene = decode(f.attrs["scene_name"]) if "scene_name" in f.attrs else os.path.basename(path)
-        ids0 = np.asarray(f["particles/id"][0], dtype=np.int64)
-        pos0 = np.asarray(f["particles/position"][0], dtype=float)
-        n = len(ids0)
-        if n < n_layers:
-            raise ToolError(f"{path}: {n} particles cannot fill {n_layers} layers")
-        if ids0.min() < 0 or len(np.unique(ids0)) != n or not np.all(np.isfinite(pos0)):
-            raise ToolError(f"{path}: snapshot 0 holds invalid particle ids or positions")
-        layer0 = np.full(ids0.max() + 1, -1, dtype=int)
-        layer0[ids0] = layers_by_height(pos0[:, 1], ids0, n_layers)
+        layer0, n = initial_layers(f, path, n_layers)
         panels = []
         for k in picks:
             ids = np.asarray(f["particles/id"][k], dtype=np.int64)
             pos = np.asarray(f["particles/position"][k], dtype=float)
             rad = np.asarray(f["particles/radius"][k], dtype=float)
-            if len(ids) != n or ids.min() < 0 or ids.max() >= len(layer0) or np.any(layer0[ids] < 0) \
-                    or len(np.unique(ids)) != n:
-                raise ToolError(f"{path}: snapshot {k} holds other particles than snapshot 0 "
-                                "(particles left or entered the domain)")
             if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rad))):
                 raise ToolError(f"{path}: snapshot {k} holds non-finite positions or radii")
-            before = layer0[ids]
-            now = layers_by_height(pos[:, 1], ids, n_layers)
-            mixing = (1.0 - float(np.mean(now == before))) / (1.0 - 1.0 / n_layers)
+            before, p = snapshot_layers(layer0, n, ids, pos[:, 1], n_layers, path, k)
             panels.append({"snapshot": int(k), "time": float(times[k]), "pos": pos, "rad": rad,
-                           "layer": before, "mixing": mixing})
+                           "layer": before, "mixing": mixing_index(p, n_layers)})
     if domain is None or len(domain) < 2:
         p = np.concatenate([q["pos"] for q in panels])
         r = np.concatenate([q["rad"] for q in panels])
