@@ -20,8 +20,7 @@
 # of docs/scenes.md that both models run:
 #   BI_SET='particles.species.0.placement={kind="lattice", region=[0.0, 0.195, 0.0, 0.17], spacing=0.9e-3};hard_sphere.max_collisions_per_particle=100000'
 # separated by ';'). The bubble runs keep the thesis' background of 0.5
-# m/s and the processor "auto" (BI_BACKGROUND, applied before BI_SET; the
-# scene takes the serial processor for its bed at rest), at which the figures of
+# m/s (BI_BACKGROUND, applied before BI_SET), at which the figures of
 # docs/performance.md were measured: at the scene's 0.3 m/s its bed rests,
 # and a hard-sphere bed at rest costs about 2 h per 0.3 s (docs/scenes.md,
 # "Chapter 5"). BI_BACKGROUND= runs the scene's own background.
@@ -33,7 +32,7 @@ BUILD_DIR=${BUILD_DIR:-build/openmp}
 THREADS=${THREADS:-2}
 HB_DURATION=${HB_DURATION:-0.5}
 BI_DURATION=${BI_DURATION:-0.3}
-BI_BACKGROUND=${BI_BACKGROUND-gas.boundaries.0.velocity=0.5;gas.boundaries.1.inactive_velocity=0.5;gas.boundaries.2.velocity=0.5;hard_sphere.processor="auto"}
+BI_BACKGROUND=${BI_BACKGROUND-gas.boundaries.0.velocity=0.5;gas.boundaries.1.inactive_velocity=0.5;gas.boundaries.2.velocity=0.5}
 export OMP_PROC_BIND=spread OMP_PLACES=threads
 . perf/common.sh
 perf_dpm

@@ -60,7 +60,12 @@ void print_event_processor(std::ostream& out, const Scene& s, const Simulation& 
   }
   out << ", " << last.border_events << " border events processed serially ("
       << (ev > 0 ? 100.0 * last.border_events / ev : 0.0) << " %), " << last.segments << " segments, " << last.undone
-      << " events undone, " << last.rollbacks << " steps redone serially (collision limit)\n";
+      << " events undone, " << last.rollbacks << " steps redone serially (collision limit)";
+  if (last.stalls > 0)
+    out << "; " << last.stalls
+        << " of them because a segment made no progress (a defect of the parallel processor, the results are the"
+           " serial reference's: please report the scene)";
+  out << "\n";
 }
 
 void print_gas(std::ostream& out, const Scene& s, const GasSolver& gas) {

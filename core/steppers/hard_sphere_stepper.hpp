@@ -148,11 +148,14 @@ class HardSphereStepper final : public Simulation {
         step_undone_ = r.undone;
         regions_ = r.regions;
         threads_ = r.threads;
-        if (r.limit) {
+        if (r.limit || r.stalled) {
           // a particle exceeded the collision limit: restart the step (the
           // state x, v is still the one of its start; the spins are
-          // restored) and let the serial reference find and name it
+          // restored) and let the serial reference find and name it. A
+          // segment without progress (never expected, region_processor.hpp)
+          // is redone the same way: the serial reference gives the same bits.
           ++rollbacks_;
+          if (r.stalled) ++stalls_;
           tally_ = before;
           Kokkos::deep_copy(p_.w, w0_);
           pack_records<Space, D>(p_.x, p_.v, p_.radius, recs_, diss_);
@@ -278,6 +281,7 @@ class HardSphereStepper final : public Simulation {
     l.border_events = total_border_events_;
     l.undone = total_undone_;
     l.rollbacks = rollbacks_;
+    l.stalls = stalls_;
     l.regions = regions_;
     l.threads = threads_;
     l.region_cuts = cuts_;
@@ -389,6 +393,7 @@ class HardSphereStepper final : public Simulation {
     state_item(a, "stepper/border_events", s.total_border_events_);
     state_item(a, "stepper/undone", s.total_undone_);
     state_item(a, "stepper/rollbacks", s.rollbacks_);
+    state_item(a, "stepper/stalls", s.stalls_);
     state_item(a, "stepper/regions", s.regions_);
     state_item(a, "stepper/threads", s.threads_);
   }
@@ -649,6 +654,7 @@ class HardSphereStepper final : public Simulation {
   long step_segments_ = 0, step_border_events_ = 0, step_undone_ = 0;
   int regions_ = 0, threads_ = 0;
   long total_segments_ = 0, total_border_events_ = 0, total_undone_ = 0, rollbacks_ = 0;
+  long stalls_ = 0;                     // of the rollbacks: steps whose parallel processing made no progress
   ParticleStatistics<Space, D> stats_;  // the scene's [[statistics]] (none: nothing sampled)
   StageTimer timer_;
 };

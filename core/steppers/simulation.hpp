@@ -38,8 +38,9 @@ struct Ledger {
   // hard sphere, parallel processor (kernels/hard_sphere/region_processor.hpp), last step DT and cumulative:
   long step_segments = 0, step_border_events = 0, step_undone = 0;  // segments, serial border events, undone events
   long segments = 0, border_events = 0, undone = 0;
-  long rollbacks = 0;               // steps redone by the serial reference (collision limit), cumulative
-  int regions = 0, threads = 0;     // slabs and threads of the last step
+  long rollbacks = 0;            // steps redone by the serial reference (collision limit, or no progress), cumulative
+  long stalls = 0;               // of those: a segment of the parallel processor made no progress (a defect)
+  int regions = 0, threads = 0;  // slabs and threads of the last step
   std::vector<double> region_cuts;  // the last step's slab borders along x, m (empty: equal widths)
   // particle-gas coupling (0 in dry scenes)
   double from_gas = 0;  // E_drag of eq 4.11: work of the gas forces on the particles since t = 0, J (total = eq 4.12)

@@ -55,27 +55,33 @@
 // In phase 2 border particles do not change state (only border events
 // change them) and a slab's interior events read only its own particles, so
 // the slabs are independent: their events commute with each other's, and
-// each slab's sequence is the one the serial processor would take on that
-// slab as long as no border event comes first. After phase 3 every slab has
-// processed exactly its interior events with key < min(B, H), where H is
-// the earliest border event any slab's own events created: a slab that
-// reached H first stopped there, and a slab that ran past it has undone
-// what lies beyond. That set does not depend on thread timing (a slab stops
-// early by the atomic read only beyond a published key >= H). In the
-// serial order these events all come before any border event (B is the
-// earliest stored, H the earliest created one), so the state equals the
-// serial state after some set of events that is closed under the serial
-// order within each slab. Phase 4 processes a border event only when it is
-// the earliest event of the whole system, i.e. exactly where the serial
-// processor takes it: every event with a smaller key, in any slab, has been
-// processed, and no new event with a smaller key can appear (new events are
-// never earlier than the event that creates them). Predictions and the
-// collision law are pure functions of the stored states of two particles
-// (docs/architecture.md; the hard-sphere code is compiled without floating-point
-// contraction, core/CMakeLists.txt), so each event has the serial outcome.
-// Progress: the globally earliest event is either a border event (phase 4)
-// or an interior event below B and below every published key, which its
-// slab processes in the next phase 2.
+// the sequence of a slab's earliest events depends on that slab alone. From
+// the state at the segment's start the serial processor takes the earliest
+// stored event of all; while that is an interior event it is some slab's
+// earliest, below B, so the serial sequence up to its first border event is
+// exactly the merge of phase 3 (the least head next). Border events appear
+// in that merge as end keys: a border event created with an interior
+// particle is that particle's stored event, hence its slab's earliest when
+// it comes due; one between two border particles is predicted from states
+// that did not change and is not below the minimum its particle stored
+// before, which was not below B. Which events the merge keeps does not
+// depend on thread timing: a slab stops early only at an event after a
+// published time T_H, and the merge never reaches such an end key, because
+// event times never decrease along the serial sequence and the slab that
+// published T_H holds heads no later than T_H until its end key ends the
+// merge. So after phase 3 the state is the serial state after the merged
+// events, and phase 4 processes border events exactly where the serial
+// processor takes them: each is the earliest stored event of the whole
+// system. Predictions and the collision law are pure functions of the
+// stored states of two particles (docs/architecture.md; the hard-sphere
+// code is compiled without floating-point contraction, core/CMakeLists.txt),
+// so each event has the serial outcome.
+// Progress: a segment starts where phase 4 stopped, at an interior event e
+// that is the earliest of all; every time published in the segment is not
+// before e's, so e's slab processes it (it stops early only at a strictly
+// later time) and the merge takes it first. Should a segment ever process
+// no event (a defect: it would repeat forever), the processor ends with
+// `stalled` set and the stepper redoes the step with the serial reference.
 //
 // Dissipated energies are booked per particle (the event's lower index) in
 // that particle's event order, which is the same in both processors, and
@@ -108,6 +114,7 @@ struct RegionStats {
   long segments = 0;       // concurrent phases run
   long border_events = 0;  // events processed by the serial phase
   long undone = 0;         // events undone
+  bool stalled = false;    // a segment processed no event (never expected): redo the step serially
 };
 
 // Host views and records (as for SerialEventProcessor); Exec is the host
@@ -173,8 +180,20 @@ class RegionEventProcessor {
         for (int r = rank; r < K; r += size) run_slab(slabs_[r]);
         barrier.wait();
         if (rank == 0) {
-          for (Slab& s : slabs_) undo_beyond(s, stop_key_);
+          long processed = 0;
+          for (Slab& s : slabs_) {
+            processed += s.processed;
+            s.processed = 0;
+            s.kept = s.log.size();  // (one slab: nothing logged, nothing merged)
+          }
+          if (log_) keep_serial_prefix();
+          const long undone0 = stats_.undone, border0 = stats_.border_events;
+          for (Slab& s : slabs_) undo_to(s, s.kept);
           serial_phase();
+          if (!done_ && processed - (stats_.undone - undone0) + (stats_.border_events - border0) == 0) {
+            stats_.stalled = true;  // no progress: this segment would repeat forever
+            done_ = true;
+          }
           if (!done_) start_segment();
         }
         barrier.wait();
@@ -219,7 +238,10 @@ class RegionEventProcessor {
     KeyCalendar search;        // the slab's search structure (the serial reference's default; "tree" in the comments)
     std::vector<Snap> snaps;
     std::vector<Entry> log;
-    std::vector<int> dirty;  // border particles whose stored event the slab changed
+    std::vector<int> dirty;         // border particles whose stored event the slab changed
+    EventKey end = no_event_key();  // the key at which phase 2 stopped (its earliest event then)
+    size_t kept = 0;                // phase 3: the logged events that precede every border event
+    long processed = 0;             // events of this segment's phase 2
     CollisionTally tally;
     EventScratch scratch;
     void changed(int i, const EventKey& key) { owner->changed_in(*this, i, key); }
@@ -229,6 +251,9 @@ class RegionEventProcessor {
       snaps.clear();
       log.clear();
       dirty.clear();
+      end = no_event_key();
+      kept = 0;
+      processed = 0;
       tally = CollisionTally();
     }
   };
@@ -333,7 +358,6 @@ class RegionEventProcessor {
 
   void start_segment() {
     limit_key_ = border_slab_.search.root();
-    stop_key_ = no_event_key();
     stop_t_.store(HUGE_VAL);
     ++stats_.segments;
   }
@@ -343,20 +367,15 @@ class RegionEventProcessor {
     for (;;) {
       if (abort_.load(std::memory_order_relaxed)) return;
       const EventKey k = s.search.root();
+      s.end = k;
       if (k.t == no_event()) return;
       if (!key_before(k, limit_key_)) return;
-      const double st = stop_t_.load(std::memory_order_relaxed);
-      if (k.t > st) return;
-      if (k.t == st) {
-        std::lock_guard<std::mutex> g(stop_mutex_);
-        if (!key_before(k, stop_key_)) return;
-      }
+      // after a published border event's time: the merge of phase 3 ends
+      // before it (equal times go on: a key may fall below the last one)
+      if (k.t > stop_t_.load(std::memory_order_relaxed)) return;
       if (is_border_event(k)) {  // created by the slab's own events: stop and publish
         std::lock_guard<std::mutex> g(stop_mutex_);
-        if (key_before(k, stop_key_)) {
-          stop_key_ = k;
-          stop_t_.store(k.t);
-        }
+        if (k.t < stop_t_.load(std::memory_order_relaxed)) stop_t_.store(k.t);
         return;
       }
       if (log_) {
@@ -366,6 +385,7 @@ class RegionEventProcessor {
         e.tally = s.tally;
         s.log.push_back(e);
       }
+      ++s.processed;
       if (!process(k, s, s, log_)) {
         abort_.store(true);
         return;
@@ -373,11 +393,32 @@ class RegionEventProcessor {
     }
   }
 
-  // ---- phase 3: undo a slab's events with key > h ----
-  void undo_beyond(Slab& s, const EventKey& h) {
+  // ---- phase 3: the serial order of the slabs' logged events ----
+  // The merge of the header: the least of B and each slab's head (its next
+  // logged event, or its end key) is taken while it is a logged event; each
+  // slab's `kept` counts the events taken. O(K) per event.
+  void keep_serial_prefix() {
+    for (Slab& s : slabs_) s.kept = 0;
+    for (;;) {
+      EventKey least = limit_key_;
+      Slab* from = nullptr;
+      for (Slab& s : slabs_) {
+        const EventKey& h = s.kept < s.log.size() ? s.log[s.kept].key : s.end;
+        if (key_before(h, least)) {
+          least = h;
+          from = &s;
+        }
+      }
+      if (!from || from->kept == from->log.size()) return;  // B or an end key: the serial order reaches a border event
+      ++from->kept;
+    }
+  }
+
+  // ---- phase 3: undo a slab's logged events after its first `keep` ----
+  void undo_to(Slab& s, size_t keep) {
     std::vector<int>& restored = s.scratch.rescanned;
     restored.clear();
-    while (!s.log.empty() && key_before(h, s.log.back().key)) {
+    while (s.log.size() > keep) {
       const Entry& e = s.log.back();
       for (size_t q = s.snaps.size(); q-- > e.snap_begin;) {
         restore(s.snaps[q]);
@@ -482,7 +523,7 @@ class RegionEventProcessor {
   std::vector<char>& border_;
   std::vector<long>& count_;
   RegionStats stats_;
-  EventKey limit_key_ = no_event_key(), stop_key_ = no_event_key();
+  EventKey limit_key_ = no_event_key();
   std::atomic<double> stop_t_{HUGE_VAL};
   std::mutex stop_mutex_;
   std::atomic<bool> abort_{false};

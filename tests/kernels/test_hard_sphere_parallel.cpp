@@ -300,6 +300,47 @@ TEST_CASE("parallel hard sphere: Newton's cradle across slab borders and the thr
     }
 }
 
+TEST_CASE("parallel hard sphere: an event that creates an earlier key at the same instant, across a slab border",
+          "[hard-sphere][parallel]") {
+  // Discs that touch with no relative normal velocity (a gap of exactly
+  // zero, as in a bed at rest) meet again at once when a third disc pushes
+  // one of them. Here M (index 1) and L (index 0) fall side by side,
+  // touching, at the same speed; M lands on N (index 2), which deflects it
+  // towards L, so the collision (M, N) at t creates (L, M) at the same t,
+  // whose key (t, 0, 1) is below (t, 1, 2). The serial processor takes (L, M)
+  // next. L has a list partner P across the slab border at x = 16 D (equal
+  // cuts), so (L, M) is a border event that the slab of M and N publishes
+  // after processing (M, N): a processor that cut the slab's log at the
+  // published key would undo (M, N) and repeat the segment forever. Dyadic
+  // positions and speeds keep the touch exact.
+  ParScene d;
+  const double D = std::ldexp(1.0, -8);
+  d.species[0].diameter = D;
+  d.width = 32 * D, d.height = 16 * D;
+  d.dt = 1e-3;
+  const Scene sc = d.scene("serial");
+  const double xn = 13.875 * D, yn = 8 * D - std::sqrt(1.0 - 0.625 * 0.625) * D - D / 16;
+  const std::vector<Body> b = {{{15.5 * D, 8 * D, 0}, {0, -1.0, 0}},  // L: border particle of slab 0
+                               {{14.5 * D, 8 * D, 0}, {0, -1.0, 0}},  // M: touching L, interior
+                               {{xn, yn, 0}, {0, 0, 0}},              // N: M lands on it at 2.4e-4 s
+                               {{16.75 * D, 8 * D, 0}, {0, 0, 0}}};   // P: in slab 1, in L's list
+  const HostParticles p0 = bodies(sc, b);
+  {
+    // the serial reference: (M, N), then (L, M) at the same instant, which
+    // sets L moving towards P (without the second collision L keeps v_x = 0)
+    auto ref = make_simulation(d.scene("serial"), p0, "serial");
+    ref->advance();
+    const HostParticles a = ref->snapshot();
+    CHECK(ref->ledger().collisions == 2);
+    CHECK(a.velocity[0] > 0.1);
+  }
+  const Outcome o = compare(d, p0, 40, 2, "equal");
+  report("touching discs", 2, "equal", o);
+  CHECK(o.collisions == 2);  // (M, N) and (L, M); L then passes P and lands on the floor
+  CHECK(o.wall_collisions >= 1);
+  check_both_phases(o);
+}
+
 TEST_CASE("parallel hard sphere: a polydisperse 3-D flat bed with friction equals the serial reference",
           "[hard-sphere][parallel]") {
   ParScene d;
