@@ -1,6 +1,7 @@
 """Reading dpm output for the plot tools: user-facing errors, attribute
 decoding, opening and checking an output file, choosing a snapshot by
-time, reading a pressure probe's series and the RMS of its fluctuation.
+time, reading a pressure probe's series and the RMS of its fluctuation,
+writing a figure.
 Imported by the scripts in tools/ (their own directory is on the import
 path)."""
 import os
@@ -114,6 +115,23 @@ def pressure_fluctuation(t, p, skip):
         raise ValueError
     mean = float(np.mean(p[keep]))
     return mean, float(np.sqrt(np.mean((p[keep] - mean) ** 2))), keep
+
+
+def save_figure(fig, out, dpi, tight=True):
+    """Writes `fig` to `out` (the format from its suffix) and closes it;
+    ToolError when the file cannot be written. `tight`: trimmed to the
+    drawn area (bbox_inches="tight"); False keeps the figure's own size,
+    for figures laid out with tight_layout."""
+    import matplotlib.pyplot as plt  # the caller has chosen the backend
+    try:
+        if tight:
+            fig.savefig(out, dpi=dpi, bbox_inches="tight")
+        else:
+            fig.savefig(out, dpi=dpi)
+    except (OSError, ValueError) as e:
+        plt.close(fig)
+        raise ToolError(f"cannot write {out}: {e}")
+    plt.close(fig)
 
 
 def run_tool(main, prog):

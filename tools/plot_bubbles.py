@@ -40,7 +40,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool  # noqa: E402
+from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure  # noqa: E402
 
 PROG = "plot_bubbles.py"
 REQUIRED = ("snapshots/count", "snapshots/time", "particles/position", "particles/radius", "gas/x_faces",
@@ -180,8 +180,7 @@ def main(argv=None):
         ax.scatter(pnl["pos"][:, 0], pnl["pos"][:, 1], s=(2.0 * pnl["radius"] * pt_per_m) ** 2, c="k",
                    marker="o", linewidths=0, alpha=0.75, rasterized=True)
     out = args.output or f"{os.path.splitext(runs[0]['path'])[0]}_bubbles.png"
-    fig.savefig(out, dpi=args.dpi)
-    plt.close(fig)
+    save_figure(fig, out, args.dpi, tight=False)
     for run in runs:
         drawn = ", ".join(f"{p['t']:g}" for p in run["panels"] if p is not None)
         print(f"{PROG}: {run['path']} ({run['model']}): snapshots at t = {drawn} s")

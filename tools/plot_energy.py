@@ -17,9 +17,8 @@ Exit codes: 0 success, 2 bad input (missing file, not dpm output, no rows).
 """
 import argparse
 import os
-import sys
 
-os.environ.setdefault("HDF5_USE_FILE_LOCKING", "FALSE")  # readable while dpm still writes it
+from dpm_output import decode, open_dpm, run_tool, save_figure, series_rows
 
 import numpy as np  # noqa: E402
 
@@ -28,8 +27,6 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
-
-import h5py  # noqa: E402
 
 PROG = "plot_energy.py"
 # (column, label, colour, line style); columns missing from the file are skipped
@@ -44,36 +41,9 @@ COMPONENTS = (
 )
 
 
-class ToolError(Exception):
-    pass
-
-
-def decode(value):
-    if isinstance(value, bytes):
-        return value.decode("utf-8", "replace")
-    return str(value)
-
-
 def read_series(path):
-    if not os.path.exists(path):
-        raise ToolError(f"{path}: no such file")
-    if os.path.isdir(path):
-        raise ToolError(f"{path}: is a directory, not a dpm output file (OUT/<scene-name>.h5)")
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        raise ToolError(f"{path}: not a dpm output file (cannot open it as HDF5: {e})")
-    with f:
-        fmt = decode(f.attrs["format"]) if "format" in f.attrs else None
-        if fmt is None or not fmt.startswith("dpm-"):
-            raise ToolError(f"{path}: not a dpm output file (no 'format' attribute \"dpm-N\" on the root group)")
-        for d in ("series/count", "series/time", "series/total"):
-            if d not in f:
-                raise ToolError(f"{path}: dpm output ({fmt}) without {d}")
-        rows = int(np.asarray(f["series/count"]).reshape(-1)[0])
-        rows = min(rows, f["series/time"].shape[0])
-        if rows <= 0:
-            raise ToolError(f"{path}: holds no time-series row yet (series/count = 0)")
+    with open_dpm(path, ("series/count", "series/time", "series/total")) as f:
+        rows = series_rows(f, path)
         cols = {name: np.asarray(f["series/" + name][:rows], dtype=float)
                 for name, *_ in COMPONENTS if "series/" + name in f}
         time = np.asarray(f["series/time"][:rows], dtype=float)
@@ -120,19 +90,11 @@ def main(argv=None):
     fmt.set_powerlimits((-2, 3))
     axd.yaxis.set_major_formatter(fmt)
     out = args.output or os.path.splitext(os.path.basename(args.file))[0] + "_energy.png"
-    try:
-        fig.savefig(out, dpi=args.dpi, bbox_inches="tight")
-    except OSError as e:
-        raise ToolError(f"cannot write {out}: {e}")
-    plt.close(fig)
+    save_figure(fig, out, args.dpi)
     print(f"{out}: {len(time)} rows, t = {time[0]:.6g} s to {time[-1]:.6g} s, E_tot(0) = {e0:.6g} J")
     print(f"largest relative drift of total: {drift[worst]:.3e} at t = {time[worst]:.6g} s")
     return 0
 
 
 if __name__ == "__main__":
-    try:
-        sys.exit(main())
-    except ToolError as e:
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        sys.exit(2)
+    run_tool(main, PROG)

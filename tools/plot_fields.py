@@ -29,7 +29,7 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool  # noqa: E402
+from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure  # noqa: E402
 
 PROG = "plot_fields.py"
 REQUIRED = ("snapshots/count", "snapshots/time", "gas/x_faces", "gas/y_faces", "gas/void_fraction",
@@ -102,8 +102,7 @@ def main(argv=None):
     ax.set_ylabel("y (m)")
     ax.set_title(f"{scene}: {args.field.replace('_', ' ')}, t = {t:.4g} s")
     out = args.output or f"{os.path.splitext(args.file)[0]}_{args.field}_t{t:.4g}.png"
-    fig.savefig(out, dpi=args.dpi, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, out, args.dpi)
     print(f"{PROG}: wrote {out} ({args.field} at t = {t:g} s, snapshot {k} of {count})")
     return 0
 

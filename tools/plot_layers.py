@@ -31,7 +31,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool  # noqa: E402
+from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure  # noqa: E402
 from layer_mixing import initial_layers, mixing_index, snapshot_layers  # noqa: E402
 
 PROG = "plot_layers.py"
@@ -131,11 +131,7 @@ def main(argv=None):
         print(f"{label:<24} " + " ".join(cells))
     fig.suptitle(f"{args.layers} layers by initial height (equal counts); M: 0 intact, about 1 mixed", fontsize=9)
     fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.4 / fig.get_figheight()))  # room for the suptitle
-    try:
-        fig.savefig(args.output, dpi=args.dpi)
-    except OSError as e:
-        raise ToolError(f"cannot write {args.output}: {e}")
-    plt.close(fig)
+    save_figure(fig, args.output, args.dpi, tight=False)
     print(f"{args.output}: {nrow} run(s) x {ncol} time(s)")
     return 0
 

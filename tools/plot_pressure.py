@@ -31,7 +31,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from dpm_output import (ToolError, decode, open_dpm, pressure_fluctuation, read_pressure_probe,  # noqa: E402
-                        run_tool)
+                        run_tool, save_figure)
 
 PROG = "plot_pressure.py"
 REQUIRED = ("series/count", "series/time")
@@ -75,8 +75,7 @@ def main(argv=None):
     ax.set_title(f"{scene}: probe {args.probe}, RMS of the fluctuation {rms:.4g} Pa (t >= {args.skip:g} s), "
                  f"mean {mean:.6g} Pa", fontsize=10)
     out = args.output or f"{os.path.splitext(args.file)[0]}_p_{args.probe}.png"
-    fig.savefig(out, dpi=args.dpi, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, out, args.dpi)
     print(f"{PROG}: probe {args.probe}: {int(np.sum(keep))} rows with t >= {args.skip:g} s, mean {mean:.10g} Pa, "
           f"RMS of the fluctuation {rms:.10g} Pa")
     print(f"{PROG}: wrote {out}")

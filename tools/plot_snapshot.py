@@ -40,7 +40,7 @@ from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Rectangle  # noqa: E402
 
-from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool  # noqa: E402
+from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure  # noqa: E402
 
 PROG = "plot_snapshot.py"
 LAYER_COLOURS = ("#1f4e9c", "#f2b701")  # alternating bands: dark blue, yellow
@@ -167,11 +167,7 @@ def main(argv=None):
     if out is None:
         stem = os.path.splitext(os.path.basename(args.file))[0]
         out = f"{stem}_t{t:.4g}_{args.color_by}.png"
-    try:
-        fig.savefig(out, dpi=args.dpi, bbox_inches="tight")
-    except OSError as e:
-        raise ToolError(f"cannot write {out}: {e}")
-    plt.close(fig)
+    save_figure(fig, out, args.dpi)
     print(f"{out}: snapshot {k} of {count} (t = {t:.6g} s), {n} particles, {label}")
     return 0
 

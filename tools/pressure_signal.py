@@ -56,7 +56,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from dpm_output import (ToolError, decode, open_dpm, pressure_fluctuation, read_pressure_probe,  # noqa: E402
-                        run_tool)
+                        run_tool, save_figure)
 
 PROG = "pressure_signal.py"
 REQUIRED = ("series/count", "series/time")
@@ -236,8 +236,7 @@ def main(argv=None):
         ax.set_title(f"{scene}: probe {args.probe}, Welch spectrum of t >= {args.skip:g} s "
                      f"({segments} segments of {nperseg * h:.4g} s); RMS {rms:.4g} Pa", fontsize=10)
         ax.grid(True, which="both", color="0.9", linewidth=0.5)
-        fig.savefig(out, dpi=args.dpi, bbox_inches="tight")
-        plt.close(fig)
+        save_figure(fig, out, args.dpi)
 
     if args.json:
         print(json.dumps({

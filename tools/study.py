@@ -67,7 +67,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from dpm_output import (ToolError, open_dpm, pressure_fluctuation, read_pressure_probe, run_tool,  # noqa: E402
-                        series_rows)
+                        save_figure, series_rows)
 from pressure_signal import analyse, dissipation_rates  # noqa: E402
 
 PROG = "study.py"
@@ -696,8 +696,7 @@ def draw_figure(study, fg, rows, out):
     ax.set_ylabel(fg.get("ylabel", fg["y"]))
     ax.set_title(fg.get("title", f"{study.name}: {fg['y']} against {fg['x']} ({drawn} runs)"), fontsize=10)
     ax.grid(True, color="0.9", linewidth=0.5)
-    fig.savefig(out, dpi=150, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, out, 150)
     return drawn
 
 
