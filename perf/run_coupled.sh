@@ -22,8 +22,9 @@
 # separated by ';'). The bubble runs keep the thesis' background of 0.5
 # m/s (BI_BACKGROUND, applied before BI_SET), at which the figures of
 # docs/performance.md were measured: at the scene's 0.3 m/s its bed rests,
-# and a hard-sphere bed at rest costs about 2 h per 0.3 s (docs/scenes.md,
-# "Chapter 5"). BI_BACKGROUND= runs the scene's own background.
+# and the hard-sphere model stops there at the collision limit within
+# 0.004 s (docs/scenes.md, "Chapter 5"). BI_BACKGROUND= runs the scene's
+# own background.
 # Results also go to perf/results/coupled.jsonl.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
