@@ -28,14 +28,12 @@ import matplotlib  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.collections import EllipseCollection  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
 
 from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure  # noqa: E402
+from draw_particles import draw_particles, layer_colours  # noqa: E402
 from layer_mixing import initial_layers, mixing_index, snapshot_layers  # noqa: E402
 
 PROG = "plot_layers.py"
-LAYER_COLOURS = ("#1f4e9c", "#f2b701")  # as plot_snapshot.py --color-by layer
 REQUIRED = ("snapshots/count", "snapshots/time", "particles/position", "particles/radius", "particles/id")
 
 
@@ -71,23 +69,9 @@ def load_run(path, want_times, n_layers):
 
 
 def draw_panel(ax, run, panel, dpi, panel_height_in):
-    pos, rad, layer = panel["pos"], panel["rad"], panel["layer"]
-    order = np.arange(len(rad))
-    if run["dim"] == 3:
-        order = order[np.argsort(pos[:, 2], kind="stable")]  # back (small z) first
-    colours = np.array([matplotlib.colors.to_rgba(c) for c in LAYER_COLOURS])[layer[order] % 2]
-    d = 2.0 * rad[order]
     px_per_m = panel_height_in * dpi / max(run["height"], 1e-30)
-    lw = 0.2 if float(np.mean(d)) * px_per_m > 6 else 0.0
-    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=pos[order, :2],
-                                        offset_transform=ax.transData, facecolors=colours, edgecolors="k",
-                                        linewidths=lw))
-    ax.add_patch(Rectangle((0.0, 0.0), run["width"], run["height"], fill=False, edgecolor="k", linewidth=1.5,
-                           zorder=3))
-    margin = 0.02 * max(run["width"], run["height"])
-    ax.set_xlim(-margin, run["width"] + margin)
-    ax.set_ylim(-margin, run["height"] + margin)
-    ax.set_aspect("equal")
+    draw_particles(ax, panel["pos"], panel["rad"], layer_colours(panel["layer"]), run["dim"], run["width"],
+                   run["height"], px_per_m, edge_width=0.2, box_width=1.5)
     ax.set_xticks([])
     ax.set_yticks([])
     ax.set_frame_on(False)

@@ -36,14 +36,12 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
-from matplotlib.collections import EllipseCollection  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Rectangle  # noqa: E402
 
 from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure  # noqa: E402
+from draw_particles import draw_particles, layer_colours  # noqa: E402
 
 PROG = "plot_snapshot.py"
-LAYER_COLOURS = ("#1f4e9c", "#f2b701")  # alternating bands: dark blue, yellow
 REQUIRED = ("snapshots/count", "snapshots/time", "particles/position", "particles/velocity",
             "particles/radius", "particles/species", "particles/id", "species/name")
 
@@ -105,7 +103,7 @@ def main(argv=None):
         lo, hi = (np.min(y0[fin]), np.max(y0[fin])) if fin.any() else (0.0, 1.0)
         span = hi - lo if hi > lo else 1.0
         band = np.clip(np.floor(np.nan_to_num((y0 - lo) / span * args.layers)).astype(int), 0, args.layers - 1)
-        colours = np.array([matplotlib.colors.to_rgba(LAYER_COLOURS[b % 2]) for b in range(args.layers)])[band]
+        colours = layer_colours(band)
         ok &= fin
         label = f"coloured by initial height ({args.layers} layers)"
     elif args.color_by == "species":
@@ -125,10 +123,6 @@ def main(argv=None):
         cbar = matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap)
         label = "coloured by speed"
 
-    order = np.nonzero(ok)[0]
-    if dim == 3:
-        order = order[np.argsort(pos[order, 2], kind="stable")]  # back (small z) first, front (large z) last
-
     # figure sized to the box's aspect ratio
     aspect = height / width if width > 0 else 1.0
     fig_h = 8.0
@@ -137,20 +131,9 @@ def main(argv=None):
         fig_w = 16.0
         fig_h = max(3.0, fig_w * aspect + 1.0)
     fig, ax = plt.subplots(figsize=(fig_w, fig_h))
-    xy = pos[order, :2]
-    d = 2.0 * rad[order]
-    # edges help to tell touching discs apart; on big beds they would blacken the picture
-    px_per_m = fig_h * args.dpi / max(height, 1e-30)
-    mean_px = float(np.mean(d)) * px_per_m if len(d) else 0.0
-    lw = 0.25 if mean_px > 6 else 0.0
-    discs = EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=xy, offset_transform=ax.transData,
-                              facecolors=colours[order], edgecolors="k", linewidths=lw)
-    ax.add_collection(discs)
-    ax.add_patch(Rectangle((0.0, 0.0), width, height, fill=False, edgecolor="k", linewidth=2.0, zorder=3))
-    margin = 0.02 * max(width, height)
-    ax.set_xlim(-margin, width + margin)
-    ax.set_ylim(-margin, height + margin)
-    ax.set_aspect("equal")
+    shown = np.nonzero(ok)[0]
+    draw_particles(ax, pos[shown], rad[shown], colours[shown], dim, width, height,
+                   fig_h * args.dpi / max(height, 1e-30), edge_width=0.25, box_width=2.0)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     view = "2-D" if dim == 2 else "3-D, front view (x-y, seen from +z)"
