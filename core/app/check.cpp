@@ -112,9 +112,19 @@ void print_coupling(const Scene& s, const HostParticles& p, std::ostream& out) {
   print_gas(s, out);
   out << "coupling: "
       << (s.gas.coupling == CouplingMode::TwoWay ? "two-way" : "one-way (the particles do not act on the gas)")
-      << ", drag " << name_of(s.gas.drag) << ", forces on the particles:" << (s.effects.drag ? " drag" : "")
+      << ", drag " << name_of(s.gas.drag) << ", equation of motion "
+      << (s.effects.forces == ForceSet::Riser ? "eq 7.1 (riser)" : "eq 2.66 (bubbling)")
+      << ", forces on the particles:" << (s.effects.drag ? " drag" : "")
       << (s.effects.pressure_gradient ? " pressure-gradient" : "")
-      << (!s.effects.drag && !s.effects.pressure_gradient ? " none" : "") << "; void-fraction floor "
+      << (s.effects.lift_saffman
+              ? (s.effects.lift_shear == LiftShear::Thesis ? " Saffman-lift (eq 7.5 as printed)" : " Saffman-lift")
+              : "")
+      << (s.effects.lift_magnus ? " Magnus-lift" : "") << (s.effects.rotational_drag ? " rotational-drag" : "")
+      << (!s.effects.drag && !s.effects.pressure_gradient && !s.effects.lift_saffman && !s.effects.lift_magnus &&
+                  !s.effects.rotational_drag
+              ? " none"
+              : "")
+      << (s.effects.lift_reaction ? "; the lift's reaction on the gas" : "") << "; void-fraction floor "
       << s.gas.void_fraction_floor << "\n";
   if (s.dimension == 2) {
     // eq 3.12: a particle's reaction acts on a cell of virtual depth 2 3^-3/4 D_p

@@ -60,8 +60,14 @@ class GasCoupling {
     lift_.magnus = s.effects.lift_magnus;
     lift_.torque = s.effects.rotational_drag;
     lift_.viscosity = s.gas.viscosity;
+    lift_.thesis_shear = s.effects.lift_shear == LiftShear::Thesis;
+    lift_reaction_ = s.effects.lift_reaction && two_way_;
     f_.allocate(g_);
     if (lift_.torque) text_ = Kokkos::View<double * [SpinDim<D>::value], mem>("dpm::coupling::torque", n);
+    if (lift_reaction_) {  // no lift before the first step: no reaction in it
+      flift_ = Kokkos::View<double* [D], mem>("dpm::coupling::lift", n);
+      lift_terms_ = Kokkos::View<double* [2], mem>("dpm::coupling::lift_terms", n);
+    }
     K_ = Kokkos::View<double*, mem>("dpm::coupling::K", n);
     fw_.allocate(n);
     fext_ = Kokkos::View<double* [D], mem>("dpm::coupling::force", n);
@@ -81,6 +87,7 @@ class GasCoupling {
       if (laws_.drag) drag_coefficients<Space, D>(p, cl_, g_, laws_, f_, K_, fw_);
       if (laws_.drag && two_way_) {
         spread_reaction<Space>(cl_, g_, fw_, f_);
+        if (lift_reaction_) spread_lift_reaction<Space, D>(cl_, g_, fw_, flift_, p.radius, lift_terms_, f_);
         download(gas_.face_exchange_field(0), f_.bu);
         download(gas_.face_source_field(0), f_.su);
         download(gas_.face_exchange_field(1), f_.bv);
@@ -93,7 +100,7 @@ class GasCoupling {
       if (laws_.pressure) Kokkos::deep_copy(f_.p, host(gas_.gauge_pressure_field(), f_.p));
       gas_forces<Space, D>(p, cl_, g_, laws_, f_, K_, fw_, fext_, kick);
     });
-    if (lift_.any()) timed("lift", [&] { gas_lift<Space, D>(p, g_, lift_, f_, fext_, text_); });
+    if (lift_.any()) timed("lift", [&] { gas_lift<Space, D>(p, g_, lift_, f_, fext_, text_, flift_); });
   }
 
   // step(), then the gas force as an impulse of h on every particle, its
@@ -126,7 +133,11 @@ class GasCoupling {
   } const Kokkos::View<double*, mem>& gas_work() const {
     return work_;
   }
-  const Kokkos::View<double* [SpinDim<D>::value], mem>& torque() const {
+  // the lift forces of the last step, whose reaction the gas feels in the
+  // next (empty unless effects.lift_reaction)
+  const Kokkos::View<double* [D], mem>& lift() const {
+    return flift_;
+  } const Kokkos::View<double* [SpinDim<D>::value], mem>& torque() const {
     return text_;
   }  // empty unless rotational_drag
   const GasSolver& solver() const {
@@ -136,7 +147,8 @@ class GasCoupling {
   const GasFields<Space>& fields() const { return f_; }
   std::size_t bytes() const {
     return gas_.bytes() + f_.bytes() + fw_.bytes() + cl_.bytes() +
-           (K_.span() + fext_.span() + work_.span() + text_.span()) * sizeof(double);
+           (K_.span() + fext_.span() + work_.span() + text_.span() + flift_.span() + lift_terms_.span()) *
+               sizeof(double);
   }
 
   // The checkpoint (docs/output.md): the gas solver's state, the work of
@@ -147,12 +159,14 @@ class GasCoupling {
   void save_state(StateWriter& w) const {
     gas_.save_state(w);
     save_view(w, "coupling/gas_work", work_);
+    if (lift_reaction_) save_view(w, "coupling/lift", flift_);  // its reaction acts in the next step
     w.put("coupling/clipped_cells", clipped_last_);
     w.put("coupling/min_void_fraction", eps_min_);
   }
   void restore_state(const StateReader& r) {
     gas_.restore_state(r);
     load_view(r, "coupling/gas_work", work_);
+    if (lift_reaction_) load_view(r, "coupling/lift", flift_);
     r.get("coupling/clipped_cells", clipped_last_);
     r.get("coupling/min_void_fraction", eps_min_);
     upload_velocities();
@@ -222,6 +236,9 @@ class GasCoupling {
   GasLaws laws_;
   LiftLaws lift_;
   Kokkos::View<double * [SpinDim<D>::value], mem> text_;  // rotational drag torque (empty unless switched on)
+  bool lift_reaction_ = false;
+  Kokkos::View<double* [D], mem> flift_;       // the last step's lift forces (effects.lift_reaction)
+  Kokkos::View<double* [2], mem> lift_terms_;  // their reaction terms per binned entry
   GasFields<Space> f_;
   FaceWeights<Space> fw_;
   Kokkos::View<double*, mem> K_, work_;

@@ -50,6 +50,26 @@ KOKKOS_INLINE_FUNCTION void gather_face(const CouplingGrid& G, const Start& star
   }
 }
 
+// As gather_face, the sum of w t[comp] alone (t a per-entry term).
+template <class Start, class WK, class WF, class WT>
+KOKKOS_INLINE_FUNCTION double gather_face_terms(const CouplingGrid& G, const Start& start, const WK& wk, const WF& wf,
+                                                const WT& t, int slot, int comp, int i, int j, int ci0, int ci1,
+                                                int cj0, int cj1) {
+  if (ci0 < 1) ci0 = 1;
+  if (ci1 > G.nx) ci1 = G.nx;
+  if (cj0 < 1) cj0 = 1;
+  if (cj1 > G.ny) cj1 = G.ny;
+  double s = 0.0;
+  for (int cj = cj0; cj <= cj1; ++cj) {
+    const int e0 = start(G.cell(ci0, cj)), e1 = start(G.cell(ci1, cj) + 1);
+    for (int e = e0; e < e1; ++e) {
+      const double w = face_weight(wk(e, slot), wk(e, slot + 1), wf(e, slot), wf(e, slot + 1), i, j);
+      if (w != 0.0) s = fma(w, t(e, comp), s);
+    }
+  }
+  return s;
+}
+
 // Step 2c: the reaction of the particles' drag on the gas faces (eq 3.11),
 // split as in Kuipers et al. (ch. 3 §6.2): the gas feels
 // -B_f (u_f - ubar_f) with the implicit coefficient B_f = sum_a w_af K_a / V_a
@@ -153,6 +173,50 @@ void spread_reaction_blocks(const CellList<Space>& cl, const CouplingGrid& g, co
               }
             }
           }
+        }
+      });
+}
+
+// The reaction of the lift forces (effects.lift_reaction, ch. 7 §2.2):
+// -F_L,a / V_a of every particle spread onto the gas faces with the drag's
+// area weights and added to the explicit sources su, sv that
+// spread_reaction has just set (so it runs after it, on the same binning
+// and weights of drag_coefficients). `lift` holds each particle's lift
+// force of the last step (it is computed after the gas step, from the new
+// gas state, so the gas feels it one DT later); `scratch` [N, 2] holds the
+// per-entry terms. One gather per face in the binned order, as
+// spread_reaction_faces: the same bits on any thread count and backend.
+template <class Space, int D>
+void spread_lift_reaction(const CellList<Space>& cl, const CouplingGrid& g, const FaceWeights<Space>& fw,
+                          const Kokkos::View<double* [D], typename Space::memory_space>& lift,
+                          const Kokkos::View<double*, typename Space::memory_space>& radius,
+                          const Kokkos::View<double* [2], typename Space::memory_space>& scratch, GasFields<Space>& f) {
+  auto wk = fw.k;
+  auto wf = fw.f;
+  auto sorted = cl.sorted;
+  auto start = cl.cell_start;
+  auto su = f.su;
+  auto sv = f.sv;
+  auto lr = scratch;
+  const CouplingGrid G = g;
+  Kokkos::parallel_for(
+      "dpm::coupling::lift_reaction_terms", Kokkos::RangePolicy<Space>(0, lift.extent(0)), KOKKOS_LAMBDA(const long e) {
+        const int a = sorted(e);
+        const double vr = reaction_volume(G, radius(a));
+        lr(e, 0) = -lift(a, 0) / vr;
+        lr(e, 1) = -lift(a, 1) / vr;  // (the 2-D gas has no z component)
+      });
+  const int nu = (g.nx - 1) * g.ny;  // the inner u faces i = 1..nx-1, j = 1..ny, then the inner v faces
+  Kokkos::parallel_for(
+      "dpm::coupling::lift_reaction", Kokkos::RangePolicy<Space>(0, nu + g.nx * (g.ny - 1)),
+      KOKKOS_LAMBDA(const int k) {
+        if (k < nu) {
+          const int i = k % (G.nx - 1) + 1, j = k / (G.nx - 1) + 1;
+          su(G.uface(i, j)) += gather_face_terms(G, start, wk, wf, lr, 0, 0, i, j, i, i + 1, j - 1, j + 1);
+        } else {
+          const int fi = k - nu;
+          const int i = fi % G.nx + 1, j = fi / G.nx + 1;
+          sv(G.vface(i, j)) += gather_face_terms(G, start, wk, wf, lr, 2, 1, i, j, i - 1, i + 1, j, j + 1);
         }
       });
 }

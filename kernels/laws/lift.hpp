@@ -123,6 +123,23 @@ KOKKOS_INLINE_FUNCTION Vec<D> saffman_lift_force(const Vec<D>& slip, const Spin<
   return (0.125 * kPi * diameter * diameter * c * gas_density * v / w) * slip_cross_spin(slip, gas_vorticity);
 }
 
+// eq 7.5 as the thesis prints it (effects.lift_shear = "thesis"): the x
+// component only, F_LG,x = pi/8 D^2 C_LG rho |V|^2 sign(chi), with the shear
+// rate chi = d(u_y - v_p,y)/dx = du_y/dx (the particle's own velocity has no
+// gradient) and C_LG of table 7.1 from |chi|. Zero for zero slip or chi = 0.
+// For a slip along +y it equals saffman_lift_force with w = chi.
+template <int D>
+KOKKOS_INLINE_FUNCTION Vec<D> thesis_shear_lift_force(const Vec<D>& slip, double chi, double diameter,
+                                                      double gas_density, double gas_viscosity) {
+  Vec<D> f = Vec<D>::zero();
+  const double v = magnitude(slip), w = chi < 0.0 ? -chi : chi;
+  if (!(v > 0.0) || !(w > 0.0)) return f;
+  const double re_p = gas_density * v * diameter / gas_viscosity;
+  const double c = shear_lift_coefficient(re_p, diameter * w / (2.0 * v));
+  f[0] = (chi > 0.0 ? 1.0 : -1.0) * 0.125 * kPi * diameter * diameter * c * gas_density * v * v;
+  return f;
+}
+
 // ---- Magnus lift (eqs 7.6-7.7, table 7.1) -----------------------------------
 
 // k = C_LM / gamma (table 7.1), gamma = D |w_r| / (2 |V|).

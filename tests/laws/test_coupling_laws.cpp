@@ -745,6 +745,40 @@ TEST_CASE("Saffman lift: eq 7.5 in 2-D, direction and limits", "[coupling][laws]
   CHECK(small == Approx(6.46 / 4 * d * d * std::sqrt(rho * mu * 100.0) * 1e-8).epsilon(1e-4));
 }
 
+TEST_CASE("Shear lift as the thesis prints eq 7.5 (lift_shear = \"thesis\"): x only, |V|^2 sign(chi)",
+          "[coupling][laws]") {
+  const double d = 5e-4, rho = 1.42, mu = 1.8e-5;
+  for (double vx : {-2.0, 0.0, 0.7})
+    for (double vy : {-1.0, 0.2, 3.0, 8.0})
+      for (double chi : {-300.0, -20.0, 5.0, 150.0}) {
+        // table 7.1 written out, at |V| of the whole slip and |chi|
+        const double v = std::sqrt(vx * vx + vy * vy);
+        const double re = rho * v * d / mu, xi = d * std::abs(chi) / (2 * v),
+                     re_e = rho * std::abs(chi) * d * d / (4 * mu);
+        const double ratio = re <= 40 ? (1 - 0.3314 * std::sqrt(xi)) * std::exp(-re / 10) + 0.3314 * std::sqrt(xi)
+                                      : 0.0741 * std::sqrt(re_e);
+        const double want = pi / 8 * d * d * (8.225 * std::sqrt(re_e) / re * ratio) * rho * v * v * (chi > 0 ? 1 : -1);
+        const Vec<2> f = thesis_shear_lift_force<2>(v2(vx, vy), chi, d, rho, mu);
+        INFO("V = (" << vx << ", " << vy << "), chi = " << chi);
+        CHECK(f[0] == Approx(want).epsilon(1e-13));
+        CHECK(f[1] == 0.0);
+        const Vec<3> f3 = thesis_shear_lift_force<3>(v3(vx, vy, 0.0), chi, d, rho, mu);
+        CHECK(f3[0] == Approx(want).epsilon(1e-13));
+        CHECK(f3[1] == 0.0);
+        CHECK(f3[2] == 0.0);
+        // a slip along +y: Saffman's vector form with w = chi, which the
+        // thesis' riser has (its particles lag the gas)
+        if (vx == 0.0 && vy > 0.0)
+          CHECK(f[0] == Approx(saffman_lift_force<2>(v2(0.0, vy), s1(chi), d, rho, mu)[0]).epsilon(1e-13));
+      }
+  // printed as sign(chi) alone: a particle that leads the gas is pushed the
+  // same way as one that lags it (Saffman's form reverses)
+  CHECK(thesis_shear_lift_force<2>(v2(0.0, -1.0), 100.0, d, rho, mu)[0] > 0.0);
+  CHECK(saffman_lift_force<2>(v2(0.0, -1.0), s1(100.0), d, rho, mu)[0] < 0.0);
+  CHECK(thesis_shear_lift_force<2>(v2(0.0, 0.0), 100.0, d, rho, mu)[0] == 0.0);
+  CHECK(thesis_shear_lift_force<2>(v2(0.3, 1.0), 0.0, d, rho, mu)[0] == 0.0);
+}
+
 TEST_CASE("Mei's two rows meet at Re_p = 40 up to exp(-4) (table 7.1)", "[coupling][laws]") {
   for (double xi : {0.005, 0.05, 0.2, 0.4}) {
     const double below = mei_lift_ratio(40.0, xi), above = mei_lift_ratio(std::nextafter(40.0, 100.0), xi);

@@ -557,6 +557,142 @@ TEST_CASE("lift effects: the Magnus force and the rotational-drag torque follow 
   CHECK(wp(0, 0) - 300.0 == Approx(T[0] / I * s.time.dt).epsilon(1e-3));
 }
 
+TEST_CASE("riser forces (eq 7.1): the lift's reaction on the gas is the particles' lift of the step before",
+          "[coupling][lift]") {
+  // the bed of the third-law test with spins, the riser's equation of motion
+  // (forces = "riser": no -V_p grad p) and both lift forces; the gas faces
+  // then feel the drag of this step and minus the lift of the last one
+  const std::string body =
+      "[[particles.species]]\nname = \"p\"\ndensity = 2500.0\ndiameter = 1.5e-3\n"
+      "size_distribution = { kind = \"lognormal\", geometric_std = 3e-4 }\n"
+      "count = 400\nplacement = { kind = \"random\", region = [0.0, 0.05, 0.0, 0.04] }\n"
+      "initial_velocity = [0.1, -0.2]\n";
+  const std::string gas =
+      "boundaries = [ { side = \"bottom\", kind = \"influx\", velocity = 0.6 }, { side = \"top\", kind = "
+      "\"pressure\" } ]\n";
+  for (const bool reaction : {true, false}) {
+    INFO((reaction ? "forces = riser" : "forces = bubbling, pressure_gradient = false: no lift reaction"));
+    const std::string effects = reaction ? "[effects]\nforces = \"riser\"\nlift_saffman = true\nlift_magnus = true\n"
+                                         : "[effects]\npressure_gradient = false\nlift_saffman = true\nlift_magnus = "
+                                           "true\n";
+    const std::string text =
+        coupled_scene("riser_third_law", "soft-sphere", 0.05, 0.08, "[10, 16]", gas, body, 0.01, effects);
+    const Scene s = parse_scene_text(text, "riser_third_law.toml");
+    CHECK(s.effects.pressure_gradient == false);
+    CHECK(s.effects.lift_reaction == reaction);
+    CHECK((s.effects.lift_shear == LiftShear::Thesis) == reaction);
+    HostParticles hp = place_particles(s);
+    for (long a = 0; a < hp.size(); ++a) hp.angular_velocity[a] = 200.0 * std::sin(1.0 + a);  // 1/s
+    ParticleViews<Space, 2> p;
+    upload_particles<Space, 2>(hp, p);
+    GasCoupling<Space, 2> c(s, p, true);
+    auto timed = [](const char*, auto&& f) { f(); };
+    for (int step = 0; step < 3; ++step) {
+      c.step(p, timed);
+      gas_kick<Space, 2>(p, c.force(), s.time.dt, 9.81, c.gas_work());
+    }
+    // the lift of the last step: recomputed by hand from the kernel when no
+    // reaction keeps it (the same forces minus the drag below are checked)
+    std::vector<double> before;
+    if (reaction) {
+      auto l = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.lift());
+      before.assign(l.data(), l.data() + 2 * p.size());
+    }
+    c.step(p, timed);
+    const GasSolver& solver = c.solver();
+    const CouplingGrid& g = c.grid();
+    auto bu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().bu);
+    auto su = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().su);
+    auto bv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().bv);
+    auto sv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().sv);
+    auto F = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.force());
+    // the drag alone: the gas force less this step's lift, from the kernel on
+    // the same state into a zeroed force
+    Kokkos::View<double* [2], Space::memory_space> lift_now("lift_now", p.size());
+    Kokkos::View<double* [1], Space::memory_space> no_torque;
+    LiftLaws laws;
+    laws.saffman = laws.magnus = true;
+    laws.thesis_shear = reaction;
+    gas_lift<Space, 2>(p, g, laws, c.fields(), lift_now, no_torque);
+    auto L = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), lift_now);
+    double gx = 0.0, gy = 0.0, px = 0.0, py = 0.0, scale = 0.0, lift_scale = 0.0;
+    for (int j = 1; j <= g.ny; ++j)
+      for (int i = 0; i <= g.nx; ++i) gx += (su(g.uface(i, j)) - bu(g.uface(i, j)) * solver.u(i, j)) * g.dx * g.dy;
+    for (int j = 0; j <= g.ny; ++j)
+      for (int i = 1; i <= g.nx; ++i) gy += (sv(g.vface(i, j)) - bv(g.vface(i, j)) * solver.v(i, j)) * g.dx * g.dy;
+    for (long a = 0; a < p.size(); ++a) {
+      const double depth = virtual_depth(2.0 * hp.radius[a]);
+      const double lx = reaction ? before[2 * a] : 0.0, ly = reaction ? before[2 * a + 1] : 0.0;
+      px += (F(a, 0) - L(a, 0) + lx) / depth;
+      py += (F(a, 1) - L(a, 1) + ly) / depth;
+      scale += (std::fabs(F(a, 0)) + std::fabs(F(a, 1))) / depth;
+      lift_scale += (std::fabs(lx) + std::fabs(ly)) / depth;
+    }
+    INFO("gas " << gx << ", " << gy << "; particles " << px << ", " << py << "; lift " << lift_scale);
+    REQUIRE(scale > 0.0);
+    if (reaction) REQUIRE(lift_scale > 1e-6 * scale);  // the lift is there and its reaction matters
+    CHECK(std::fabs(gx + px) < 1e-12 * scale);
+    CHECK(std::fabs(gy + py) < 1e-12 * scale);
+  }
+}
+
+TEST_CASE("riser forces: eq 7.5's shear rate chi = du_y/dx on one particle in a linear shear flow",
+          "[coupling][lift]") {
+  // hand-made fields: v = a x on every v face (ghosts too), u = 0, rho and
+  // eps uniform; a particle at rest off the grid lines
+  const CouplingGrid g = grid_of(8, 8, 0.04, 0.04, 0.0, 0.0);
+  GasFields<Space> f;
+  f.allocate(g);
+  const double a = 120.0, rho = 1.2, mu = 1.8e-5, xp = 0.0213, yp = 0.0187, d = 5e-4;
+  auto hv = Kokkos::create_mirror_view(f.v);
+  auto hu = Kokkos::create_mirror_view(f.u);
+  auto hr = Kokkos::create_mirror_view(f.rho);
+  Kokkos::deep_copy(hu, 0.0);
+  Kokkos::deep_copy(hr, rho);
+  for (int j = 0; j <= g.ny; ++j)
+    for (int i = 0; i <= g.nx + 1; ++i) hv(g.vface(i, j)) = a * (i - 0.5) * g.dx;
+  Kokkos::deep_copy(f.v, hv);
+  Kokkos::deep_copy(f.u, hu);
+  Kokkos::deep_copy(f.rho, hr);
+  auto p = views_of<2>({{xp, yp, 0.0, 0.5 * d}});
+  Kokkos::View<double* [2], Space::memory_space> F("F", 1);
+  Kokkos::View<double* [1], Space::memory_space> no_torque;
+  LiftLaws laws;
+  laws.saffman = true;
+  laws.viscosity = mu;
+  for (const bool thesis : {true, false}) {
+    laws.thesis_shear = thesis;
+    Kokkos::deep_copy(F, 0.0);
+    gas_lift<Space, 2>(p, g, laws, f, F, no_torque);
+    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), F);
+    // slip (0, a x_p): the gas at the particle; chi = a; the vorticity a too
+    Vec<2> slip;
+    slip[0] = 0.0;
+    slip[1] = a * xp;
+    Vec<1> w;
+    w[0] = a;
+    const Vec<2> want =
+        thesis ? thesis_shear_lift_force<2>(slip, a, d, rho, mu) : saffman_lift_force<2>(slip, w, d, rho, mu);
+    INFO((thesis ? "thesis" : "vorticity")
+         << ": " << h(0, 0) << ", " << h(0, 1) << " against " << want[0] << ", " << want[1]);
+    REQUIRE(want[0] > 0.0);
+    CHECK(h(0, 0) == Approx(want[0]).epsilon(1e-12));
+    CHECK(h(0, 1) == Approx(want[1]).margin(1e-12 * want[0]));
+  }
+  // a particle that leads the gas: eq 7.5 as printed keeps the push along +x
+  {
+    auto hx = Kokkos::create_mirror_view(p.v);
+    hx(0, 0) = 0.0;
+    hx(0, 1) = 2.0 * a * xp;
+    Kokkos::deep_copy(p.v, hx);
+    laws.thesis_shear = true;
+    Kokkos::deep_copy(F, 0.0);
+    gas_lift<Space, 2>(p, g, laws, f, F, no_torque);
+    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), F);
+    CHECK(h(0, 0) > 0.0);
+  }
+}
+
 TEST_CASE("coupling: a stage that is off is never run", "[coupling]") {
   const std::string species =
       "[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 2e-3\n"

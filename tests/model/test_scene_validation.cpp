@@ -87,6 +87,9 @@ const std::vector<Malformed> kMalformed = {
     {"dt_too_long.toml", "time.dt", 12, "longer than scene.duration"},
     {"bad_name.toml", "scene.name", 3, "may contain only"},
     {"velocity_entries.toml", "particles.species[0].initial_velocity", 23, "must have 2 entries, got 3"},
+    {"riser_pressure_gradient.toml", "effects.pressure_gradient", 29, "not a term of the riser's equation of motion"},
+    {"lift_shear_without_saffman.toml", "effects.lift_shear", 29, "applies to the Saffman lift only"},
+    {"lift_reaction_without_lift.toml", "effects.lift_reaction", 29, "needs a lift force"},
 };
 
 // The message of a failed command names the file, the line and the key.

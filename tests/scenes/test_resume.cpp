@@ -25,6 +25,7 @@
 #include <random>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "tests/support/h5read.hpp"
@@ -359,17 +360,22 @@ TEST_CASE("a coupled scene gives the same bits on 1, 2 and 3 threads, the Serial
           "[resume][determinism]") {
   // 3 threads oversubscribe this machine's two cores: the bits must not
   // depend on how the threads are scheduled either
-  for (const std::string model : {"soft-sphere", "hard-sphere"}) {
+  // the third: the riser's equation of motion with both lift forces and
+  // their reaction on the gas, which the checkpoint carries over a step
+  const std::string riser =
+      " --set effects.forces=\"riser\" --set effects.lift_saffman=true --set effects.lift_magnus=true";
+  for (const auto& [model, extra] :
+       {std::pair<std::string, std::string>{"soft-sphere", ""}, {"hard-sphere", ""}, {"soft-sphere", riser}}) {
     ScratchDir dir("det_all");
     const std::string sets =
         " -q --set scene.duration=0.02 --set time.output_interval=0.005 "
         "--set particles.model=\"" +
-        model + "\"" + kEverySet;
+        model + "\"" + kEverySet + extra;
     const std::string scene = source_file("cases/homogeneous_bed.toml");
     const std::vector<std::string> runs = {"--threads 1", "--threads 2", "--threads 3", "--backend serial"};
     for (size_t k = 0; k < runs.size(); ++k) {
       auto r = run_dpm("run " + scene + sets + " " + runs[k] + " --out " + dir.file("r" + std::to_string(k)));
-      INFO(model << " " << runs[k] << "\n" << r.output);
+      INFO(model << extra << " " << runs[k] << "\n" << r.output);
       REQUIRE(r.exit_code == 0);
     }
     auto cut =
@@ -380,7 +386,7 @@ TEST_CASE("a coupled scene gives the same bits on 1, 2 and 3 threads, the Serial
     REQUIRE(rest.exit_code == 0);
     const std::string ref = dir.file("r0") + "/homogeneous_bed.h5";
     for (const std::string other : {"r1", "r2", "r3", "resumed"}) {
-      INFO(model << ": " << other << " against 1 thread");
+      INFO(model << extra << ": " << other << " against 1 thread");
       require_same_file(ref, dir.file(other) + "/homogeneous_bed.h5");
     }
   }
