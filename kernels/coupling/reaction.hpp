@@ -26,15 +26,13 @@ KOKKOS_INLINE_FUNCTION void add_reaction_terms(double& b, double& s, double k, d
   s = fma(k, vc, s);
 }
 
-// The sums of spread_reaction for one face (i, j): over the particles of
-// the gas cells [ci0, ci1] x [cj0, cj1] (clamped to the grid), rows outer,
-// in the binned order, b += w K_a/V_a and s += w K_a/V_a v_a[comp], w the
-// face's weight from the particle's points and fractions in slots slot and
-// slot + 1 of FaceWeights.
-template <class Start, class WK, class WF, class WR>
-KOKKOS_INLINE_FUNCTION void gather_face(const CouplingGrid& G, const Start& start, const WK& wk, const WF& wf,
-                                        const WR& wr, int slot, int comp, int i, int j, int ci0, int ci1, int cj0,
-                                        int cj1, double& b, double& s) {
+// Calls f(e, w) for each particle entry e of the gas cells [ci0, ci1] x
+// [cj0, cj1] (clamped to the grid), rows outer, in the binned order, whose
+// weight w for face (i, j) is not 0: w from the particle's points and
+// fractions in slots slot and slot + 1 of FaceWeights.
+template <class Start, class WK, class WF, class F>
+KOKKOS_INLINE_FUNCTION void for_face_entries(const CouplingGrid& G, const Start& start, const WK& wk, const WF& wf,
+                                             int slot, int i, int j, int ci0, int ci1, int cj0, int cj1, F&& f) {
   if (ci0 < 1) ci0 = 1;
   if (ci1 > G.nx) ci1 = G.nx;
   if (cj0 < 1) cj0 = 1;
@@ -44,10 +42,19 @@ KOKKOS_INLINE_FUNCTION void gather_face(const CouplingGrid& G, const Start& star
     const int e0 = start(G.cell(ci0, cj)), e1 = start(G.cell(ci1, cj) + 1);
     for (int e = e0; e < e1; ++e) {
       const double w = face_weight(wk(e, slot), wk(e, slot + 1), wf(e, slot), wf(e, slot + 1), i, j);
-      if (w == 0.0) continue;
-      add_reaction_terms(b, s, w * wr(e, 0), wr(e, 1 + comp));
+      if (w != 0.0) f(e, w);
     }
   }
+}
+
+// The sums of spread_reaction for one face (i, j) over for_face_entries:
+// b += w K_a/V_a and s += w K_a/V_a v_a[comp].
+template <class Start, class WK, class WF, class WR>
+KOKKOS_INLINE_FUNCTION void gather_face(const CouplingGrid& G, const Start& start, const WK& wk, const WF& wf,
+                                        const WR& wr, int slot, int comp, int i, int j, int ci0, int ci1, int cj0,
+                                        int cj1, double& b, double& s) {
+  for_face_entries(G, start, wk, wf, slot, i, j, ci0, ci1, cj0, cj1,
+                   [&](int e, double w) { add_reaction_terms(b, s, w * wr(e, 0), wr(e, 1 + comp)); });
 }
 
 // As gather_face, the sum of w t[comp] alone (t a per-entry term).
@@ -55,18 +62,9 @@ template <class Start, class WK, class WF, class WT>
 KOKKOS_INLINE_FUNCTION double gather_face_terms(const CouplingGrid& G, const Start& start, const WK& wk, const WF& wf,
                                                 const WT& t, int slot, int comp, int i, int j, int ci0, int ci1,
                                                 int cj0, int cj1) {
-  if (ci0 < 1) ci0 = 1;
-  if (ci1 > G.nx) ci1 = G.nx;
-  if (cj0 < 1) cj0 = 1;
-  if (cj1 > G.ny) cj1 = G.ny;
   double s = 0.0;
-  for (int cj = cj0; cj <= cj1; ++cj) {
-    const int e0 = start(G.cell(ci0, cj)), e1 = start(G.cell(ci1, cj) + 1);
-    for (int e = e0; e < e1; ++e) {
-      const double w = face_weight(wk(e, slot), wk(e, slot + 1), wf(e, slot), wf(e, slot + 1), i, j);
-      if (w != 0.0) s = fma(w, t(e, comp), s);
-    }
-  }
+  for_face_entries(G, start, wk, wf, slot, i, j, ci0, ci1, cj0, cj1,
+                   [&](int e, double w) { s = fma(w, t(e, comp), s); });
   return s;
 }
 

@@ -9,6 +9,7 @@
 // on Serial with both particle models; a stage that is off is never run.
 #include <catch2/catch.hpp>
 
+#include <array>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -287,6 +288,24 @@ LoneParticle run_lone_particle(const std::string& text, const std::string& label
   return {hp.velocity[0], hp.velocity[1], at(gas, x, y, 0), at(gas, x, y, 1), at(gas, x, y, 3)};
 }
 
+// The force of the particles on the gas in the last step, per unit depth:
+// the gas feels -B (u - ubar) per volume on each face (the implicit and the
+// explicit part of the reaction, spread_reaction), summed over the faces.
+std::array<double, 2> face_force(const GasCoupling<Space, 2>& c) {
+  const GasSolver& gas = c.solver();
+  const CouplingGrid& g = c.grid();
+  auto bu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().bu);
+  auto su = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().su);
+  auto bv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().bv);
+  auto sv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().sv);
+  double gx = 0.0, gy = 0.0;
+  for (int j = 1; j <= g.ny; ++j)
+    for (int i = 0; i <= g.nx; ++i) gx += (su(g.uface(i, j)) - bu(g.uface(i, j)) * gas.u(i, j)) * g.dx * g.dy;
+  for (int j = 0; j <= g.ny; ++j)
+    for (int i = 1; i <= g.nx; ++i) gy += (sv(g.vface(i, j)) - bv(g.vface(i, j)) * gas.v(i, j)) * g.dx * g.dy;
+  return {gx, gy};
+}
+
 }  // namespace
 
 TEST_CASE("coupling: the reaction on the gas faces equals the drag on the particles (Newton's third law)",
@@ -314,20 +333,10 @@ TEST_CASE("coupling: the reaction on the gas faces equals the drag on the partic
     gas_kick<Space, 2>(p, c.force(), s.time.dt, 9.81, c.gas_work());
   }
   c.step(p, timed);  // the force and the face inputs of one and the same step
-  const GasSolver& gas = c.solver();
-  const CouplingGrid& g = c.grid();
-  auto bu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().bu);
-  auto su = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().su);
-  auto bv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().bv);
-  auto sv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().sv);
   auto F = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.force());
-  // the gas feels -B (u - ubar) per volume on each face: per unit depth,
-  // summed over the faces, minus the particles' drag over their virtual depth
-  double gx = 0.0, gy = 0.0, px = 0.0, py = 0.0, scale = 0.0;
-  for (int j = 1; j <= g.ny; ++j)
-    for (int i = 0; i <= g.nx; ++i) gx += (su(g.uface(i, j)) - bu(g.uface(i, j)) * gas.u(i, j)) * g.dx * g.dy;
-  for (int j = 0; j <= g.ny; ++j)
-    for (int i = 1; i <= g.nx; ++i) gy += (sv(g.vface(i, j)) - bv(g.vface(i, j)) * gas.v(i, j)) * g.dx * g.dy;
+  // the force on the gas, minus the particles' drag over their virtual depth
+  const auto [gx, gy] = face_force(c);
+  double px = 0.0, py = 0.0, scale = 0.0;
   for (long a = 0; a < p.size(); ++a) {
     const double depth = virtual_depth(2.0 * hp.radius[a]);
     px += F(a, 0) / depth;
@@ -591,20 +600,14 @@ TEST_CASE("riser forces (eq 7.1): the lift's reaction on the gas is the particle
       c.step(p, timed);
       gas_kick<Space, 2>(p, c.force(), s.time.dt, 9.81, c.gas_work());
     }
-    // the lift of the last step: recomputed by hand from the kernel when no
-    // reaction keeps it (the same forces minus the drag below are checked)
+    // the lift of the last step, whose reaction the faces hold in this one
+    // (none without the reaction)
     std::vector<double> before;
     if (reaction) {
       auto l = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.lift());
       before.assign(l.data(), l.data() + 2 * p.size());
     }
     c.step(p, timed);
-    const GasSolver& solver = c.solver();
-    const CouplingGrid& g = c.grid();
-    auto bu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().bu);
-    auto su = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().su);
-    auto bv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().bv);
-    auto sv = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.fields().sv);
     auto F = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.force());
     // the drag alone: the gas force less this step's lift, from the kernel on
     // the same state into a zeroed force
@@ -613,13 +616,10 @@ TEST_CASE("riser forces (eq 7.1): the lift's reaction on the gas is the particle
     LiftLaws laws;
     laws.saffman = laws.magnus = true;
     laws.thesis_shear = reaction;
-    gas_lift<Space, 2>(p, g, laws, c.fields(), lift_now, no_torque);
+    gas_lift<Space, 2>(p, c.grid(), laws, c.fields(), lift_now, no_torque);
     auto L = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), lift_now);
-    double gx = 0.0, gy = 0.0, px = 0.0, py = 0.0, scale = 0.0, lift_scale = 0.0;
-    for (int j = 1; j <= g.ny; ++j)
-      for (int i = 0; i <= g.nx; ++i) gx += (su(g.uface(i, j)) - bu(g.uface(i, j)) * solver.u(i, j)) * g.dx * g.dy;
-    for (int j = 0; j <= g.ny; ++j)
-      for (int i = 1; i <= g.nx; ++i) gy += (sv(g.vface(i, j)) - bv(g.vface(i, j)) * solver.v(i, j)) * g.dx * g.dy;
+    const auto [gx, gy] = face_force(c);
+    double px = 0.0, py = 0.0, scale = 0.0, lift_scale = 0.0;
     for (long a = 0; a < p.size(); ++a) {
       const double depth = virtual_depth(2.0 * hp.radius[a]);
       const double lx = reaction ? before[2 * a] : 0.0, ly = reaction ? before[2 * a + 1] : 0.0;
