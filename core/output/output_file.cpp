@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
@@ -24,6 +25,17 @@ namespace {
 long fault_kill_snapshot() {
   const char* s = std::getenv("DPM_FAULT_KILL_IN_SNAPSHOT");
   return s && *s ? std::strtol(s, nullptr, 10) : -1;
+}
+
+// The record of `n` particles of `width` values each as the full record of
+// the capacity N: `data` itself when n = N, else a copy padded with `fill`
+// in `buf` (docs/output.md, "Particle counts").
+template <class T>
+const T* full_record(const std::vector<T>& data, long n, long N, long width, T fill, std::vector<T>& buf) {
+  if (n == N) return data.data();
+  buf.assign(static_cast<size_t>(N * width), fill);
+  std::copy(data.begin(), data.begin() + n * width, buf.begin());
+  return buf.data();
 }
 
 }  // namespace
@@ -94,7 +106,8 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, long n, const std
   H5Pclose(fapl);
   if (file_ < 0) throw std::runtime_error(why + "it cannot be opened for writing as HDF5");
   // the layout this scene writes: the capacities and every column
-  bool ok = first_extent(file_, "snapshots/time") == snap_cap_ && first_extent(file_, "series/count") == 1;
+  bool ok = first_extent(file_, "snapshots/time") == snap_cap_ &&
+            first_extent(file_, "snapshots/particle_count") == snap_cap_ && first_extent(file_, "series/count") == 1;
   if (n_ > 0) ok = ok && first_extent(file_, "particles/position") == snap_cap_;
   for (const auto& c : series_columns_) ok = ok && first_extent(file_, ("series/" + c).c_str()) == series_cap_;
   if (gas_) ok = ok && first_extent(file_, "gas/pressure") == snap_cap_;
@@ -126,13 +139,22 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, long n, const std
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
   // the index of the counted snapshots, as the run had written it
   std::vector<double> times(static_cast<size_t>(snap_cap_));
+  std::vector<long> counts(static_cast<size_t>(snap_cap_));
   {
     hid_t d = checked(H5Dopen2(file_, "snapshots/time", H5P_DEFAULT), "snapshots/time");
     check(H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, times.data()), "snapshots/time");
     H5Dclose(d);
+    d = checked(H5Dopen2(file_, "snapshots/particle_count", H5P_DEFAULT), "snapshots/particle_count");
+    check(H5Dread(d, H5T_NATIVE_LONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, counts.data()), "snapshots/particle_count");
+    H5Dclose(d);
   }
+  for (long k = 0; k < snapshots_; ++k)
+    if (counts[static_cast<size_t>(k)] < 0 || counts[static_cast<size_t>(k)] > n_)
+      throw std::runtime_error(why + "its snapshot " + std::to_string(k) + " holds " +
+                               std::to_string(counts[static_cast<size_t>(k)]) +
+                               " particles, not between 0 and the particle capacity " + std::to_string(n_));
   create_xdmf();
-  for (long k = 0; k < snapshots_; ++k) append_xdmf(k, times[static_cast<size_t>(k)]);
+  for (long k = 0; k < snapshots_; ++k) append_xdmf(k, times[static_cast<size_t>(k)], counts[static_cast<size_t>(k)]);
 }
 
 void OutputFile::write_run_attributes(const Scene& s, const RunInfo& info) {
@@ -188,6 +210,7 @@ void OutputFile::create_snapshots() {
   H5Dclose(make_dataset(g, "count", H5T_NATIVE_LONG, {1}, &zero));
   H5Dclose(make_dataset(g, "time", H5T_NATIVE_DOUBLE, {C}, &nan));
   H5Dclose(make_dataset(g, "step", H5T_NATIVE_LONG, {C}, &zero));
+  H5Dclose(make_dataset(g, "particle_count", H5T_NATIVE_LONG, {C}, &zero));
   H5Gclose(g);
   g = checked(H5Gcreate2(file_, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "particles");
   H5Dclose(make_dataset(g, "position", H5T_NATIVE_DOUBLE, {C, N, D}, &nan));
@@ -339,13 +362,28 @@ void OutputFile::write_gas(const GasSolver& gas) {
 
 void OutputFile::write_snapshot(double time, long step, const HostParticles& p, const GasSolver* gas) {
   if (snapshots_ >= snap_cap_) return;
-  if (p.size() != n_) throw std::runtime_error("snapshot particle count changed");
+  const long n = p.size(), R = dim_ == 2 ? 1 : 3;
+  if (n > n_)
+    throw std::runtime_error("a snapshot of " + std::to_string(n) + " particles does not fit the output file " + path_ +
+                             ", whose particle capacity is " + std::to_string(n_));
+  const auto len = [](const auto& v) { return static_cast<long>(v.size()); };
+  if (len(p.position) != n * dim_ || len(p.velocity) != n * dim_ || len(p.angular_velocity) != n * R ||
+      len(p.species) != n || len(p.id) != n)
+    throw std::runtime_error("a snapshot's particle arrays do not all hold its " + std::to_string(n) + " particles");
   if (gas_ != (gas != nullptr)) throw std::runtime_error("gas snapshot expected by the file layout");
   const bool rows = !pending_.empty();
   write_pending_series();
+  const double nan = std::nan("");
+  // each record in full, n particles and N - n fill rows (the dataset's fill)
+  auto doubles = [&](const char* name, const std::vector<double>& v, long width) {
+    write_record(file_, name, H5T_NATIVE_DOUBLE, snapshots_, full_record(v, n, n_, width, nan, fill_double_));
+  };
+  auto ints = [&](const char* name, const std::vector<int>& v) {
+    write_record(file_, name, H5T_NATIVE_INT, snapshots_, full_record(v, n, n_, 1, -1, fill_int_));
+  };
   if (n_ > 0) {
-    write_record(file_, "particles/position", H5T_NATIVE_DOUBLE, snapshots_, p.position.data());
-    write_record(file_, "particles/velocity", H5T_NATIVE_DOUBLE, snapshots_, p.velocity.data());
+    doubles("particles/position", p.position, dim_);
+    doubles("particles/velocity", p.velocity, dim_);
   }
   if (gas) write_gas(*gas);
   if (snapshots_ == fault_kill_snapshot()) {
@@ -353,19 +391,20 @@ void OutputFile::write_snapshot(double time, long step, const HostParticles& p, 
     std::raise(SIGKILL);
   }
   if (n_ > 0) {
-    write_record(file_, "particles/angular_velocity", H5T_NATIVE_DOUBLE, snapshots_, p.angular_velocity.data());
-    write_record(file_, "particles/radius", H5T_NATIVE_DOUBLE, snapshots_, p.radius.data());
-    write_record(file_, "particles/species", H5T_NATIVE_INT, snapshots_, p.species.data());
-    write_record(file_, "particles/id", H5T_NATIVE_INT, snapshots_, p.id.data());
+    doubles("particles/angular_velocity", p.angular_velocity, R);
+    doubles("particles/radius", p.radius, 1);
+    ints("particles/species", p.species);
+    ints("particles/id", p.id);
   }
   write_record(file_, "snapshots/time", H5T_NATIVE_DOUBLE, snapshots_, &time);
   write_record(file_, "snapshots/step", H5T_NATIVE_LONG, snapshots_, &step);
+  write_record(file_, "snapshots/particle_count", H5T_NATIVE_LONG, snapshots_, &n);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");  // the data before the counts
   if (rows) write_scalar_long(file_, "series/count", series_rows_);
   ++snapshots_;
   write_scalar_long(file_, "snapshots/count", snapshots_);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
-  append_xdmf(snapshots_ - 1, time);  // after the count: the index lists counted snapshots only
+  append_xdmf(snapshots_ - 1, time, n);  // after the count: the index lists counted snapshots only
 }
 
 }  // namespace dpm

@@ -78,9 +78,11 @@ class Reader {
     return dims;
   }
 
-  // Record `index` of a particle dataset [C, n(, cols)] into `buf`.
+  // The first `used` rows of record `index` of a particle dataset [C, n(,
+  // cols)] into `buf` (n the extent, the file's particle capacity).
   template <class T>
-  void rows(const char* name, hid_t type, H5T_class_t cls, long index, long n, long cols, std::vector<T>& buf) const {
+  void rows(const char* name, hid_t type, H5T_class_t cls, long index, long n, long used, long cols,
+            std::vector<T>& buf) const {
     Handle ds(-1, H5Dclose);
     const int rank = cols > 0 ? 3 : 2;
     const std::vector<hsize_t> dims = shape(name, cls, rank, ds);
@@ -94,14 +96,38 @@ class Reader {
       o << "]";
       fail(o.str());
     }
-    buf.assign(static_cast<size_t>(n * (cols > 0 ? cols : 1)), T{});
+    buf.assign(static_cast<size_t>(used * (cols > 0 ? cols : 1)), T{});
     Handle fs(H5Dget_space(ds.id), H5Sclose);
     const hsize_t start[3] = {static_cast<hsize_t>(index), 0, 0},
-                  cnt[3] = {1, static_cast<hsize_t>(n), static_cast<hsize_t>(cols)};
+                  cnt[3] = {1, static_cast<hsize_t>(used), static_cast<hsize_t>(cols)};
     Handle ms(H5Screate_simple(rank, cnt, nullptr), H5Sclose);
     if (fs.id < 0 || ms.id < 0 || H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, start, nullptr, cnt, nullptr) < 0 ||
-        (n > 0 && H5Dread(ds.id, type, ms.id, fs.id, H5P_DEFAULT, buf.data()) < 0))
+        (used > 0 && H5Dread(ds.id, type, ms.id, fs.id, H5P_DEFAULT, buf.data()) < 0))
       fail("cannot read snapshot " + std::to_string(index) + " of '" + std::string(name) + "'");
+  }
+
+  // The particles of snapshot `index`, snapshots/particle_count[index]:
+  // between 0 and the extent n of the particle datasets. Files written
+  // before that dataset existed hold n particles in every snapshot.
+  long particle_count(long index, long n) const {
+    if (!exists("snapshots/particle_count")) return n;
+    Handle ds(-1, H5Dclose);
+    const std::vector<hsize_t> dims = shape("snapshots/particle_count", H5T_INTEGER, 1, ds);
+    if (dims[0] <= static_cast<hsize_t>(index))
+      fail("the dataset 'snapshots/particle_count' has shape [" + std::to_string(dims[0]) +
+           "], expected [snapshots >= " + std::to_string(index + 1) + "]");
+    Handle fs(H5Dget_space(ds.id), H5Sclose);
+    const hsize_t st = static_cast<hsize_t>(index), c1 = 1;
+    Handle ms(H5Screate_simple(1, &c1, nullptr), H5Sclose);
+    long v = 0;
+    if (fs.id < 0 || ms.id < 0 || H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, &st, nullptr, &c1, nullptr) < 0 ||
+        H5Dread(ds.id, H5T_NATIVE_LONG, ms.id, fs.id, H5P_DEFAULT, &v) < 0)
+      fail("cannot read 'snapshots/particle_count'");
+    if (v < 0 || v > n)
+      fail("snapshot " + std::to_string(index) + " holds " + std::to_string(v) +
+           " particles by 'snapshots/particle_count', not between 0 and the attribute 'particle_count' = " +
+           std::to_string(n) + " (the particle capacity)");
+    return v;
   }
 
   // The number of snapshots written (snapshots/count).
@@ -185,18 +211,21 @@ SnapshotData read_open(const Reader& r, long index, const std::string& species_n
     r.fail("the attribute 'particle_count' is " + std::to_string(n) + ": reading that many particles needs " +
            human_bytes(std::max(0.0, n * per_particle)) + ", this machine has " + describe_machine_memory());
   const int want = r.species_index(species_name);
+  // the snapshot's particles, the first `used` rows of its records (the
+  // rows after them are fill, docs/output.md "Particle counts")
+  const long used = r.particle_count(index, n);
   std::vector<double> pos, vel, w, rad;
   std::vector<int> sp, id;
-  r.rows("particles/position", H5T_NATIVE_DOUBLE, H5T_FLOAT, index, n, dim, pos);
-  r.rows("particles/velocity", H5T_NATIVE_DOUBLE, H5T_FLOAT, index, n, dim, vel);
-  r.rows("particles/angular_velocity", H5T_NATIVE_DOUBLE, H5T_FLOAT, index, n, R, w);
-  r.rows("particles/radius", H5T_NATIVE_DOUBLE, H5T_FLOAT, index, n, 0, rad);
-  r.rows("particles/species", H5T_NATIVE_INT, H5T_INTEGER, index, n, 0, sp);
-  r.rows("particles/id", H5T_NATIVE_INT, H5T_INTEGER, index, n, 0, id);
+  r.rows("particles/position", H5T_NATIVE_DOUBLE, H5T_FLOAT, index, n, used, dim, pos);
+  r.rows("particles/velocity", H5T_NATIVE_DOUBLE, H5T_FLOAT, index, n, used, dim, vel);
+  r.rows("particles/angular_velocity", H5T_NATIVE_DOUBLE, H5T_FLOAT, index, n, used, R, w);
+  r.rows("particles/radius", H5T_NATIVE_DOUBLE, H5T_FLOAT, index, n, used, 0, rad);
+  r.rows("particles/species", H5T_NATIVE_INT, H5T_INTEGER, index, n, used, 0, sp);
+  r.rows("particles/id", H5T_NATIVE_INT, H5T_INTEGER, index, n, used, 0, id);
   SnapshotData out;
   out.time = r.time(index);
   out.dimension = dimension;
-  for (long i = 0; i < n; ++i) {
+  for (long i = 0; i < used; ++i) {
     if (sp[i] != want || want < 0) continue;
     auto bad = [&](const std::string& what) {
       r.fail("particle " + std::to_string(id[i]) + " of snapshot " + std::to_string(index) + " has " + what);

@@ -15,7 +15,9 @@ struct SnapshotData {
 };
 
 // Reads snapshot `index` (-1: the last written) of `file`, keeping only the
-// particles of species `species_name`. Throws SceneError on any problem.
+// particles of species `species_name` among the snapshot's own
+// /snapshots/particle_count[index] (all N rows of the records in files
+// written before that dataset existed). Throws SceneError on any problem.
 SnapshotData read_snapshot(const std::string& file, long index, const std::string& species_name, int dimension);
 
 }  // namespace dpm

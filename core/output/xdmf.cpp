@@ -22,25 +22,27 @@ namespace dpm {
 
 namespace {
 
-// One snapshot k of a particle dataset [C, N(, width)] as an XDMF hyperslab:
-// cols < 0 all `width` columns, cols > 0 column `col` of `cols`, cols = 0 a
-// rank-2 dataset.
-std::string particle_slab(const std::string& file, const std::string& ds, long C, long N, long width, long k, long cols,
-                          long col, const char* type) {
+// The first `rows` particles of snapshot k of a particle dataset [C, N(,
+// width)] as an XDMF hyperslab (rows = n_k, the snapshot's particle count;
+// the rows after them are fill, docs/output.md): cols < 0 all `width`
+// columns, cols > 0 column `col` of `cols`, cols = 0 a rank-2 dataset.
+std::string particle_slab(const std::string& file, const std::string& ds, long C, long N, long rows, long width, long k,
+                          long cols, long col, const char* type) {
   std::ostringstream o;
-  o << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << N << (cols < 0 ? " " + std::to_string(width) : "")
+  o << "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" << rows << (cols < 0 ? " " + std::to_string(width) : "")
     << "\" Type=\"HyperSlab\">\n";
   if (cols < 0) {
-    o << "<DataItem Dimensions=\"3 3\" Format=\"XML\">" << k << " 0 0 1 1 1 1 " << N << " " << width << "</DataItem>\n";
+    o << "<DataItem Dimensions=\"3 3\" Format=\"XML\">" << k << " 0 0 1 1 1 1 " << rows << " " << width
+      << "</DataItem>\n";
     o << "<DataItem Dimensions=\"" << C << " " << N << " " << width << "\" NumberType=\"" << type
       << "\" Precision=\"8\" Format=\"HDF\">" << file << ":/" << ds << "</DataItem>\n";
   } else if (cols > 0) {
-    o << "<DataItem Dimensions=\"3 3\" Format=\"XML\">" << k << " 0 " << col << " 1 1 1 1 " << N << " 1"
+    o << "<DataItem Dimensions=\"3 3\" Format=\"XML\">" << k << " 0 " << col << " 1 1 1 1 " << rows << " 1"
       << "</DataItem>\n";
     o << "<DataItem Dimensions=\"" << C << " " << N << " " << cols << "\" NumberType=\"" << type
       << "\" Precision=\"8\" Format=\"HDF\">" << file << ":/" << ds << "</DataItem>\n";
   } else {
-    o << "<DataItem Dimensions=\"3 2\" Format=\"XML\">" << k << " 0 1 1 1 " << N << "</DataItem>\n";
+    o << "<DataItem Dimensions=\"3 2\" Format=\"XML\">" << k << " 0 1 1 1 " << rows << "</DataItem>\n";
     o << "<DataItem Dimensions=\"" << C << " " << N << "\" NumberType=\"" << type << "\" Precision=\""
       << (std::string(type) == "Int" ? 4 : 8) << "\" Format=\"HDF\">" << file << ":/" << ds << "</DataItem>\n";
   }
@@ -72,14 +74,14 @@ const char kXdmfTail[] = "</Grid>\n</Domain>\n</Xdmf>\n";
 
 }  // namespace
 
-// snapshot k's particles: a Polyvertex grid with its point data
-void OutputFile::write_xdmf_particles(std::ostream& x, long k) const {
+// snapshot k's `n` particles (n > 0): a Polyvertex grid with its point data
+void OutputFile::write_xdmf_particles(std::ostream& x, long k, long n) const {
   const long C = snap_cap_, N = n_, D = dim_, R = dim_ == 2 ? 1 : 3;
   auto slab = [&](const std::string& ds, long cols, long col, const char* type) {
-    return particle_slab(h5_name_, ds, C, N, ds == "particles/angular_velocity" ? R : D, k, cols, col, type);
+    return particle_slab(h5_name_, ds, C, N, n, ds == "particles/angular_velocity" ? R : D, k, cols, col, type);
   };
   x << "<Grid Name=\"particles\" GridType=\"Uniform\">\n"
-    << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << N << "\" NodesPerElement=\"1\"/>\n"
+    << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\"/>\n"
     << "<Geometry GeometryType=\"" << (D == 2 ? "XY" : "XYZ") << "\">\n"
     << slab("particles/position", -1, 0, "Float") << "</Geometry>\n";
   if (D == 3) {
@@ -146,14 +148,20 @@ void OutputFile::create_xdmf() {
   xdmf_end_ = static_cast<long>(head.size());
 }
 
-// snapshot k at `time`, in place of the closing tags, which follow it again
-void OutputFile::append_xdmf(long k, double time) {
+// snapshot k at `time` with `particles` particles, in place of the closing
+// tags, which follow it again. A snapshot without particles has no
+// particle grid, rather than a Polyvertex grid of no points whose data
+// items would have extent 0 (which XDMF readers are not known to take):
+// its spatial collection holds the gas grid, or in a dry scene only its
+// time; the XDMF 2 schema allows a collection of no grids (docs/output.md,
+// "The XDMF file and ParaView").
+void OutputFile::append_xdmf(long k, double time, long particles) {
   if (n_ == 0 && !gas_) return;
   std::ostringstream x;
   x.precision(17);
   x << "<Grid Name=\"snapshot_" << k << "\" GridType=\"Collection\" CollectionType=\"Spatial\">\n<Time Value=\"" << time
     << "\"/>\n";
-  if (n_ > 0) write_xdmf_particles(x, k);
+  if (particles > 0) write_xdmf_particles(x, k, particles);
   if (gas_) write_xdmf_gas(x, k);
   x << "</Grid>\n";
   const std::string grid = x.str();

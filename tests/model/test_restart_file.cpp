@@ -2,7 +2,9 @@
 // a file written by dpm reads back; a truncated file, or one whose objects
 // have the wrong rank, shape or type or hold unusable values, ends in a
 // SceneError that names the file and the object (exit code 2 at the CLI),
-// never in a crash or an allocation the machine cannot hold.
+// never in a crash or an allocation the machine cannot hold. A snapshot of
+// a file whose particle count varies gives its own particles only
+// (docs/output.md, "Particle counts").
 #include <hdf5.h>
 #include <catch2/catch.hpp>
 
@@ -139,6 +141,63 @@ TEST_CASE("a restart file written by dpm places its particles", "[placement][res
   // edits below are what makes them fail)
   const std::string same = edited(dir, file, "same.h5", [](hid_t f) { replace_attribute(f, "particle_count", 6); });
   CHECK(read_snapshot(same, 0, "glass", 2).count() == 6);
+  // a file written before /snapshots/particle_count existed: every row counts
+  const std::string older = edited(
+      dir, file, "older.h5", [](hid_t f) { REQUIRE(H5Ldelete(f, "snapshots/particle_count", H5P_DEFAULT) >= 0); });
+  const SnapshotData old_snap = read_snapshot(older, -1, "glass", 2);
+  CHECK(old_snap.count() == 6);
+  CHECK(old_snap.id == snap.id);
+  CHECK(old_snap.position == snap.position);
+}
+
+TEST_CASE("a restart file of varying particle counts gives the particles of the snapshot read",
+          "[placement][restart]") {
+  test::ScratchDir dir("restart-varying");
+  const Scene s =
+      parse_scene_text(scene_text(R"({ kind = "lattice", region = [0.0, 0.05, 0.0, 0.05] })"), "restart.toml");
+  const HostParticles all = place_particles(s);
+  REQUIRE(all.size() == 6);
+  // the particles i of `keep`, in that order
+  auto subset = [&](const std::vector<int>& keep) {
+    HostParticles p;
+    p.dimension = 2;
+    for (int i : keep) {
+      for (int k = 0; k < 2; ++k) p.position.push_back(all.position[2 * i + k]);
+      for (int k = 0; k < 2; ++k) p.velocity.push_back(all.velocity[2 * i + k]);
+      p.angular_velocity.push_back(all.angular_velocity[i]);
+      p.radius.push_back(all.radius[i]);
+      p.mass.push_back(all.mass[i]);
+      p.species.push_back(all.species[i]);
+      p.id.push_back(all.id[i]);
+    }
+    return p;
+  };
+  std::string file;
+  {
+    OutputFile out(dir.path.string(), s, RunInfo{}, 6, {"time"});
+    out.write_snapshot(0.0, 0, all);
+    out.write_snapshot(0.001, 10, subset({4, 1, 5}));
+    out.write_snapshot(0.002, 20, subset({}));
+    out.write_snapshot(0.003, 30, subset({2}));
+    file = out.path();
+  }
+  const SnapshotData s0 = read_snapshot(file, 0, "glass", 2);
+  CHECK(s0.count() == 6);
+  CHECK(s0.id == all.id);
+  const SnapshotData s1 = read_snapshot(file, 1, "glass", 2);
+  REQUIRE(s1.count() == 3);
+  CHECK(s1.id == std::vector<int>{all.id[4], all.id[1], all.id[5]});
+  CHECK(s1.position == std::vector<double>{all.position[8], all.position[9], all.position[2], all.position[3],
+                                           all.position[10], all.position[11]});
+  CHECK(s1.time == 0.001);
+  CHECK(read_snapshot(file, 2, "glass", 2).count() == 0);
+  const SnapshotData last = read_snapshot(file, -1, "glass", 2);
+  REQUIRE(last.count() == 1);
+  CHECK(last.id[0] == all.id[2]);
+  CHECK(last.radius[0] == all.radius[2]);
+  // the placement sees the last snapshot's one particle (the scene asks for 6)
+  CHECK_THROWS_WITH(place_particles(file_scene(file)),
+                    Catch::Contains("holds 1 particles of species \"glass\", not 6"));
 }
 
 TEST_CASE("a truncated restart file is refused with a SceneError", "[placement][restart]") {
@@ -217,6 +276,24 @@ TEST_CASE("a restart file whose objects have the wrong rank, shape or type is re
       {"negative particle count", [&](hid_t f) { replace_attribute(f, "particle_count", -3); },
        "'particle_count' is -3"},
       {"dimension 7", [&](hid_t f) { replace_attribute(f, "dimension", 7); }, "'dimension' is 7, not 2 or 3"},
+      {"a particle count above the capacity",
+       [&](hid_t f) { replace_dataset(f, "snapshots/particle_count", H5T_NATIVE_LONG, {C}, 7.0); },
+       "snapshot 0 holds 7 particles by 'snapshots/particle_count', not between 0 and the attribute "
+       "'particle_count' = 6"},
+      {"a negative particle count",
+       [&](hid_t f) { replace_dataset(f, "snapshots/particle_count", H5T_NATIVE_LONG, {C}, -2.0); },
+       "snapshot 0 holds -2 particles by 'snapshots/particle_count'"},
+      {"float particle counts",
+       [&](hid_t f) { replace_dataset(f, "snapshots/particle_count", H5T_NATIVE_DOUBLE, {C}, 6.0); },
+       "'snapshots/particle_count' does not hold integers"},
+      {"particle counts of rank 2",
+       [&](hid_t f) {
+         replace_dataset(f, "snapshots/particle_count", H5T_NATIVE_LONG, {C, 1}, 6.0);
+       },
+       "'snapshots/particle_count' has rank 2, expected 1"},
+      {"no particle count of the snapshot",
+       [&](hid_t f) { replace_dataset(f, "snapshots/particle_count", H5T_NATIVE_LONG, {0}, 6.0); },
+       "'snapshots/particle_count' has shape [0], expected [snapshots >= 1]"},
       {"no dimension", [&](hid_t f) { REQUIRE(H5Adelete(f, "dimension") >= 0); }, "no 'dimension' attribute"},
       {"a NaN radius", [&](hid_t f) { set_entry(f, "particles/radius", 2, std::nan("")); }, "has the radius nan"},
       {"a negative radius", [&](hid_t f) { set_entry(f, "particles/radius", 4, -1e-3); }, "has the radius -0.001"},
