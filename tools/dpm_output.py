@@ -1,7 +1,8 @@
 """Reading dpm output for the plot tools: user-facing errors, attribute
 decoding, opening and checking an output file, choosing a snapshot by
-time, reading a pressure probe's series and the RMS of its fluctuation,
-writing a figure.
+time, reading a snapshot's particles (only its own count of them),
+reading a pressure probe's series and the RMS of its fluctuation, writing
+a figure.
 Imported by the scripts in tools/ (their own directory is on the import
 path)."""
 import os
@@ -69,6 +70,33 @@ def pick_snapshot(times, want, path):
         raise ToolError(f"{path}: time {t:g} s is outside the run: its {len(times)} snapshot(s) cover "
                         f"t = {lo:g} s to {hi:g} s")
     return int(np.argmin(np.abs(times - t)))
+
+
+def particle_count(f, k):
+    """The number of particles in snapshot k of the open dpm output file f:
+    `/snapshots/particle_count[k]` (docs/output.md, "Particle counts"). The
+    `/particles/*` datasets have room for N particles (the capacity), and
+    the rows of record k after its particles hold fill values. Files
+    written before that dataset existed filled every record: there the
+    count is N. ToolError for a count outside [0, N]."""
+    if "particles/position" in f:
+        extent = int(f["particles/position"].shape[1])
+    else:
+        extent = int(np.asarray(f.attrs.get("particle_count", 0)).reshape(-1)[0])
+    if "snapshots/particle_count" not in f:
+        return extent
+    n = int(f["snapshots/particle_count"][k])
+    if not 0 <= n <= extent:
+        raise ToolError(f"{f.filename}: snapshot {k} holds {n} particles by snapshots/particle_count, "
+                        f"not between 0 and the particle capacity {extent} (a damaged file?)")
+    return n
+
+
+def snapshot_particles(f, k, name):
+    """Snapshot k of the dataset `/particles/<name>` (position, velocity,
+    angular_velocity, radius, species or id) as a numpy array of its
+    particle_count(f, k) rows only, without the fill rows after them."""
+    return np.asarray(f["particles/" + name][k, :particle_count(f, k)])
 
 
 def series_rows(f, path):

@@ -10,11 +10,15 @@ from matplotlib.collections import EllipseCollection
 from matplotlib.patches import Rectangle
 
 LAYER_COLOURS = ("#1f4e9c", "#f2b701")  # alternating layers (thesis Figs 4.1, 4.11): dark blue, yellow
+NO_LAYER_COLOUR = "#a0a0a0"  # grey: a particle without a layer (one that entered after t = 0)
 
 
 def layer_colours(layer):
-    """RGBA per particle of its layer index: the two colours alternate."""
-    return np.array([matplotlib.colors.to_rgba(c) for c in LAYER_COLOURS])[np.asarray(layer) % 2]
+    """RGBA per particle of its layer index: the two colours alternate; a
+    negative index (no layer) is grey."""
+    layer = np.asarray(layer, dtype=int)
+    palette = np.array([matplotlib.colors.to_rgba(c) for c in LAYER_COLOURS + (NO_LAYER_COLOUR,)])
+    return palette[np.where(layer < 0, 2, layer % 2)].reshape(len(layer), 4)
 
 
 def draw_particles(ax, pos, rad, colours, dim, width, height, px_per_m, edge_width, box_width):

@@ -40,7 +40,8 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure  # noqa: E402
+from dpm_output import (ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure,  # noqa: E402
+                        snapshot_particles)
 
 PROG = "plot_bubbles.py"
 REQUIRED = ("snapshots/count", "snapshots/time", "particles/position", "particles/radius", "gas/x_faces",
@@ -91,8 +92,9 @@ def read_run(path, label, want_times, particles):
                 run["panels"].append(None)  # the run stopped before it
                 continue
             k = pick_snapshot(times, min(t, times[-1]), path)
-            pos = np.asarray(f["particles/position"][k], dtype=float) if particles else None
-            rad = np.asarray(f["particles/radius"][k], dtype=float) if particles else None
+            # the snapshot's own particles, without the fill rows (docs/output.md)
+            pos = np.asarray(snapshot_particles(f, k, "position"), dtype=float) if particles else None
+            rad = np.asarray(snapshot_particles(f, k, "radius"), dtype=float) if particles else None
             run["panels"].append({"eps": np.asarray(f["gas/void_fraction"][k], dtype=float),
                                   "pos": pos, "radius": rad, "t": float(times[k]), "k": k})
         # bubble probes: the series values nearest to the wanted times

@@ -12,10 +12,14 @@ tools/layer_mixing.py, whose mixing index M (0 intact, about 1 mixed) each
 panel's title gives and the tool prints as a table. 2-D runs are drawn in
 the x-y plane; 3-D runs as a front view (seen from +z, nearer particles
 drawn last). --label names the rows (default: the scene name of each file).
+In a run whose particle count varies, a panel draws the particles of its
+snapshot, those that entered after t = 0 in grey (they have no layer), and
+M is that of layer_mixing.py: over the particles present both at t = 0 and
+in the panel's snapshot.
 
 Exit codes: 0 success, 2 bad input (missing file, not dpm output, time
-outside a run, a run whose particles changed, bad option), 1 anything
-unexpected.
+outside a run, a snapshot sharing fewer particles with snapshot 0 than
+there are layers, bad option), 1 anything unexpected.
 """
 import argparse
 import os
@@ -29,7 +33,8 @@ import matplotlib  # noqa: E402
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure  # noqa: E402
+from dpm_output import (ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure,  # noqa: E402
+                        snapshot_particles)
 from draw_particles import draw_particles, layer_colours  # noqa: E402
 from layer_mixing import initial_layers, mixing_index, snapshot_layers  # noqa: E402
 
@@ -49,15 +54,15 @@ def load_run(path, want_times, n_layers):
         dim = int(f.attrs["dimension"]) if "dimension" in f.attrs else f["particles/position"].shape[2]
         domain = np.asarray(f.attrs["domain"], dtype=float) if "domain" in f.attrs else None
         scene = decode(f.attrs["scene_name"]) if "scene_name" in f.attrs else os.path.basename(path)
-        layer0, n = initial_layers(f, path, n_layers)
+        initial, _ = initial_layers(f, path, n_layers)
         panels = []
         for k in picks:
-            ids = np.asarray(f["particles/id"][k], dtype=np.int64)
-            pos = np.asarray(f["particles/position"][k], dtype=float)
-            rad = np.asarray(f["particles/radius"][k], dtype=float)
+            ids = np.asarray(snapshot_particles(f, k, "id"), dtype=np.int64)
+            pos = np.asarray(snapshot_particles(f, k, "position"), dtype=float)
+            rad = np.asarray(snapshot_particles(f, k, "radius"), dtype=float)
             if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(rad))):
                 raise ToolError(f"{path}: snapshot {k} holds non-finite positions or radii")
-            before, p = snapshot_layers(layer0, n, ids, pos[:, 1], n_layers, path, k)
+            before, p, _ = snapshot_layers(initial, ids, pos[:, 1], n_layers, path, k)
             panels.append({"snapshot": int(k), "time": float(times[k]), "pos": pos, "rad": rad,
                            "layer": before, "mixing": mixing_index(p, n_layers)})
     if domain is None or len(domain) < 2:

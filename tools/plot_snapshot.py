@@ -15,7 +15,8 @@ coordinates with the box walls around them.
 
 Colour modes:
   layer    horizontal bands by each particle's INITIAL height (snapshot 0,
-           matched by particle id), alternating two colours (--layers bands)
+           matched by particle id), alternating two colours (--layers bands);
+           particles that entered after t = 0 (runs with particle feeds) grey
   species  one colour per species, legend from /species/name
   speed    |v| with a colour bar
 
@@ -38,7 +39,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import matplotlib.ticker  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure  # noqa: E402
+from dpm_output import (ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure,  # noqa: E402
+                        snapshot_particles)
 from draw_particles import draw_particles, layer_colours  # noqa: E402
 
 PROG = "plot_snapshot.py"
@@ -73,19 +75,20 @@ def main(argv=None):
         domain = np.asarray(f.attrs["domain"], dtype=float) if "domain" in f.attrs else None
         scene = decode(f.attrs["scene_name"]) if "scene_name" in f.attrs else os.path.basename(args.file)
         names = [decode(n) for n in f["species/name"][()]]
-        pos = np.asarray(f["particles/position"][k], dtype=float)
-        vel = np.asarray(f["particles/velocity"][k], dtype=float)
-        rad = np.asarray(f["particles/radius"][k], dtype=float)
-        spc = np.asarray(f["particles/species"][k], dtype=int)
-        ids = np.asarray(f["particles/id"][k], dtype=int)
+        # the snapshot's own particles, without the fill rows (docs/output.md)
+        pos = np.asarray(snapshot_particles(f, k, "position"), dtype=float)
+        vel = np.asarray(snapshot_particles(f, k, "velocity"), dtype=float)
+        rad = np.asarray(snapshot_particles(f, k, "radius"), dtype=float)
+        spc = np.asarray(snapshot_particles(f, k, "species"), dtype=int)
+        ids = np.asarray(snapshot_particles(f, k, "id"), dtype=int)
         if args.color_by == "layer":
-            pos0 = np.asarray(f["particles/position"][0], dtype=float)
-            ids0 = np.asarray(f["particles/id"][0], dtype=int)
+            pos0 = np.asarray(snapshot_particles(f, 0, "position"), dtype=float)
+            ids0 = np.asarray(snapshot_particles(f, 0, "id"), dtype=int)
         t = float(times[k])
 
     n = len(rad)
     if domain is None or len(domain) < 2:
-        domain = np.array([np.nanmax(pos[:, 0] + rad), np.nanmax(pos[:, 1] + rad), 0.0])
+        domain = np.array([np.nanmax(pos[:, 0] + rad), np.nanmax(pos[:, 1] + rad), 0.0]) if n else np.ones(3)
     width, height = float(domain[0]), float(domain[1])
     ok = np.isfinite(rad) & np.all(np.isfinite(pos), axis=1)
 
@@ -93,18 +96,20 @@ def main(argv=None):
     legend = None
     cbar = None
     if args.color_by == "layer":
-        # band of each particle's initial height, matched by id
+        # band of each particle's initial height, matched by id; the bands
+        # span the heights of snapshot 0, and a particle that was not in
+        # it (one fed in later) has none and is drawn grey
         if ids.min(initial=0) < 0 or ids0.min(initial=0) < 0:
             raise ToolError(f"{args.file}: snapshot holds invalid particle ids")
         y0_by_id = np.full(max(ids.max(initial=0), ids0.max(initial=0)) + 1, np.nan)
         y0_by_id[ids0] = pos0[:, 1]
         y0 = y0_by_id[ids]
         fin = np.isfinite(y0)
-        lo, hi = (np.min(y0[fin]), np.max(y0[fin])) if fin.any() else (0.0, 1.0)
+        first = pos0[:, 1][np.isfinite(pos0[:, 1])]
+        lo, hi = (np.min(first), np.max(first)) if len(first) else (0.0, 1.0)
         span = hi - lo if hi > lo else 1.0
         band = np.clip(np.floor(np.nan_to_num((y0 - lo) / span * args.layers)).astype(int), 0, args.layers - 1)
-        colours = layer_colours(band)
-        ok &= fin
+        colours = layer_colours(np.where(fin, band, -1))
         label = f"coloured by initial height ({args.layers} layers)"
     elif args.color_by == "species":
         cmap = plt.get_cmap("tab10")

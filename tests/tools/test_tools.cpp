@@ -6,7 +6,9 @@
 // tools/pressure_signal.py on made-up series of known RMS, frequency and
 // dissipation rate (tests/tools/write_signal.py) and on a short coupled run.
 // tools/layer_mixing.py and tools/plot_layers.py against a brute-force count
-// of the same snapshots.
+// of the same snapshots. The shared reader of a snapshot's own particles
+// (tools/dpm_output.py) and the tools on a file of varying particle counts
+// written by the output file itself (docs/output.md, "Particle counts").
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -21,6 +23,9 @@
 #include <utility>
 #include <vector>
 
+#include "core/output/output_file.hpp"
+#include "core/placement/particles.hpp"
+#include "core/scene/scene.hpp"
 #include "tests/support/h5read.hpp"
 #include "tests/support/helpers.hpp"
 
@@ -696,4 +701,179 @@ TEST_CASE("pressure_signal.py on a short coupled run agrees with plot_pressure.p
     CHECK(number_after(r.output, "mean collisional dissipation rate ") == Approx(rate).epsilon(1e-9));
     CHECK(number_after(r.output, "(normal ") == Approx((dn[nt - 1] - dn[first]) / span).epsilon(1e-9));
   }
+}
+
+// ---- a file of varying particle counts (docs/output.md, "Particle counts") ----
+
+namespace {
+
+// particles (id, y) at x = 0.05 in a 2-D box
+dpm::HostParticles column(const std::vector<std::pair<int, double>>& parts) {
+  dpm::HostParticles p;
+  p.dimension = 2;
+  for (const auto& [id, y] : parts) {
+    p.position.push_back(0.05);
+    p.position.push_back(y);
+    p.velocity.push_back(0.0);
+    p.velocity.push_back(0.0);
+    p.angular_velocity.push_back(0.0);
+    p.radius.push_back(4e-4);
+    p.mass.push_back(1e-6);
+    p.species.push_back(0);
+    p.id.push_back(id);
+  }
+  return p;
+}
+
+// The persistence of brute force: the particles of `now` that are in
+// `first` too, ranked by (height, id) at t = 0 and now, cut into `layers`
+// equal layers by rank; the fraction whose two layers agree.
+double shared_persistence(const std::vector<std::pair<int, double>>& first,
+                          const std::vector<std::pair<int, double>>& now, int layers) {
+  std::map<int, double> y0(first.begin(), first.end());
+  std::vector<std::pair<double, int>> a, b;
+  for (const auto& [id, y] : now)
+    if (y0.count(id)) {
+      a.push_back({y0[id], id});
+      b.push_back({y, id});
+    }
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  const size_t n = a.size();
+  std::map<int, size_t> layer0, layer1;
+  for (size_t r = 0; r < n; ++r) {
+    layer0[a[r].second] = r * layers / n;
+    layer1[b[r].second] = r * layers / n;
+  }
+  size_t same = 0;
+  for (const auto& [id, l] : layer1) same += layer0.at(id) == l;
+  return static_cast<double>(same) / n;
+}
+
+}  // namespace
+
+TEST_CASE("tools read a snapshot's own particles in a file of varying particle counts", "[tools]") {
+  ScratchDir dir("varying");
+  dpm::Scene s;
+  s.name = "varying";
+  s.dimension = 2;
+  s.domain.width = 0.1;
+  s.domain.height = 0.1;
+  s.duration = 1.0;
+  s.time.output_interval = 0.1;
+  s.time.series_interval = 0.1;
+  s.particles.species.resize(1);
+  s.particles.species[0].name = "glass";
+  s.particles.species[0].density = 2500.0;
+  // snapshot 0: 40 particles stacked by id; 1: the top 10 removed; 2: the
+  // 30 left upside down, under 10 fed in (ids 100-109, written first); 3: 2
+  // of the first ones and the 10 new; 4: none
+  std::vector<std::vector<std::pair<int, double>>> snaps(5);
+  for (int i = 0; i < 40; ++i) snaps[0].push_back({i, 0.001 * (i + 1)});
+  for (int i = 0; i < 30; ++i) snaps[1].push_back({i, 0.001 * (i + 1)});
+  for (int i = 0; i < 10; ++i) snaps[2].push_back({100 + i, 0.05 + 0.001 * i});
+  for (int i = 0; i < 30; ++i) snaps[2].push_back({i, 0.001 * (30 - i)});
+  snaps[3] = {{0, 0.01}, {1, 0.02}};
+  for (int i = 0; i < 10; ++i) snaps[3].push_back({100 + i, 0.06 + 0.001 * i});
+  const std::string h5 = [&] {
+    dpm::OutputFile out(dir.file("out"), s, dpm::RunInfo{}, 40, {"time"});
+    for (size_t k = 0; k < snaps.size(); ++k) out.write_snapshot(0.1 * k, static_cast<long>(k), column(snaps[k]));
+    return out.path();
+  }();
+
+  // the helper of tools/dpm_output.py: the counts, and only that many rows
+  const std::string probe = dir.write("probe.py",
+                                      "import sys\nsys.path.insert(0, sys.argv[1])\nimport h5py\n"
+                                      "from dpm_output import particle_count, snapshot_particles\n"
+                                      "with h5py.File(sys.argv[2], 'r') as f:\n"
+                                      "    for k in range(5):\n"
+                                      "        p = snapshot_particles(f, k, 'position')\n"
+                                      "        i = snapshot_particles(f, k, 'id')\n"
+                                      "        print(k, particle_count(f, k), p.shape[0], p.shape[1], len(i), "
+                                      "int(i.min()) if len(i) else -9, bool((p == p).all()))\n");
+  auto probe_rows = [&](const std::string& file) {
+    auto r = run_command(std::string(DPM_PYTHON) + " " + quoted(probe) + " " + quoted(source_file("tools")) + " " +
+                         quoted(file));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return r.output;
+  };
+  // snapshot k: count, rows, columns, ids, smallest id, every value finite
+  CHECK(probe_rows(h5) ==
+        "0 40 40 2 40 0 True\n1 30 30 2 30 0 True\n2 40 40 2 40 0 True\n3 12 12 2 12 0 True\n"
+        "4 0 0 2 0 -9 True\n");
+  // a file written before /snapshots/particle_count: the whole extent (here
+  // with the fill rows, -1 and NaN, of this file)
+  const std::string older = dir.file("older.h5");
+  std::filesystem::copy_file(h5, older);
+  {
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    hid_t f = H5Fopen(older.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(f >= 0);
+    CHECK(H5Ldelete(f, "snapshots/particle_count", H5P_DEFAULT) >= 0);
+    H5Fclose(f);
+  }
+  CHECK(probe_rows(older) ==
+        "0 40 40 2 40 0 True\n1 40 40 2 40 -1 False\n2 40 40 2 40 0 True\n3 40 40 2 40 -1 False\n"
+        "4 40 40 2 40 -1 False\n");
+
+  // layer_mixing.py over the particles shared with snapshot 0
+  const int layers = 4;
+  auto r =
+      run_command(tool("layer_mixing.py") + " " + quoted(h5) + " --layers 4 --json --time 0 --time 0.1 --time 0.2");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  size_t at = 0;
+  const std::vector<long> shared = {40, 30, 30};
+  for (int k = 0; k < 3; ++k) {
+    INFO("snapshot " << k);
+    at = r.output.find("\"persistence\": ", at);
+    REQUIRE(at != std::string::npos);
+    at += 15;
+    const double p = std::stod(r.output.substr(at));
+    CHECK(p == Approx(shared_persistence(snaps[0], snaps[k], layers)).epsilon(1e-15));
+    CHECK(number_after(r.output.substr(at), "\"particles\": ") == shared[k]);
+  }
+  // removing the top 10 leaves the layers of the 30 others intact; turning
+  // them upside down mixes them (1 - P)/(1 - 1/4) = 1 + 1/3
+  CHECK(shared_persistence(snaps[0], snaps[1], layers) == 1.0);
+  CHECK(shared_persistence(snaps[0], snaps[2], layers) == 0.0);
+  CHECK(r.output.find("\"persistence\": 1.0, \"mixing\": 0.0, \"particles\": 30") != std::string::npos);
+  // snapshot 3 shares 2 particles with snapshot 0: too few for 4 layers
+  r = run_command(tool("layer_mixing.py") + " " + quoted(h5) + " --layers 4");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("snapshot 3 shares 2 particles with snapshot 0, too few for 4 layers") != std::string::npos);
+  // the older file's fill rows (id -1) are not particles: refused
+  r = run_command(tool("layer_mixing.py") + " " + quoted(older) + " --layers 4 --time 0.1");
+  CHECK(r.exit_code == 2);
+  CHECK(r.output.find("invalid or repeated particle ids") != std::string::npos);
+
+  // plot_snapshot.py draws the snapshot's own particles in every mode, the
+  // empty one too
+  for (const char* mode : {"layer", "species", "speed"})
+    for (const auto& [time, n] : std::vector<std::pair<std::string, int>>{{"0.2", 40}, {"0.3", 12}, {"0.4", 0}}) {
+      const std::string png = dir.file(std::string("snap_") + mode + time + ".png");
+      r = run_command(tool("plot_snapshot.py") + " " + quoted(h5) + " --time " + time + " --color-by " + mode + " -o " +
+                      quoted(png));
+      INFO(mode << " at " << time << ": " << r.output);
+      CHECK(r.exit_code == 0);
+      CHECK(r.output.find("(t = " + time + " s), " + std::to_string(n) + " particles") != std::string::npos);
+      CHECK(std::filesystem::exists(png));
+    }
+  // plot_layers.py: the mixing index of layer_mixing.py
+  const std::string png = dir.file("layers.png");
+  r = run_command(tool("plot_layers.py") + " " + quoted(h5) + " --time 0.1 --time 0.2 --layers 4 --label v -o " +
+                  quoted(png));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  check_png(png);
+  const auto line = r.output.find("\nv ");
+  REQUIRE(line != std::string::npos);
+  std::istringstream in(r.output.substr(line + 3));
+  double t1 = -1.0, m1 = -1.0, t2 = -1.0, m2 = -1.0;
+  in >> t1 >> m1 >> t2 >> m2;
+  CHECK(t1 == Approx(0.1));
+  CHECK(m1 == 0.0);
+  CHECK(t2 == Approx(0.2));
+  CHECK(m2 == Approx(4.0 / 3.0).margin(5e-4));
 }
