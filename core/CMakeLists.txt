@@ -28,7 +28,8 @@ add_library(dpm_core
   steppers/simulation.cpp steppers/gas_only.cpp
   steppers/instance_default.cpp steppers/instance_serial.cpp
   steppers/instance_hs_default.cpp steppers/instance_hs_serial.cpp
-  app/version.cpp app/info.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp)
+  app/version.cpp app/info.cpp app/run.cpp app/summary.cpp app/bubble_reports.cpp
+  app/flow_balance.cpp)
 target_link_libraries(dpm_core PUBLIC dpm_host)
 target_compile_options(dpm_core PRIVATE ${DPM_WARNINGS})
 # only app/version.cpp needs the version (nvcc_wrapper's host-only path mangles

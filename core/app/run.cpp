@@ -16,6 +16,7 @@
 
 #include "core/app/bubble_reports.hpp"
 #include "core/app/commands.hpp"
+#include "core/app/flow_balance.hpp"
 #include "core/app/summary.hpp"
 #include "core/common/format.hpp"
 #include "core/gas/gas_solver.hpp"
@@ -165,14 +166,19 @@ int open_run(const RunOptions& o, Run& r, std::ostream& out, std::ostream& err) 
   info.git_hash = dpm_git_hash();
   info.backend = backend_description(o.backend);
   info.threads = backend_concurrency(o.backend);
+  // the output's particle datasets hold the most particles of any snapshot
+  // (the initial count, or the feeds' bound: Scene::particle_capacity)
+  // (a resumed run: the capacity its output file was made with)
+  const long capacity =
+      r.resumed ? r.resumed->integer("run/particle_capacity") : r.scene.particle_capacity(r.particles.size());
   try {
     if (r.resumed) {
       OutputResume at;
       at.snapshots = r.resumed->integer("run/snapshots");
       at.series_rows = r.resumed->integer("run/series_rows");
-      r.file = std::make_unique<OutputFile>(dir, r.scene, r.particles.size(), series_columns(r.scene), at);
+      r.file = std::make_unique<OutputFile>(dir, r.scene, capacity, series_columns(r.scene), at);
     } else {
-      r.file = std::make_unique<OutputFile>(dir, r.scene, info, r.particles.size(), series_columns(r.scene));
+      r.file = std::make_unique<OutputFile>(dir, r.scene, info, capacity, series_columns(r.scene));
     }
   } catch (const std::exception& e) {
     err << "error: " << e.what() << "\n";
@@ -262,6 +268,7 @@ class StepLoop {
   int run(Ledger& last, RunTimes& times, Clock::time_point t0) {
     const Scene& s = r_.scene;
     Simulation& sim = *r_.sim;
+    times_ = &times;
     const long nsteps = static_cast<long>(std::llround(s.duration / s.time.dt));
     const long signal_step = fault_signal_step();
     auto last_status = t0;
@@ -273,6 +280,7 @@ class StepLoop {
       next_series_ = c.integer("run/next_series");
       next_checkpoint_ = c.integer("run/next_checkpoint");
       reports_.restore(c);
+      if (s.particles.open()) flow_.restore(c);
       first = sim.step() + 1;
       times.start_time = sim.time();
       times.start_substeps = sim.substeps_done();
@@ -282,7 +290,7 @@ class StepLoop {
     } else {
       reports_.take(sim);
       last = sim.ledger();
-      r_.file->append_series(series_row({s, last, 0, sim.gas()}));
+      append_row(last);
       write_snapshot(times);
     }
     for (long step = first; step <= nsteps; ++step) {
@@ -317,12 +325,22 @@ class StepLoop {
     if (!(series_due || snap_due || final)) return;
     last = sim.ledger();
     if (series_due || final) {
-      r_.file->append_series(series_row({s, last, sim.substeps_done(), sim.gas()}));
+      append_row(last);
       while (next_series_ * s.time.series_interval <= t + eps_) ++next_series_;
     }
     if (snap_due || final) {
       write_snapshot(times);
       while (next_snap_ * s.time.output_interval <= t + eps_) ++next_snap_;
+    }
+  }
+  void append_row(const Ledger& l) {
+    const Scene& s = r_.scene;
+    r_.file->append_series(series_row({s, l, r_.sim->substeps_done(), r_.sim->gas(), flow_.previous()}));
+    if (s.particles.open()) {
+      flow_.add(l);
+      times_->steady_from = flow_.steady_from();
+      times_->window_fed = flow_.window_fed();
+      times_->window_removed = flow_.window_removed();
     }
   }
   void write_snapshot(RunTimes& times) {
@@ -360,10 +378,12 @@ class StepLoop {
     w.put("run/step", sim.step());
     w.put("run/snapshots", r_.file->snapshots_written());
     w.put("run/series_rows", r_.file->series_rows_written());
+    w.put("run/particle_capacity", r_.file->particle_capacity());
     w.put("run/next_snapshot", next_snap_);
     w.put("run/next_series", next_series_);
     w.put("run/next_checkpoint", next_checkpoint_);
     reports_.save(w);
+    if (r_.scene.particles.open()) flow_.save(w);
     sim.save_state(w);
     w.commit();
     last_checkpoint_ = Clock::now();
@@ -382,6 +402,8 @@ class StepLoop {
   const double eps_;
   long next_snap_ = 1, next_series_ = 1, next_checkpoint_ = 1;
   Clock::time_point last_checkpoint_;
+  FlowBalance flow_;  // open particle boundaries: the previous row and the steady state
+  RunTimes* times_ = nullptr;
 };
 
 }  // namespace

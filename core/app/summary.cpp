@@ -1,6 +1,8 @@
 // The run summary (core/app/summary.hpp).
 #include "core/app/summary.hpp"
 
+#include "core/app/flow_balance.hpp"
+
 #include <algorithm>
 #include <iomanip>
 #include <ostream>
@@ -142,6 +144,26 @@ void print_particles(std::ostream& out, const Simulation& sim, const Ledger& las
       << human_bytes(static_cast<double>(sim.bytes())) << "\n";
 }
 
+// Feeds and outlets: the counts, the removed mass and momentum, and the
+// steady state (core/app/flow_balance.hpp).
+void print_open(std::ostream& out, const Scene& s, const Ledger& l, const RunTimes& t) {
+  const OpenFlowCounts& o = l.open;
+  out << "  open boundaries: " << l.particles << " particles in the domain = " << s.particle_count() << " initial + "
+      << o.fed << " fed - " << o.removed << " removed; " << o.carried << " carried over to the next step ("
+      << o.carried_total << " step-particles carried in all); fed " << o.fed_mass << " kg, removed " << o.removed_mass
+      << " kg with momentum (" << o.removed_momentum[0] << ", " << o.removed_momentum[1];
+  if (s.dimension == 3) out << ", " << o.removed_momentum[2];
+  out << ") kg m/s\n";
+  if (!s.particles.feeds.empty()) {
+    out << "  steady state (outlet mass within " << 100 * FlowBalance::kTolerance << " % of the fed mass over "
+        << FlowBalance::kWindow << " s): ";
+    if (t.steady_from >= 0) out << "reached at t = " << t.steady_from << " s";
+    else out << "not reached";
+    out << "; last " << FlowBalance::kWindow << " s: fed " << t.window_fed << " kg, removed " << t.window_removed
+        << " kg\n";
+  }
+}
+
 }  // namespace
 
 void print_summary(std::ostream& out, const Scene& s, const Simulation& sim, const Ledger& last, const RunTimes& t,
@@ -163,6 +185,7 @@ void print_summary(std::ostream& out, const Scene& s, const Simulation& sim, con
   if (const GasSolver* gas = sim.gas()) print_gas(out, s, *gas);
   print_minimum_fluidisation(out, s, sim.gas());
   if (s.has_particles()) print_particles(out, sim, last);
+  if (s.particles.open()) print_open(out, s, last, t);
   reports.print(out);
   out << "  output: " << file.path() << " (" << file.snapshots_written() << " snapshots), " << file.xdmf_path() << "\n";
   if (t.checkpoints > 0)

@@ -24,6 +24,10 @@ struct RunTimes {
   // (the throughput counts this process's work only)
   double start_time = 0;
   long start_substeps = 0, start_events = 0;
+  // open particle boundaries (core/app/flow_balance.hpp): when the outlet
+  // flux first matched the feed (negative: not in this run), and the masses
+  // fed and removed in the last window
+  double steady_from = -1, window_fed = 0, window_removed = 0;
 };
 
 void print_summary(std::ostream& out, const Scene& s, const Simulation& sim, const Ledger& last, const RunTimes& t,

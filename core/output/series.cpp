@@ -11,6 +11,19 @@ namespace {
 
 double d(long v) { return static_cast<double>(v); }
 
+// The feeds' cross-sections together, m^2 (0 without feeds).
+double feed_area(const Scene& s) {
+  double a = 0.0;
+  for (const FeedSpec& f : s.particles.feeds) a += f.cross_section;
+  return a;
+}
+// Mass through a boundary per second over the interval since the previous
+// row (0 in the first row).
+double rate_since(const SeriesRow& r, double now, double SeriesMemory::*then) {
+  if (!r.previous || !(r.ledger.time > r.previous->time)) return 0.0;
+  return (now - r.previous->*then) / (r.ledger.time - r.previous->time);
+}
+
 bool in_scene(SeriesGroup g, const Scene& s) {
   switch (g) {
     case SeriesGroup::Always: return true;
@@ -18,6 +31,7 @@ bool in_scene(SeriesGroup g, const Scene& s) {
       return s.hard_sphere_model() && s.hard_sphere.processor == EventProcessor::Parallel;
     case SeriesGroup::Gas: return s.gas.enabled;
     case SeriesGroup::Coupled: return s.coupled();
+    case SeriesGroup::Open: return s.particles.open();
     case SeriesGroup::Probes: return !s.probes.empty();
   }
   return false;
@@ -40,6 +54,7 @@ const char* group_name(SeriesGroup g) {
     case SeriesGroup::ParallelHardSphere: return "particles";  // one table with the columns before it
     case SeriesGroup::Gas: return "gas";
     case SeriesGroup::Coupled: return "coupled";
+    case SeriesGroup::Open: return "open";
     case SeriesGroup::Probes: return "probes";
   }
   return "?";
@@ -143,6 +158,37 @@ const std::vector<SeriesColumn> kSeriesTable = {
     {"min_void_fraction", "–", SeriesGroup::Coupled,
      R"md(the smallest deposited void fraction of a cell in that deposit (after the floor))md",
      [](const SeriesRow& r) { return r.ledger.min_void_fraction; }},
+    {"particles", "–", SeriesGroup::Open,
+     R"md(particles in the domain at the row's time; at every row `particles` = N0 + `fed` − `removed` exactly, N0 the initial count)md",
+     [](const SeriesRow& r) { return d(r.ledger.particles); }},
+    {"fed", "–", SeriesGroup::Open, R"md(particles the feeds have inserted since t = 0 (cumulative))md",
+     [](const SeriesRow& r) { return d(r.ledger.open.fed); }},
+    {"removed", "–", SeriesGroup::Open,
+     R"md(particles removed at the outlets since t = 0 (cumulative); the difference between rows is the interval's)md",
+     [](const SeriesRow& r) { return d(r.ledger.open.removed); }},
+    {"carried", "–", SeriesGroup::Open,
+     R"md(particles the feeds owe and could not place without overlap at the row's time (`max_tries` random positions each), carried over to the next step)md",
+     [](const SeriesRow& r) { return d(r.ledger.open.carried); }},
+    {"fed_mass", "kg", SeriesGroup::Open, R"md(mass the feeds have inserted since t = 0 (cumulative))md",
+     [](const SeriesRow& r) { return r.ledger.open.fed_mass; }},
+    {"removed_mass", "kg", SeriesGroup::Open, R"md(mass removed at the outlets since t = 0 (cumulative))md",
+     [](const SeriesRow& r) { return r.ledger.open.removed_mass; }},
+    {"removed_momentum_y", "kg m/s", SeriesGroup::Open,
+     R"md(vertical momentum Σ m v_y the removed particles carried out, since t = 0 (cumulative))md",
+     [](const SeriesRow& r) { return r.ledger.open.removed_momentum[1]; }},
+    {"feed_mass_flux", "kg/(m² s)", SeriesGroup::Open,
+     R"md(mass fed per second in the interval since the previous row over the feeds' `cross_section` together: G_s while every owed particle finds a place (0 in the first row and without feeds))md",
+     [](const SeriesRow& r) {
+       const double a = feed_area(r.scene);
+       return a > 0.0 ? rate_since(r, r.ledger.open.fed_mass, &SeriesMemory::fed_mass) / a : 0.0;
+     }},
+    {"outlet_mass_flux", "kg/(m² s)", SeriesGroup::Open,
+     R"md(mass removed at the outlets per second in the interval since the previous row, over the feeds' `cross_section` together (the riser: the flux through its top in the units of G_s, thesis ch. 7 §2); the mass per second itself without feeds)md",
+     [](const SeriesRow& r) {
+       const double a = feed_area(r.scene);
+       const double rate = rate_since(r, r.ledger.open.removed_mass, &SeriesMemory::removed_mass);
+       return a > 0.0 ? rate / a : rate;
+     }},
 };
 
 }  // namespace

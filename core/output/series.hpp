@@ -21,15 +21,24 @@ enum class SeriesGroup {
   ParallelHardSphere,  // hard_sphere.processor = "parallel" (with "auto" the choice depends on the thread count)
   Gas,                 // an enabled [gas]
   Coupled,             // particles and an enabled [gas]
+  Open,                // [[particles.feeds]] or [[particles.outlets]]
   Probes,              // one column per [[probes]] entry
+};
+
+// What the interval columns of a row compare with: the previous row's time
+// and cumulative masses through the open boundaries.
+struct SeriesMemory {
+  double time = 0.0;
+  double fed_mass = 0.0, removed_mass = 0.0;  // kg
 };
 
 // What one row is made of.
 struct SeriesRow {
   const Scene& scene;
   const Ledger& ledger;
-  long substeps;         // contact sub-steps since the start
-  const GasSolver* gas;  // nullptr in a dry scene
+  long substeps;                           // contact sub-steps since the start
+  const GasSolver* gas;                    // nullptr in a dry scene
+  const SeriesMemory* previous = nullptr;  // the previous row (nullptr: none, the first row)
 };
 
 struct SeriesColumn {

@@ -43,6 +43,7 @@ class Placer {
     else
       for (int k = 0; k < 3; ++k) w0[k] = sp.initial_angular_velocity[k];
     if (sp.placement.kind == PlacementKind::File) return from_file(si);
+    if (sp.count == 0) return;  // a species that only a feed brings in
     check_region(s_, si, sp.placement);
     const std::vector<double> diam = draw_diameters(sp, sp.count, rng_);
     if (sp.placement.kind == PlacementKind::Lattice) lattice(si, diam, v0, w0);

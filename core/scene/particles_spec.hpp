@@ -56,9 +56,45 @@ struct SpeciesSpec {
   double max_diameter() const { return size_kind == SizeKind::Lognormal ? diameter + geometric_std : diameter; }
 };
 
+// [[particles.feeds]]: particles of one species inserted during the run at
+// a mass flux G_s through a cross-section (thesis ch. 7 §2: the riser's
+// particles fed at random in the bottom row of gas cells, without overlap,
+// at 0.4 m/s upward; the cross-section of the flux is width x D_p).
+// core/steppers/open_boundaries.hpp inserts them.
+struct FeedSpec {
+  int species = 0;
+  std::vector<double> region;               // [x0,x1,y0,y1(,z0,z1)], m: where the centres go (inset by the radius)
+  double mass_flux = 0.0;                   // G_s, kg/(m^2 s)
+  double cross_section = 0.0;               // m^2: the area G_s refers to
+  std::array<double, 3> velocity{0, 0, 0};  // m/s of every fed particle
+  double start = 0.0;                       // s, the feed runs in [start, end)
+  double end = 0.0;
+  long max_tries = 0;  // random positions tried per particle and step before it is carried to the next step
+  std::string key;     // "particles.feeds[k]", for messages
+  // particles per second: G_s A / m_p, m_p of the count median diameter
+  double rate(double density, double diameter) const;
+};
+
+// [[particles.outlets]]: a wall, or a segment of it, that particles leave
+// through (thesis ch. 7 §2: the top of the riser). The wall does not act on
+// a particle whose centre lies over the open segment, and a particle whose
+// centre crosses the wall's plane is removed at the end of the step.
+struct OutletSpec {
+  int wall = 3;                 // wall code 2 axis + side (kernels/common/box.hpp)
+  double from = 0.0, to = 0.0;  // m, the open segment along the wall's first tangential axis (x, or y for left/right)
+  std::string key;
+};
+
 struct ParticlesSpec {
   ParticleModel model = ParticleModel::SoftSphere;
   std::vector<SpeciesSpec> species;  // empty: a single-phase gas scene
+  std::vector<FeedSpec> feeds;
+  std::vector<OutletSpec> outlets;
+  // particles.capacity: the most particles in the domain at once (a scene
+  // with feeds; sizes the output's particle datasets); 0: not given, the
+  // default of Scene::particle_capacity
+  long capacity = 0;
+  bool open() const { return !feeds.empty() || !outlets.empty(); }
 };
 
 }  // namespace dpm

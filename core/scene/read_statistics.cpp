@@ -11,6 +11,10 @@ namespace {
 StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
   StatisticsSpec st;
   st.kind = r.choice<StatisticsKind>("kind", StatisticsKind::Eulerian);
+  if (st.kind != StatisticsKind::Eulerian && s.particles.open())
+    r.fail("kind", "\"" + std::string(name_of(st.kind)) +
+                       "\" averages over a fixed set of particles, and [[particles.feeds]] or [[particles.outlets]] "
+                       "change it during the run: use kind = \"eulerian\"");
   st.name = r.string("name", "statistics" + std::to_string(k + 1));
   if (st.name.empty()) r.fail("name", "must not be empty");
   for (char c : st.name)

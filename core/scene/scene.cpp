@@ -14,6 +14,22 @@ long Scene::particle_count() const {
   for (const auto& s : particles.species) n += s.count;
   return n;
 }
+double Scene::feed_rate(std::size_t k) const {
+  const FeedSpec& f = particles.feeds[k];
+  const SpeciesSpec& sp = particles.species[f.species];
+  return f.rate(sp.density, sp.diameter);
+}
+long Scene::particle_capacity(long initial) const {
+  if (particles.feeds.empty()) return initial;
+  if (particles.capacity > 0) return std::max(particles.capacity, initial);
+  double n = static_cast<double>(initial);
+  for (std::size_t k = 0; k < particles.feeds.size(); ++k) {
+    const FeedSpec& f = particles.feeds[k];
+    const double t = std::max(0.0, std::min(f.end, duration) - f.start);
+    n += std::ceil(feed_rate(k) * t) + 1.0;
+  }
+  return static_cast<long>(std::min(n, 2e9));
+}
 double Scene::max_diameter() const {
   double d = 0.0;
   for (const auto& s : particles.species) d = std::max(d, s.max_diameter());

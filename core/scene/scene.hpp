@@ -46,6 +46,12 @@ struct Scene {
   bool hard_sphere_model() const { return particles.model == ParticleModel::HardSphere; }
   int species_count() const { return static_cast<int>(particles.species.size()); }
   long particle_count() const;
+  // The most particles the domain holds at once, for a run that starts with
+  // `initial` particles: particles.capacity when given, else `initial` plus
+  // every particle the feeds can insert over the run (an upper bound).
+  long particle_capacity(long initial) const;
+  // The feed rate of [[particles.feeds]] entry k, particles/s.
+  double feed_rate(std::size_t k) const;
   bool has_particles() const { return !particles.species.empty(); }
   double max_diameter() const;
   double min_diameter() const;

@@ -29,6 +29,7 @@
 #include "core/scene/scene.hpp"
 #include "core/steppers/simulation.hpp"
 #include "core/steppers/view_state.hpp"
+#include "kernels/common/compaction.hpp"
 #include "kernels/common/reduce.hpp"
 #include "kernels/coupling/deposition.hpp"
 #include "kernels/coupling/drag.hpp"
@@ -151,6 +152,18 @@ class GasCoupling {
                sizeof(double);
   }
 
+  // Carries the per-particle arrays through a change of the particle set
+  // (core/steppers/open_boundaries.hpp): the gas work and the last lift
+  // forces of the survivors; the removed particles' gas work stays in
+  // E_drag (eq 4.11). The rest is rewritten in every step before it is read.
+  void resize(const ParticleResize<Space>& z) {
+    const long n = z.n_new;
+    removed_work_ += removed_sum(work_, z);
+    work_ = remap_rows(work_, z);
+    if (lift_reaction_) flift_ = remap_rows(flift_, z);
+    size_scratch(n);
+  }
+
   // The checkpoint (docs/output.md): the gas solver's state, the work of
   // the gas forces per particle and the last deposit's statistics. The
   // device copies of the gas fields are uploaded again from the solver; the
@@ -159,6 +172,7 @@ class GasCoupling {
   void save_state(StateWriter& w) const {
     gas_.save_state(w);
     save_view(w, "coupling/gas_work", work_);
+    w.put("coupling/removed_work", removed_work_);
     if (lift_reaction_) save_view(w, "coupling/lift", flift_);  // its reaction acts in the next step
     w.put("coupling/clipped_cells", clipped_last_);
     w.put("coupling/min_void_fraction", eps_min_);
@@ -166,7 +180,9 @@ class GasCoupling {
   void restore_state(const StateReader& r) {
     gas_.restore_state(r);
     load_view(r, "coupling/gas_work", work_);
+    r.get("coupling/removed_work", removed_work_);
     if (lift_reaction_) load_view(r, "coupling/lift", flift_);
+    if (K_.extent(0) != work_.extent(0)) size_scratch(static_cast<long>(work_.extent(0)));  // a count changed by feeds
     r.get("coupling/clipped_cells", clipped_last_);
     r.get("coupling/min_void_fraction", eps_min_);
     upload_velocities();
@@ -180,7 +196,7 @@ class GasCoupling {
     Kokkos::parallel_for(
         "dpm::coupling::work_vals", Kokkos::RangePolicy<Space>(0, w.extent(0)),
         KOKKOS_LAMBDA(const long i) { vals(i, 0) = w(i); });
-    return block_column_sums<Space>(vals)[0];
+    return block_column_sums<Space>(vals)[0] + removed_work_;
   }
 
   // The coupling's part of the ledger: E_drag (eq 4.11), the cells clipped
@@ -202,6 +218,14 @@ class GasCoupling {
   template <class V>
   static void download(double* to, const V& from) {
     Kokkos::deep_copy(host(to, from), from);
+  }
+  // The per-particle arrays rewritten in every step, for n particles.
+  void size_scratch(long n) {
+    if (lift_reaction_) lift_terms_ = decltype(lift_terms_)("dpm::coupling::lift_terms", n);
+    if (lift_.torque) text_ = decltype(text_)("dpm::coupling::torque", n);
+    K_ = decltype(K_)("dpm::coupling::K", n);
+    fw_.allocate(n);
+    fext_ = decltype(fext_)("dpm::coupling::force", n);
   }
   // The void fraction into the gas solver, checked.
   void deposit(const ParticleViews<Space, D>& p) {
@@ -245,6 +269,7 @@ class GasCoupling {
   Kokkos::View<double* [D], mem> fext_;
   long clipped_last_ = 0;
   double eps_min_ = 1.0;
+  double removed_work_ = 0.0;  // the gas work of the particles removed at an outlet, J
 };
 
 }  // namespace dpm

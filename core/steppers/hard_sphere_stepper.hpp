@@ -32,6 +32,9 @@
 //      the schedule does not change the trajectory, see docs/scenes.md):
 //      a pair outside the list then cannot meet within the next step
 //      unless the two close in by 3/4 of the margin in that step   [kernels]
+//   (between 5 and 6, with [[particles.feeds]] or [[particles.outlets]]:
+//      removal at the outlets and the feeds' insertion,
+//      core/steppers/open_boundaries.hpp; the list is then rebuilt)   [host]
 // The records are described in kernels/hard_sphere/records.hpp, the event
 // order in kernels/hard_sphere/event_order.hpp. Step 3 runs on host views: with a host
 // execution space these alias the records, with a device space the records
@@ -47,6 +50,7 @@
 #include <vector>
 
 #include "core/steppers/coupling_stage.hpp"
+#include "core/steppers/open_boundaries.hpp"
 #include "core/steppers/particle_transfer.hpp"
 #include "core/steppers/simulation.hpp"
 #include "core/steppers/statistics_stage.hpp"
@@ -94,12 +98,18 @@ class HardSphereStepper final : public Simulation {
     box_.length[0] = s.domain.width;
     box_.length[1] = s.domain.height;
     box_.length[2] = D == 3 ? s.domain.depth : 0.0;
+    box_.open = open_walls(s);
+    if (s.particles.open()) open_ = std::make_unique<OpenBoundaries<Space, D>>(scene_, hp);
     double rmax = 0.0, rmin = std::numeric_limits<double>::infinity();
     for (long i = 0; i < n; ++i) {
       rmax = std::max(rmax, hp.radius[i]);
       rmin = std::min(rmin, hp.radius[i]);
     }
     if (n == 0) rmax = rmin = 0.5 * s.max_diameter();
+    if (s.particles.open()) {  // fed particles: the species' sizes bound them
+      rmax = std::max(rmax, 0.5 * s.max_diameter());
+      rmin = std::min(rmin, 0.5 * s.min_diameter());
+    }
     half_side_ = 0.5 * s.hard_sphere.neighbor_list_size;
     margin_ = (half_side_ - 1.0) * 2.0 * rmin;
     rmax_ = rmax;
@@ -202,8 +212,10 @@ class HardSphereStepper final : public Simulation {
         if (ov > scene_.hard_sphere.overlap_tolerance) fail_overlap(ov, true, end.max_displacement);
       }
     });
+    bool changed = false;  // particles removed or fed: the list is rebuilt for the new indices
+    if (open_) timer_("open", [&] { changed = exchange(); });
     const int every = scene_.hard_sphere.neighbor_list_interval;  // 0: no fixed schedule
-    if ((every > 0 && since_build_ >= every) || 2.0 * end.max_displacement >= 0.25 * margin_) rebuild();
+    if (changed || (every > 0 && since_build_ >= every) || 2.0 * end.max_displacement >= 0.25 * margin_) rebuild();
     sample_statistics();
   }
 
@@ -264,6 +276,11 @@ class HardSphereStepper final : public Simulation {
     l.dissipated = tally_.dissipated_normal + tally_.dissipated_tangential;
     if (gas_) gas_->fill_ledger(l);
     l.total = l.kinetic + l.rotational + l.potential + l.dissipated - l.from_gas;  // eq 4.12
+    l.particles = p_.size();
+    if (open_) {  // the energy that left through the outlets, less what the feeds brought in
+      l.open = open_->counts();
+      l.total += l.open.removed_energy - l.open.fed_energy;
+    }
     l.list_rebuilds = rebuilds_;
     l.collisions = tally_.pair;
     l.wall_collisions = tally_.wall;
@@ -333,6 +350,7 @@ class HardSphereStepper final : public Simulation {
     stats_.save(w);
     for_each_state(*this, w);
     w.put("stepper/last_counts", region_counts_ ? region_counts_() : std::vector<long>());
+    if (open_) open_->save(w);
     if (gas_) gas_->save_state(w);
   }
 
@@ -345,6 +363,9 @@ class HardSphereStepper final : public Simulation {
     restored_counts_ = r.vec<long>("stepper/last_counts");
     region_buffers_.reset();
     region_counts_ = nullptr;
+    remap_counts_ = nullptr;
+    if (open_) open_->restore(r);
+    if (recs_.rec.extent(0) != static_cast<size_t>(p_.size())) size_step_arrays();  // a count changed by feeds
     if (gas_) gas_->restore_state(r);
   }
 
@@ -453,6 +474,7 @@ class HardSphereStepper final : public Simulation {
     in.offset = off;
     in.partner = partner;
     for (int k = 0; k < 3; ++k) in.length[k] = box_.length[k];
+    in.open = box_.open;
     in.horizon = dt_;
     in.n = p_.size();
     RegionStats stats;
@@ -463,6 +485,7 @@ class HardSphereStepper final : public Simulation {
         auto b = std::make_shared<Buffers>();
         b->count = std::move(restored_counts_);  // a resumed run: the last step's counts (restore_state)
         region_counts_ = [p = b.get()] { return p->count; };
+        remap_counts_ = [p = b.get()](const ParticleResize<Space>& z) { p->count = remap_host(p->count, z, 0L); };
         region_buffers_ = b;
       }
       Buffers& buffers = *static_cast<Buffers*>(region_buffers_.get());
@@ -492,6 +515,31 @@ class HardSphereStepper final : public Simulation {
     Kokkos::deep_copy(p_.w, w);
     Kokkos::deep_copy(diss_, diss);
     return stats;
+  }
+
+  // The open boundaries' exchange at the end of a step (removal at the
+  // outlets, the feeds; core/steppers/open_boundaries.hpp) and the
+  // per-particle arrays carried through it. Returns whether the particle
+  // set changed.
+  bool exchange() {
+    const ParticleResize<Space> z = open_->exchange(p_, step_, dt_);
+    if (!z.changed()) return false;
+    per_particle_ = remap_host(per_particle_, z, 0L);
+    if (remap_counts_) remap_counts_(z);
+    if (gas_) gas_->resize(z);
+    size_step_arrays();
+    binned_ = false;
+    return true;
+  }
+  // The arrays of one step for the current particle count (their contents
+  // are written in every step before they are read); the event processor
+  // as hard_sphere.processor resolves for that count.
+  void size_step_arrays() {
+    const long n = p_.size();
+    recs_.allocate(n);
+    diss_ = Kokkos::View<double**, mem>("dpm::hard_sphere::dissipated", n, 2);
+    parallel_ = scene_.hard_sphere.parallel(n, HostExec().concurrency());
+    if (parallel_) w0_ = decltype(w0_)("dpm::hard_sphere::w0", n);
   }
 
   void rebuild() {
@@ -650,7 +698,9 @@ class HardSphereStepper final : public Simulation {
   std::shared_ptr<void> region_buffers_;              // the parallel processor's buffers, kept across steps
   std::function<std::vector<long>()> region_counts_;  // their collisions per particle of the last step
   std::vector<long> restored_counts_;                 // those of a checkpoint, for the next buffers
-  decltype(ParticleViews<Space, D>::w) w0_;           // the spins at the start of the step (collision-limit restart)
+  std::function<void(const ParticleResize<Space>&)> remap_counts_;  // carries them through a change of the particles
+  std::unique_ptr<OpenBoundaries<Space, D>> open_;                  // feeds and outlets (null without them)
+  decltype(ParticleViews<Space, D>::w) w0_;  // the spins at the start of the step (collision-limit restart)
   long step_segments_ = 0, step_border_events_ = 0, step_undone_ = 0;
   int regions_ = 0, threads_ = 0;
   long total_segments_ = 0, total_border_events_ = 0, total_undone_ = 0, rollbacks_ = 0;

@@ -21,7 +21,7 @@ double gas_estimate(const Scene& s) {
 }
 
 double particle_estimate(const Scene& s) {
-  const double n = static_cast<double>(s.particle_count());
+  const double n = static_cast<double>(s.particle_capacity(s.particle_count()));  // feeds: their bound
   const int D = s.dimension, R = D == 2 ? 1 : 3;
   if (s.hard_sphere_model()) {
     // state: x, v, f (D), w, t (R), radius, mass, work, t_ref, event time
@@ -49,7 +49,7 @@ double particle_estimate(const Scene& s) {
 // cell (eulerian, with the gas fields on the gas grid and a cell list) or
 // per particle (particle: 2 D + 1 doubles; frame: 2 and their block sums).
 double statistics_estimate(const Scene& s) {
-  const double n = static_cast<double>(s.particle_count());
+  const double n = static_cast<double>(s.particle_capacity(s.particle_count()));  // feeds: their bound
   double b = 0.0;
   for (const StatisticsSpec& st : s.statistics) {
     const double cells = static_cast<double>(st.nx) * st.ny;

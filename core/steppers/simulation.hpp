@@ -21,6 +21,18 @@ namespace dpm {
 
 class GasSolver;
 
+// Cumulative counts of the open boundaries since t = 0 (the ledger's and the
+// series' columns, docs/output.md).
+struct OpenFlowCounts {
+  long fed = 0, removed = 0;
+  long carried = 0;                       // particles owed by the feeds and not yet placed (carried to the next step)
+  long carried_total = 0;                 // sum over the steps of the particles carried over (each step counts its own)
+  double fed_mass = 0, removed_mass = 0;  // kg
+  double removed_momentum[3] = {0, 0, 0};     // kg m/s
+  double fed_energy = 0, removed_energy = 0;  // J: kinetic + rotational + potential on insertion or removal
+  double removed_work = 0;                    // J: the removed particles' accumulated contact work (soft sphere)
+};
+
 struct Ledger {
   double time = 0;
   double kinetic = 0, rotational = 0, potential = 0, elastic = 0, dissipated = 0, total = 0;
@@ -46,6 +58,9 @@ struct Ledger {
   double from_gas = 0;  // E_drag of eq 4.11: work of the gas forces on the particles since t = 0, J (total = eq 4.12)
   long clipped_cells = 0;        // gas cells raised to gas.void_fraction_floor in the last deposit
   double min_void_fraction = 1;  // smallest deposited void fraction of a cell in the last deposit
+  // open particle boundaries ([[particles.feeds]], [[particles.outlets]]; zero without them)
+  long particles = 0;  // particles in the domain
+  OpenFlowCounts open;
   std::vector<double>
       probe_values;  // [[probes]] in scene order (also in gas-only scenes): pressure, Pa, or bubble diameter, m
 };

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "core/steppers/coupling_stage.hpp"
+#include "core/steppers/open_boundaries.hpp"
 #include "core/steppers/particle_transfer.hpp"
 #include "core/steppers/simulation.hpp"
 #include "core/steppers/statistics_stage.hpp"
@@ -55,9 +56,11 @@ class SoftSphereStepper final : public Simulation {
     box_.length[0] = s.domain.width;
     box_.length[1] = s.domain.height;
     box_.length[2] = D == 3 ? s.domain.depth : 0.0;
+    box_.open = open_walls(s);
+    if (s.particles.open()) open_ = std::make_unique<OpenBoundaries<Space, D>>(scene_, hp);
     double dmax = 0.0;
     for (long i = 0; i < n; ++i) dmax = std::max(dmax, 2.0 * hp.radius[i]);
-    if (n == 0) dmax = s.max_diameter();
+    if (n == 0 || s.particles.open()) dmax = std::max(dmax, s.max_diameter());  // fed particles: the species' sizes
     skin_ = s.soft_sphere.neighbor_skin * dmax;
     grid_ = make_cell_grid<D>(box_.length, dmax + skin_);
     g_ = s.effects.g();
@@ -72,9 +75,12 @@ class SoftSphereStepper final : public Simulation {
       // where the iteration stops improving.
       double m_min = std::numeric_limits<double>::infinity(), k_max = 0.0, len = 0.0;
       for (long i = 0; i < n; ++i) m_min = std::min(m_min, hp.mass[i]);
+      for (const SpeciesSpec& sp : s.particles.species)  // (fed particles)
+        if (s.particles.open()) m_min = std::min(m_min, sp.density * M_PI / 6.0 * std::pow(sp.min_diameter(), 3));
       for (int k = 0; k < D; ++k) len = std::max(len, box_.length[k]);
       k_max = s.soft_sphere.normal_stiffness * std::max(1.0, s.soft_sphere.tangential_stiffness_ratio);
-      if (n > 0) dg_floor_ = 4.0 * std::numeric_limits<double>::epsilon() * len * k_max * dtc_ / m_min;
+      if (n > 0 || s.particles.open())
+        dg_floor_ = 4.0 * std::numeric_limits<double>::epsilon() * len * k_max * dtc_ / m_min;
     }
     if (s.coupled()) gas_ = std::make_unique<GasCoupling<Space, D>>(s, p_, backend_ != "serial");
     rebuild();
@@ -134,6 +140,7 @@ class SoftSphereStepper final : public Simulation {
     if (gas_ && !euler) gas_->kick(p_, h_gas, 0.0, timer_);
     ++step_;
     time_ = step_ * dt_;
+    if (open_) timer_("open", [&] { exchange(); });
     sample_statistics();
   }
 
@@ -161,6 +168,12 @@ class SoftSphereStepper final : public Simulation {
     l.dissipated = -s.work - (s.elastic - elastic0_);  // eq 2.51 summed over all contacts
     if (gas_) gas_->fill_ledger(l);
     l.total = l.kinetic + l.rotational + l.potential + l.elastic + l.dissipated - l.from_gas;  // eq 4.12
+    l.particles = p_.size();
+    if (open_) {  // the removed particles' contact work, and the energy through the boundaries
+      l.open = open_->counts();
+      l.dissipated -= l.open.removed_work;
+      l.total += -l.open.removed_work + l.open.removed_energy - l.open.fed_energy;
+    }
     l.pair_contacts = s.pair_contacts;
     l.wall_contacts = s.wall_contacts;
     l.max_overlap = s.max_overlap;
@@ -184,6 +197,7 @@ class SoftSphereStepper final : public Simulation {
   void save_state(StateWriter& w) const override {
     stats_.save(w);
     for_each_state(*this, w);
+    if (open_) open_->save(w);
     if (gas_) gas_->save_state(w);
   }
 
@@ -191,6 +205,10 @@ class SoftSphereStepper final : public Simulation {
     stats_.restore(r);
     for_each_state(*this, r);
     time_ = step_ * dt_;
+    if (open_) {
+      open_->restore(r);
+      size_dg_state();
+    }
     if (dg_.x0.extent(0) > 0 && dg_.xi_new.extent(0) != nl_.xi.extent(0)) {
       dg_.xi_new = decltype(dg_.xi_new)("dpm::dg::xi_new", nl_.xi.extent(0));
       dg_.f_t = decltype(dg_.f_t)("dpm::dg::f_t", nl_.xi.extent(0));
@@ -228,6 +246,28 @@ class SoftSphereStepper final : public Simulation {
   void sample_statistics() {
     if (stats_.empty()) return;
     timer_("statistics", [&] { stats_.sample(p_, time_, gas_ ? &gas_->solver() : nullptr); });
+  }
+
+  // The open boundaries' exchange at the end of a step (removal at the
+  // outlets, the feeds; core/steppers/open_boundaries.hpp): the contact
+  // histories of the survivors carried through the change into the list
+  // rebuilt for the new particle set.
+  void exchange() {
+    const ParticleResize<Space> z = open_->exchange(p_, step_, dt_);
+    if (!z.changed()) return;
+    nl_ = remap_contact_list(nl_, z);
+    if (gas_) gas_->resize(z);
+    size_dg_state();
+    rebuild();
+  }
+  // The discrete-gradient iterates for the current count (rewritten in every
+  // sub-step before they are read).
+  void size_dg_state() {
+    const long n = p_.size();
+    if (scene_.time.integrator != Integrator::DiscreteGradient || dg_.x0.extent(0) == static_cast<size_t>(n)) return;
+    dg_.x0 = decltype(dg_.x0)("dpm::dg::x0", n);
+    dg_.v0 = decltype(dg_.v0)("dpm::dg::v0", n);
+    dg_.w0 = decltype(dg_.w0)("dpm::dg::w0", n);
   }
 
   void rebuild() {
@@ -345,7 +385,8 @@ class SoftSphereStepper final : public Simulation {
   std::unique_ptr<GasCoupling<Space, D>> gas_;  // a coupled scene's gas and coupling stage, else null
   double dg_floor_ = 0.0;                       // round-off floor of the iteration's velocity change
   long step_ = 0, substeps_ = 0, rebuilds_ = 0, iterations_ = 0;
-  ParticleStatistics<Space, D> stats_;  // the scene's [[statistics]] (none: nothing sampled)
+  ParticleStatistics<Space, D> stats_;              // the scene's [[statistics]] (none: nothing sampled)
+  std::unique_ptr<OpenBoundaries<Space, D>> open_;  // feeds and outlets (null without them)
   StageTimer timer_;
 };
 

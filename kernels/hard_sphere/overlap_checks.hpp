@@ -31,7 +31,7 @@ KOKKOS_INLINE_FUNCTION bool apart(const RV& r, int i, int j, double d2) {
 template <class XV, class RV>
 KOKKOS_INLINE_FUNCTION double wall_overlap(const XV& x, const RV& r, int i, int w, const BoxGeometry& b) {
   const int axis = w / 2;
-  const double gap = (w % 2 == 0) ? x(i, axis) : b.length[axis] - x(i, axis);
+  const double gap = wall_gap(b, w, x(i, axis), x(i, wall_tangent_axis(w)));
   return (r(i) - gap) / (2.0 * r(i));
 }
 

@@ -16,6 +16,20 @@
 #include "kernels/laws/hard_sphere_prediction.hpp"
 
 namespace dpm {
+// predict_box_walls with outlets: a wall that is open where the particle
+// would touch it (its centre's tangential coordinate then) has no event.
+template <int D>
+KOKKOS_INLINE_FUNCTION void predict_open_box_walls(const Vec<D>& x, const Vec<D>& v, double t_ref, double radius,
+                                                   const double* length, const OpenWalls& open, double* out) {
+  predict_box_walls<D>(x, v, t_ref, radius, length, out);
+  if (!open.any) return;
+  for (int w = 0; w < 2 * D; ++w) {
+    if (out[w] == no_event()) continue;
+    const int a = wall_tangent_axis(w);
+    if (wall_open(open, w, x[a] + v[a] * (out[w] - t_ref))) out[w] = no_event();
+  }
+}
+
 // Everything the per-particle prediction needs: the records and the list
 // (device memory in kernels, host memory in the serial processor).
 template <int D, class IV>
@@ -23,6 +37,7 @@ struct PredictInputs {
   HardSphereRecord<D>* rec;  // [n]
   IV offset, partner;
   double length[3];
+  OpenWalls open;  // outlets: walls that let particles through
   double horizon;  // DT: later events are not stored
   long n;
 };
@@ -139,7 +154,7 @@ KOKKOS_INLINE_FUNCTION void earliest_event(const In& in, const int i, double& t_
     if (m > 0) predict_batch<D>(in, i, xi, vi, ti, ri, id, entry, m, seen, best);
   }
   double tw[2 * D];
-  predict_box_walls<D>(xi, vi, ti, ri, in.length, tw);
+  predict_open_box_walls<D>(xi, vi, ti, ri, in.length, in.open, tw);
   for (int w = 0; w < 2 * D; ++w) {
     const double t = tw[w];
     if (!(t <= in.horizon)) continue;
@@ -163,6 +178,7 @@ DevicePredictInputs<Space, D> predict_inputs(const HardSphereRecords<Space, D>& 
   in.offset = nl.offset;
   in.partner = nl.partner;
   for (int k = 0; k < 3; ++k) in.length[k] = box.length[k];
+  in.open = box.open;
   in.horizon = horizon;
   in.n = static_cast<long>(recs.rec.extent(0));
   return in;

@@ -81,7 +81,7 @@ struct ContactGather {
     } else {
       const int wc = partner_wall(j);
       const int axis = wc / 2;
-      const double gap = (wc % 2 == 0) ? xi_[axis] : box.length[axis] - xi_[axis];
+      const double gap = wall_gap(box, wc, xi_[axis], xi_[wall_tangent_axis(wc)]);
       if (!(gap < ri)) return reset(hist, h);
       nrm = wall_normal<D>(wc);
       vab = vi + cross(ri * wi, nrm);  // the wall does not move

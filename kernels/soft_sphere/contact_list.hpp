@@ -16,8 +16,10 @@
 //
 // History is carried across rebuilds by partner: particles are never
 // reordered during a run, so a particle's index is its stable id (placement
-// orders particles by id); a future locality reorder must carry the history
-// through the permutation. Label family: dpm::neighbor.
+// orders particles by id); a change of the particle set (an outlet, a feed)
+// carries the histories through its index map (remap_contact_list), and a
+// future locality reorder must carry them through its permutation. Label
+// family: dpm::neighbor.
 #include <Kokkos_Core.hpp>
 
 #include <algorithm>
@@ -26,6 +28,7 @@
 
 #include "kernels/common/binning.hpp"
 #include "kernels/common/box.hpp"
+#include "kernels/common/compaction.hpp"
 #include "kernels/common/particle_views.hpp"
 #include "kernels/laws/vec.hpp"
 
@@ -368,6 +371,61 @@ void build_contact_list(const XView& x, const RView& r, const RView& mass, long 
   b::mirror_slots(n, fresh);
   b::grow_capacity(n, fresh);
   nl = fresh;  // the old list is released here
+}
+
+// The list in the index space after a change of the particle set (z,
+// kernels/common/compaction.hpp), as the old list of the next build, which
+// reads its offsets, partners, slots and histories: a survivor's entries
+// under its new index with their partners renamed, a removed partner named
+// kGonePartner (it matches no candidate), no entries for new particles.
+// The build must follow before the list is used otherwise.
+constexpr int kGonePartner = -1000000;
+template <class Space, int D>
+ContactList<Space, D> remap_contact_list(const ContactList<Space, D>& nl, const ParticleResize<Space>& z) {
+  using mem = typename Space::memory_space;
+  ContactList<Space, D> out = nl;
+  if (nl.offset.extent(0) != static_cast<size_t>(z.n_old + 1)) {  // no list yet
+    out.offset = Kokkos::View<int*, mem>();
+    return out;
+  }
+  const long n_new = z.n_new;
+  Kokkos::View<int*, mem> offset("dpm::neighbor::offset", n_new + 1);
+  auto old_offset = nl.offset;
+  auto map = z.map;
+  const bool identity = map.extent(0) == 0;  // nothing removed
+  Kokkos::parallel_for(
+      "dpm::neighbor::remap_counts", Kokkos::RangePolicy<Space>(0, z.n_old), KOKKOS_LAMBDA(const long i) {
+        const int to = identity ? static_cast<int>(i) : map(i);
+        if (to >= 0) offset(to + 1) = old_offset(i + 1) - old_offset(i);
+      });
+  int total = 0;
+  Kokkos::parallel_scan(
+      "dpm::neighbor::remap_offsets", Kokkos::RangePolicy<Space>(1, n_new + 1),
+      KOKKOS_LAMBDA(const long q, int& acc, const bool final) {
+        acc += offset(q);
+        if (final) offset(q) = acc;
+      },
+      total);
+  Kokkos::View<int*, mem> partner(Kokkos::view_alloc(Kokkos::WithoutInitializing, "dpm::neighbor::partner"), total);
+  Kokkos::View<int*, mem> slot(Kokkos::view_alloc(Kokkos::WithoutInitializing, "dpm::neighbor::slot"), total);
+  auto old_partner = nl.partner;
+  auto old_slot = nl.slot;
+  Kokkos::parallel_for(
+      "dpm::neighbor::remap_entries", Kokkos::RangePolicy<Space>(0, z.n_old), KOKKOS_LAMBDA(const long i) {
+        const int to = identity ? static_cast<int>(i) : map(i);
+        if (to < 0) return;
+        int e = offset(to);
+        for (int o = old_offset(i); o < old_offset(i + 1); ++o, ++e) {
+          const int p = old_partner(o);
+          partner(e) = p < 0 || identity ? p : (map(p) >= 0 ? map(p) : kGonePartner);
+          slot(e) = old_slot(o);
+        }
+      });
+  out.offset = offset;
+  out.partner = partner;
+  out.slot = slot;
+  out.total = total;
+  return out;
 }
 
 }  // namespace dpm

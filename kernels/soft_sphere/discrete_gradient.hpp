@@ -150,8 +150,9 @@ void dg_contact_pairs(const ParticleViews<Space, D, Layout>& p, const DgState<Sp
           } else {
             const int wc = partner_wall(j);
             const int axis = wc / 2;
-            const double g0 = (wc % 2 == 0) ? xa0[axis] : b.length[axis] - xa0[axis];
-            const double g1 = (wc % 2 == 0) ? xa1[axis] : b.length[axis] - xa1[axis];
+            const int ta = wall_tangent_axis(wc);
+            const double g0 = wall_gap(b, wc, xa0[axis], xa0[ta]);
+            const double g1 = wall_gap(b, wc, xa1[axis], xa1[ta]);
             touch = g0 < ri || g1 < ri;
             if (touch) {
               nrm = wall_normal<D>(wc);

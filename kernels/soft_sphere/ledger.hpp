@@ -72,7 +72,7 @@ LedgerSums ledger_sums(const ParticleViews<Space, D, Layout>& p, const ContactLi
             }
           } else {
             const int wc = partner_wall(j);
-            const double gap = (wc % 2 == 0) ? x(i, wc / 2) : b.length[wc / 2] - x(i, wc / 2);
+            const double gap = wall_gap(b, wc, x(i, wc / 2), x(i, wall_tangent_axis(wc)));
             if (gap < r) {
               el += soft_sphere_elastic_energy<D>(wall(sp(i)), r - gap, xi);
               wcn += 1.0;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/steppers/backends.hpp"
+#include "kernels/common/compaction.hpp"
 #include "kernels/common/integrate.hpp"
 #include "kernels/common/reduce.hpp"
 #include "kernels/hard_sphere/drift.hpp"
@@ -840,4 +841,86 @@ TEST_CASE("list rebuilds carry each pair's history into the arrays of the list b
   CHECK(reused >= 2);  // the builds took the spare arrays (all but the first)
   CHECK(carried > 1000);
   CHECK(fresh_pairs > 100);  // the lists changed
+}
+
+TEST_CASE("a change of the particle set carries each surviving pair's history through its index map", "[kernels]") {
+  // Particles removed (every 7th) and added (at the end), as an outlet and
+  // a feed do (kernels/common/compaction.hpp): after remap_contact_list and
+  // a build for the new set, every owned entry of two survivors holds the
+  // history their pair had before, named by the old indices; entries with
+  // a new particle start at zero; the partners are the brute-force ones.
+  using Space = Kokkos::DefaultExecutionSpace;
+  using Host = Kokkos::HostSpace;
+  Cloud<2> c = make_cloud<2>(900, 41);
+  const double skin = 0.2e-3;
+  auto b = build<Space, 2>(c, skin);
+  {
+    auto xi = Kokkos::create_mirror_view(b.nl.xi);
+    for (size_t q = 0; q < xi.extent(0); ++q) {
+      xi(q, 0) = 1e-9 * (q + 1);
+      xi(q, 1) = -3e-9 * (q + 1);
+    }
+    Kokkos::deep_copy(b.nl.xi, xi);
+  }
+  auto histories = [&](const std::vector<int>& name) {  // (name(i), name(partner) or wall) -> history
+    std::map<std::pair<int, int>, std::pair<double, double>> h;
+    auto off = Kokkos::create_mirror_view_and_copy(Host(), b.nl.offset);
+    auto fs = Kokkos::create_mirror_view_and_copy(Host(), b.nl.first_slot);
+    auto par = Kokkos::create_mirror_view_and_copy(Host(), b.nl.partner);
+    auto slot = Kokkos::create_mirror_view_and_copy(Host(), b.nl.slot);
+    auto xi = Kokkos::create_mirror_view_and_copy(Host(), b.nl.xi);
+    for (size_t i = 0; i < name.size(); ++i)
+      for (int e = off(i); e < off(i) + (fs(i + 1) - fs(i)); ++e)
+        h[{name[i], par(e) < 0 ? par(e) : name[par(e)]}] = {xi(slot(e), 0), xi(slot(e), 1)};
+    return h;
+  };
+  std::vector<int> old_name(c.n());
+  for (long i = 0; i < c.n(); ++i) old_name[i] = static_cast<int>(i);
+  const auto before = histories(old_name);
+  // the removal map and the new set: the survivors in order, then 30 new ones
+  Kokkos::View<int*, Space::memory_space> gone("gone", c.n());
+  auto gh = Kokkos::create_mirror_view(gone);
+  for (long i = 0; i < c.n(); ++i) gh(i) = i % 7 == 3 ? 1 : 0;
+  Kokkos::deep_copy(gone, gh);
+  ParticleResize<Space> z = compaction_map<Space>(gone, c.n());
+  Cloud<2> d;
+  std::vector<int> name;  // the old index of each new particle, -1000 - k for the new ones
+  for (long i = 0; i < c.n(); ++i)
+    if (gh(i) == 0) {
+      d.x.insert(d.x.end(), {c.x[2 * i], c.x[2 * i + 1]});
+      d.r.push_back(c.r[i]);
+      name.push_back(static_cast<int>(i));
+    }
+  CHECK(static_cast<long>(d.r.size()) == z.kept);
+  Cloud<2> extra = make_cloud<2>(30, 43);
+  for (long k = 0; k < extra.n(); ++k) {
+    d.x.insert(d.x.end(), {extra.x[2 * k], extra.x[2 * k + 1]});
+    d.r.push_back(extra.r[k]);
+    name.push_back(static_cast<int>(-1000 - k));
+  }
+  z.n_new = d.n();
+  b.nl = remap_contact_list(b.nl, z);
+  b.p = to_views<Space, 2>(d, 7);
+  bin_particles<Space, 2>(b.p.x, d.n(), b.grid, b.cl);
+  build_contact_list<Space, 2>(b.p.x, b.p.radius, b.p.mass, d.n(), skin, b.box, b.grid, b.cl, b.nl);
+  auto off = Kokkos::create_mirror_view_and_copy(Host(), b.nl.offset);
+  auto par = Kokkos::create_mirror_view_and_copy(Host(), b.nl.partner);
+  long wrong = 0;
+  for (long i = 0; i < d.n(); ++i) {
+    std::set<int> got(&par(off(i)), &par(off(i)) + (off(i + 1) - off(i)));
+    if (got != brute_partners<2>(d, i, skin)) ++wrong;
+  }
+  CHECK(wrong == 0);
+  long kept = 0, fresh = 0, bad = 0;
+  for (const auto& [key, h] : histories(name)) {
+    const bool new_particle = key.first <= -1000 || key.second <= -1000;
+    const auto it = before.find(key);
+    const std::pair<double, double> want =
+        new_particle || it == before.end() ? std::pair<double, double>{0.0, 0.0} : it->second;
+    if (h != want) ++bad;
+    (new_particle ? fresh : kept) += 1;
+  }
+  CHECK(bad == 0);
+  CHECK(kept > 1000);
+  CHECK(fresh > 10);
 }

@@ -88,6 +88,12 @@ const std::vector<Malformed> kMalformed = {
     {"bad_name.toml", "scene.name", 3, "may contain only"},
     {"velocity_entries.toml", "particles.species[0].initial_velocity", 23, "must have 2 entries, got 3"},
     {"riser_pressure_gradient.toml", "effects.pressure_gradient", 29, "not a term of the riser's equation of motion"},
+    {"feed_unknown_species.toml", "particles.feeds[0].species", 24, "names no species"},
+    {"feed_without_region.toml", "particles.feeds[0].region", 23, "is required in a scene without [gas]"},
+    {"count_zero_without_feed.toml", "particles.species[0].count", 21, "no [[particles.feeds]] entry brings"},
+    {"outlet_wall.toml", "particles.outlets[0].wall", 25, "must be one of"},
+    {"capacity_without_feed.toml", "particles.capacity", 16, "this scene has none"},
+    {"statistics_particle_open.toml", "statistics[0].kind", 28, "averages over a fixed set of particles"},
     {"lift_shear_without_saffman.toml", "effects.lift_shear", 29, "applies to the Saffman lift only"},
     {"lift_reaction_without_lift.toml", "effects.lift_reaction", 29, "needs a lift force"},
 };

@@ -427,3 +427,71 @@ TEST_CASE("SIGINT from outside, in the middle of a hard-sphere step's events, st
   REQUIRE(r.exit_code == 0);
   require_same_file(dir.file("full") + "/homogeneous_bed.h5", h5);
 }
+
+namespace {
+
+// A dry 2-D box with a feed at the bottom (1 m/s upward, no gravity) into a
+// lattice of beads at rest, and an outlet at the top: particles are fed,
+// collide, and leave in 0.06 s.
+std::string open_box(const std::string& name, const std::string& model) {
+  return "[scene]\nname = \"" + name +
+         "\"\ndimension = 2\nduration = 0.06\nseed = 7\n[domain]\nwidth = 0.02\nheight = 0.03\n"
+         "[time]\ndt = 1.0e-4\ncontact_substeps = 50\noutput_interval = 0.01\nseries_interval = 1.0e-4\n"
+         "[particles]\nmodel = \"" +
+         model +
+         "\"\n[[particles.species]]\nname = \"glass\"\ndensity = 2620.0\ndiameter = 5.0e-4\ncount = 150\n"
+         "placement = { kind = \"random\", region = [0.0, 0.02, 0.01, 0.02] }\n"
+         "[[particles.feeds]]\nmass_flux = 40.0\nregion = [0.0, 0.02, 0.0, 0.004]\nvelocity = [0.1, 1.0]\n"
+         "[[particles.outlets]]\nwall = \"top\"\n"
+         "[collisions]\nrestitution = 0.9\nfriction = 0.3\ntangential_restitution = 0.0\n"
+         "[soft_sphere]\nnormal_stiffness = 1000.0\n[effects]\ngravity = false\n";
+}
+
+}  // namespace
+
+TEST_CASE("feeds and outlets give the same bits on 1 and 2 threads, the Serial backend and resumed (both models)",
+          "[resume][determinism][open]") {
+  // a dry box for each model, and the riser (hard spheres, gas) cut to
+  // 0.1 m so that its particles reach the top within the run
+  const std::string riser_sets =
+      " --set scene.duration=0.3 --set domain.height=0.1 --set 'gas.cells=[20, 5]' "
+      "--set time.output_interval=0.05 --set time.series_interval=1.0e-4 --set time.checkpoint_interval=0.0 "
+      "--set particles.capacity=5000";
+  const std::vector<Case> cases = {
+      {"open box, soft spheres", open_box("open_soft", "soft-sphere"), "", "open_soft", ""},
+      {"open box, hard spheres", open_box("open_hard", "hard-sphere"), "", "open_hard", ""},
+      {"riser", "cases/riser.toml", riser_sets, "riser", ""}};
+  for (const Case& c : cases) {
+    ScratchDir dir("open");
+    const std::string scene = scene_arg(dir, c);
+    const std::vector<std::string> runs = {"--threads 1", "--threads 2", "--backend serial"};
+    for (size_t k = 0; k < runs.size(); ++k) {
+      auto r =
+          run_dpm("run " + scene + " -q " + c.sets + " " + runs[k] + " --out " + dir.file("r" + std::to_string(k)));
+      INFO(c.label << " " << runs[k] << "\n" << r.output);
+      REQUIRE(r.exit_code == 0);
+    }
+    // stopped in the middle of the feed and resumed on another thread count
+    auto cut = run_env("DPM_FAULT_SIGNAL_AT_STEP=377",
+                       "run " + scene + " -q " + c.sets + " --threads 2 --out " + dir.file("cut"));
+    REQUIRE(cut.exit_code == 130);
+    auto rest = run_dpm("run -q --threads 1 --resume " + dir.file("cut"));
+    INFO(rest.output);
+    REQUIRE(rest.exit_code == 0);
+    const std::string ref = dir.file("r0") + "/" + c.name + ".h5";
+    for (const std::string other : {"r1", "r2", "cut"}) {
+      INFO(c.label << ": " << other << " against 1 thread");
+      require_same_file(ref, dir.file(other) + "/" + c.name + ".h5");
+    }
+    // the balance of the count at every row, and particles did come and go
+    const auto n = read_doubles(ref, "series/particles"), fed = read_doubles(ref, "series/fed"),
+               removed = read_doubles(ref, "series/removed");
+    const long rows = read_count(ref, "series/count");
+    REQUIRE(rows > 100);
+    long bad = 0;
+    for (long i = 0; i < rows; ++i) bad += n[i] == n[0] + fed[i] - removed[i] ? 0 : 1;
+    CHECK(bad == 0);
+    CHECK(fed[rows - 1] > 50);
+    CHECK(removed[rows - 1] > 10);
+  }
+}
