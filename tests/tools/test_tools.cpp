@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iterator>
 #include <map>
 #include <sstream>
@@ -876,4 +877,63 @@ TEST_CASE("tools read a snapshot's own particles in a file of varying particle c
   CHECK(m1 == 0.0);
   CHECK(t2 == Approx(0.2));
   CHECK(m2 == Approx(4.0 / 3.0).margin(5e-4));
+}
+
+TEST_CASE("plot_riser.py reports the hold-up, the fluxes and the profiles of a riser run", "[tools][open]") {
+  // cases/riser.toml cut to 0.1 m (5 rows of 20 mm cells) for 0.3 s, the
+  // statistics on the gas grid from 0.1 s
+  ScratchDir dir("riser_tool");
+  auto run = run_dpm("run " + source_file("cases/riser.toml") +
+                     " -q --set scene.duration=0.3 --set domain.height=0.1 --set 'gas.cells=[20, 5]'"
+                     " --set time.output_interval=0.1 --set time.checkpoint_interval=0.0"
+                     " --set particles.capacity=5000 --set statistics.0.start=0.1 --set statistics.0.interval=0.001"
+                     " --threads 2 --out " +
+                     dir.file("out"));
+  INFO(run.output);
+  REQUIRE(run.exit_code == 0);
+  const std::string h5 = dir.file("out/riser.h5"), png = dir.file("riser.png");
+  auto r = run_command(tool("plot_riser.py") + " " + quoted(h5) + " --heights 0.05 -o " + quoted(png));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  check_png(png);
+  // the hold-up: the mean of the series rows from the statistics' first sample (0.1 s)
+  const auto t = read_doubles(h5, "series/time"), n = read_doubles(h5, "series/particles"),
+             removed = read_doubles(h5, "series/removed_mass"), fed = read_doubles(h5, "series/fed_mass");
+  const long rows = read_count(h5, "series/count");
+  double sum = 0.0;
+  long count = 0, first = -1;
+  for (long i = 0; i < rows; ++i)
+    if (t[i] >= 0.1 - 1e-12) {
+      sum += n[i];
+      ++count;
+      if (first < 0) first = i;
+    }
+  REQUIRE(count > 10);
+  std::ostringstream hold;
+  hold.precision(6);
+  hold << "hold-up: " << sum / count << " particles";
+  CHECK(r.output.find(hold.str()) != std::string::npos);
+  // the fluxes: the masses through the boundaries over (t_first, t_end] per
+  // second and per cross-section width x D_p (equal intervals: the mean of
+  // the interval fluxes is the flux over the whole span)
+  const double area = 0.08 * 500e-6, span = t[rows - 1] - t[first];
+  auto printed = [&](const std::string& label) {
+    const auto at = r.output.find(label);
+    REQUIRE(at != std::string::npos);
+    return std::stod(r.output.substr(at + label.size()));
+  };
+  CHECK(printed("outlet mass flux: ") == Approx((removed[rows - 1] - removed[first]) / span / area).epsilon(1e-4));
+  CHECK(printed("; fed: ") == Approx((fed[rows - 1] - fed[first]) / span / area).epsilon(1e-4));
+  CHECK(printed("; fed: ") == Approx(25.0).epsilon(0.02));  // G_s to within the rounding to whole particles
+  CHECK(removed[rows - 1] > 0.0);
+  // the radial profile at 0.05 m: row 2 of the statistics' solids fraction
+  const auto solids = read_doubles(h5, "statistics/riser/solids_fraction");
+  REQUIRE(solids.size() == 100);
+  std::ostringstream row;
+  for (int i = 0; i < 20; ++i) row << (i ? " " : "") << std::setprecision(4) << solids[2 * 20 + i];
+  CHECK(r.output.find("solids fraction " + row.str() + ";") != std::string::npos);
+  // a run without open boundaries is refused
+  auto bad = run_command(tool("plot_riser.py") + " " + quoted(dir.file("out/riser.h5")) + " --stats nothing -o " +
+                         quoted(dir.file("x.png")));
+  CHECK(bad.exit_code == 2);
 }
