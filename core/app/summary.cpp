@@ -25,7 +25,9 @@ void print_throughput(std::ostream& out, const Scene& s, const Simulation& sim, 
   else
     out << static_cast<double>(sim.substeps_done() - t.start_substeps) * sim.particle_count() / wall
         << " particle-substeps/s, ";
-  out << wall / std::max(sim.time() - t.start_time, 1e-300) << " wall s per simulated s\n" << std::defaultfloat;
+  if (sim.time() > t.start_time) out << wall / (sim.time() - t.start_time) << " wall s per simulated s";
+  else out << "no step taken";
+  out << "\n" << std::defaultfloat;
 }
 
 // Hard sphere: how the collisions spread over the particles.

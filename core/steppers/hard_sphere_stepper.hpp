@@ -116,7 +116,7 @@ class HardSphereStepper final : public Simulation {
     // cells 2/3 as wide as the list's reach (for_each_in_block: the fastest
     // of 1/2, 2/3, 5/6 and 1 in bench_hard_sphere, 2-D and 3-D); the failure
     // report searches the stencil of cells as wide as the reach
-    grid_ = make_cell_grid<D>(box_.length, half_side_ * 2.0 * rmax * (2.0 / 3.0));
+    set_grid(n);
     report_grid_ = make_cell_grid<D>(box_.length, half_side_ * 2.0 * rmax);
     // a pair outside the list has closed in by the margin before it touches,
     // so one of the two has moved by half of it (slack for round-off)
@@ -212,10 +212,15 @@ class HardSphereStepper final : public Simulation {
         if (ov > scene_.hard_sphere.overlap_tolerance) fail_overlap(ov, true, end.max_displacement);
       }
     });
-    bool changed = false;  // particles removed or fed: the list is rebuilt for the new indices
-    if (open_) timer_("open", [&] { changed = exchange(); });
     const int every = scene_.hard_sphere.neighbor_list_interval;  // 0: no fixed schedule
-    if (changed || (every > 0 && since_build_ >= every) || 2.0 * end.max_displacement >= 0.25 * margin_) rebuild();
+    const bool due = (every > 0 && since_build_ >= every) || 2.0 * end.max_displacement >= 0.25 * margin_;
+    // particles removed or fed: the list follows the new indices, carried
+    // through the change unless a rebuild is due anyway
+    ParticleResize<Space> z;
+    if (open_) timer_("open", [&] { z = exchange(); });
+    if (z.changed() && !due)
+      timer_("neighbor", [&] { update_hard_sphere_list<Space, D>(p_.x, p_.radius, z, half_side_, nl_); });
+    if (due) rebuild();
     sample_statistics();
   }
 
@@ -519,17 +524,17 @@ class HardSphereStepper final : public Simulation {
 
   // The open boundaries' exchange at the end of a step (removal at the
   // outlets, the feeds; core/steppers/open_boundaries.hpp) and the
-  // per-particle arrays carried through it. Returns whether the particle
-  // set changed.
-  bool exchange() {
-    const ParticleResize<Space> z = open_->exchange(p_, step_, dt_);
-    if (!z.changed()) return false;
+  // per-particle arrays carried through it; the caller carries the list
+  // (update_hard_sphere_list) or rebuilds it.
+  ParticleResize<Space> exchange() {
+    ParticleResize<Space> z = open_->exchange(p_, step_, dt_);
+    if (!z.changed()) return z;
     per_particle_ = remap_host(per_particle_, z, 0L);
     if (remap_counts_) remap_counts_(z);
     if (gas_) gas_->resize(z);
     size_step_arrays();
     binned_ = false;
-    return true;
+    return z;
   }
   // The arrays of one step for the current particle count (their contents
   // are written in every step before they are read); the event processor
@@ -542,8 +547,30 @@ class HardSphereStepper final : public Simulation {
     if (parallel_) w0_ = decltype(w0_)("dpm::hard_sphere::w0", n);
   }
 
+  // The cells of the list search: 2/3 as wide as the list's reach
+  // (for_each_in_block: the fastest of 1/2, 2/3, 5/6 and 1 in
+  // bench_hard_sphere, 2-D and 3-D, dense beds), or wider where that would
+  // give the box more cells than particles (a dilute scene: the riser, where
+  // empty cells cost the binning and the search without a candidate; its
+  // neighbour stage took 6.6 s instead of 12.3 s for the first 2 s,
+  // docs/performance.md). The list and the events do not depend on the
+  // cell width (build_hard_sphere_list).
+  void set_grid(long n) {
+    double volume = 1.0;
+    for (int k = 0; k < D; ++k) volume *= box_.length[k];
+    const double sparse = std::pow(volume / (kCellsPerParticle * std::max<long>(n, 1)), 1.0 / D);
+    grid_ = make_cell_grid<D>(box_.length, std::max(half_side_ * 2.0 * rmax_ * (2.0 / 3.0), sparse));
+    grid_n_ = std::max<long>(n, 1);
+  }
+  static constexpr double kCellsPerParticle = 1.0;  // (set_grid)
+
   void rebuild() {
     timer_("neighbor", [&] {
+      const long n = p_.size();
+      if (n > 2 * grid_n_ || 2 * n < grid_n_) {  // the count has changed (feeds, outlets): cells for it
+        set_grid(n);
+        binned_ = false;
+      }
       if (!binned_) bin_particles<Space, D>(p_.x, p_.size(), grid_, cl_);
       binned_ = false;
       build_hard_sphere_list<Space, D>(p_.x, p_.radius, p_.size(), half_side_, rmax_, grid_, cl_, nl_);
@@ -678,6 +705,7 @@ class HardSphereStepper final : public Simulation {
   CellList<Space> cl_;
   BoxGeometry box_;
   CellGrid<D> grid_, report_grid_;
+  long grid_n_ = 1;  // the particle count grid_ was made for (set_grid)
   std::vector<HardSphereParams> pair_, wall_;
   int S_ = 1;
   double half_side_ = 1.5, margin_ = 0, moved_ = 0, rmax_ = 0, g_ = 0, dt_ = 0, time_ = 0;

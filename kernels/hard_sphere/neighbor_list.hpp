@@ -14,6 +14,7 @@
 #include <algorithm>
 
 #include "kernels/common/binning.hpp"
+#include "kernels/common/compaction.hpp"
 #include "kernels/common/particle_views.hpp"
 
 namespace dpm {
@@ -303,6 +304,125 @@ void build_hard_sphere_list(const XView& x, const RView& r, long n, double half_
   b::fill<Space, D>(x, r, n, half_side, r_max, grid, cl, nl);
   nl.entries = total;
   nl.capacity = grown_row_capacity(nl.capacity, most, total, n);
+}
+
+namespace hard_sphere_list_update {
+
+// One row of the updated list (update_hard_sphere_list): put(j, gap) for
+// each of its entries in ascending order.
+template <class Space, int D, class XView, class RView>
+struct Rows {
+  using mem = typename Space::memory_space;
+  XView x;
+  RView r;
+  Kokkos::View<int*, mem> from, map, old_offset, old_partner;
+  Kokkos::View<float*, mem> old_gap;
+  bool identity = false;
+  int first_new = 0, n = 0;
+  double half_side = 0;
+  template <class Put>
+  KOKKOS_INLINE_FUNCTION void row(const int q, Put&& put) const {
+    if (q < first_new) {
+      const int i = from(q);
+      for (int o = old_offset(i); o < old_offset(i + 1); ++o) {
+        const int p = old_partner(o);
+        const int to = identity ? p : map(p);
+        if (to >= 0) put(to, old_gap(o));
+      }
+      for (int j = first_new; j < n; ++j)
+        if (in_square<D>(q, j, x, r, half_side)) put(j, fresh_gap(q, j));
+    } else {
+      for (int j = 0; j < n; ++j)
+        if (j != q && in_square<D>(q, j, x, r, half_side)) put(j, fresh_gap(q, j));
+    }
+  }
+  KOKKOS_INLINE_FUNCTION float fresh_gap(int q, int j) const {
+    return list_gap(sqrt_(distance2<D>(x, q, j)) - (r(q) + r(j)));
+  }
+};
+
+}  // namespace hard_sphere_list_update
+
+// The list carried through a change of the particle set (z,
+// kernels/common/compaction.hpp: removed particles dropped, the survivors
+// renamed in their order, new particles at [z.kept, z.n_new)) without a
+// search: a survivor keeps its entries (renamed, those of removed partners
+// dropped), its gaps and its build position, and gains the new particles in
+// its square at the positions x now; a new particle's row is every particle
+// in its square now, its build position where it is. Partners stay
+// ascending (the map keeps the order, new particles come last). The list
+// stays valid for the stepper's displacement rule: a survivor has moved at
+// least as far since its own build as since now, so a pair of a survivor
+// and a new particle outside the list cannot touch before one of the two
+// has moved half the margin since its build. O(n f + entries) for f new
+// particles; the rebuild's search is what a feed of one particle per step
+// would otherwise cost (docs/performance.md).
+template <class Space, int D, class XView, class RView>
+void update_hard_sphere_list(const XView& x, const RView& r, const ParticleResize<Space>& z, double half_side,
+                             HardSphereList<Space, D>& nl) {
+  using mem = typename Space::memory_space;
+  const long n = z.n_new, kept = z.kept;
+  HardSphereList<Space, D> out;
+  out.capacity = nl.capacity;
+  out.cell_xr = nl.cell_xr;
+  out.offset = Kokkos::View<int*, mem>("dpm::hard_sphere::offset", n + 1);
+  out.counts = Kokkos::View<int*, mem>("dpm::hard_sphere::counts", n);
+  out.x_build = Kokkos::View<double* [D], Kokkos::LayoutRight, mem>(
+      Kokkos::view_alloc(Kokkos::WithoutInitializing, "dpm::hard_sphere::x_build"), n);
+  hard_sphere_list_update::Rows<Space, D, XView, RView> rows;
+  rows.x = x;
+  rows.r = r;
+  rows.map = z.map;
+  rows.identity = z.map.extent(0) == 0;
+  rows.first_new = static_cast<int>(kept);
+  rows.n = static_cast<int>(n);
+  rows.half_side = half_side;
+  rows.old_offset = nl.offset;
+  rows.old_partner = nl.partner;
+  rows.old_gap = nl.gap;
+  // the survivors' old rows: their old index, by the inverse of the map
+  rows.from = Kokkos::View<int*, mem>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "dpm::hard_sphere::from"),
+                                      kept > 0 ? kept : 1);
+  {
+    auto from = rows.from;
+    auto map = z.map;
+    const bool identity = rows.identity;
+    Kokkos::parallel_for(
+        "dpm::hard_sphere::list_inverse", Kokkos::RangePolicy<Space>(0, z.n_old), KOKKOS_LAMBDA(const long i) {
+          const int to = identity ? static_cast<int>(i) : map(i);
+          if (to >= 0) from(to) = static_cast<int>(i);
+        });
+  }
+  auto counts = out.counts;
+  Kokkos::parallel_for(
+      "dpm::hard_sphere::list_update_count", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long q) {
+        int c = 0;
+        rows.row(static_cast<int>(q), [&](int, float) { ++c; });
+        counts(q) = c;
+      });
+  int total = 0;
+  const int most = hard_sphere_list_build::offsets(n, out, total);
+  out.partner = Kokkos::View<int*, mem>("dpm::hard_sphere::partner", total + total / 8 + 16);
+  out.gap = Kokkos::View<float*, mem>("dpm::hard_sphere::gap", total + total / 8 + 16);
+  auto offset = out.offset;
+  auto partner = out.partner;
+  auto gap = out.gap;
+  auto x_build = out.x_build;
+  auto old_build = nl.x_build;
+  Kokkos::parallel_for(
+      "dpm::hard_sphere::list_update_fill", Kokkos::RangePolicy<Space>(0, n), KOKKOS_LAMBDA(const long qq) {
+        const int q = static_cast<int>(qq);
+        int e = offset(q);
+        rows.row(q, [&](int j, float g) {
+          partner(e) = j;
+          gap(e) = g;
+          ++e;
+        });
+        for (int k = 0; k < D; ++k) x_build(q, k) = q < rows.first_new ? old_build(rows.from(q), k) : x(q, k);
+      });
+  out.entries = total;
+  out.capacity = grown_row_capacity(nl.capacity, most, total, n);
+  nl = out;  // (the scratch is sized again by the next build)
 }
 
 }  // namespace dpm

@@ -843,6 +843,118 @@ TEST_CASE("list rebuilds carry each pair's history into the arrays of the list b
   CHECK(fresh_pairs > 100);  // the lists changed
 }
 
+TEST_CASE("the hard-sphere list carried through a change of the particle set: old pairs renamed, new ones found",
+          "[kernels]") {
+  // After removals (every 5th particle) and 12 new particles, moved a little
+  // since the build: every survivor keeps its old partners (renamed, the
+  // removed ones gone) with their gaps and its build position; every pair
+  // with a new particle is in the list exactly when it is in the square now
+  // (brute force); partners ascend; the list is symmetric.
+  using Space = Kokkos::DefaultExecutionSpace;
+  using Host = Kokkos::HostSpace;
+  using mem = Space::memory_space;
+  constexpr int D = 2;
+  Cloud<D> c = make_cloud<D>(800, 51);
+  const double half = 1.5;
+  double rmax = 0;
+  for (double r : c.r) rmax = std::max(rmax, r);
+  auto views = [](const Cloud<D>& cc) {
+    Kokkos::View<double* [D], mem> x("x", cc.n());
+    Kokkos::View<double*, mem> r("r", cc.n());
+    auto xh = Kokkos::create_mirror_view(x);
+    auto rh = Kokkos::create_mirror_view(r);
+    for (long i = 0; i < cc.n(); ++i) {
+      for (int k = 0; k < D; ++k) xh(i, k) = cc.x[i * D + k];
+      rh(i) = cc.r[i];
+    }
+    Kokkos::deep_copy(x, xh);
+    Kokkos::deep_copy(r, rh);
+    return std::make_pair(x, r);
+  };
+  auto [x, r] = views(c);
+  const CellGrid<D> grid = make_cell_grid<D>(c.L, half * 2.0 * rmax);
+  CellList<Space> cl;
+  HardSphereList<Space, D> nl;
+  bin_particles<Space, D>(x, c.n(), grid, cl);
+  build_hard_sphere_list<Space, D>(x, r, c.n(), half, rmax, grid, cl, nl);
+  auto read = [](const HardSphereList<Space, D>& l, long n) {
+    auto off = Kokkos::create_mirror_view_and_copy(Host(), l.offset);
+    auto par = Kokkos::create_mirror_view_and_copy(Host(), l.partner);
+    auto gap = Kokkos::create_mirror_view_and_copy(Host(), l.gap);
+    std::vector<std::map<int, float>> rows(n);
+    for (long i = 0; i < n; ++i)
+      for (int e = off(i); e < off(i + 1); ++e) rows[i][par(e)] = gap(e);
+    return rows;
+  };
+  const auto before = read(nl, c.n());
+  auto xb0 = Kokkos::create_mirror_view_and_copy(Host(), nl.x_build);
+  // the change: every 5th removed, the survivors moved a little, 12 new ones
+  Kokkos::View<int*, mem> gone("gone", c.n());
+  auto gh = Kokkos::create_mirror_view(gone);
+  for (long i = 0; i < c.n(); ++i) gh(i) = i % 5 == 1 ? 1 : 0;
+  Kokkos::deep_copy(gone, gh);
+  ParticleResize<Space> z = compaction_map<Space>(gone, c.n());
+  std::mt19937_64 g(9);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Cloud<D> d;
+  std::vector<int> old_of;  // the old index of each new index (-1: new)
+  for (long i = 0; i < c.n(); ++i)
+    if (gh(i) == 0) {
+      for (int k = 0; k < D; ++k) d.x.push_back(std::min(c.L[k], std::max(0.0, c.x[i * D + k] + 0.1e-3 * u(g))));
+      d.r.push_back(c.r[i]);
+      old_of.push_back(static_cast<int>(i));
+    }
+  const Cloud<D> extra = make_cloud<D>(12, 53);
+  for (long k = 0; k < extra.n(); ++k) {
+    for (int a = 0; a < D; ++a) d.x.push_back(extra.x[k * D + a]);
+    d.r.push_back(extra.r[k]);
+    old_of.push_back(-1);
+  }
+  z.n_new = d.n();
+  auto [x2, r2] = views(d);
+  update_hard_sphere_list<Space, D>(x2, r2, z, half, nl);
+  REQUIRE(static_cast<long>(nl.offset.extent(0)) == d.n() + 1);
+  const auto after = read(nl, d.n());
+  auto xb = Kokkos::create_mirror_view_and_copy(Host(), nl.x_build);
+  std::vector<int> new_of(c.n(), -1);
+  for (long q = 0; q < d.n(); ++q)
+    if (old_of[q] >= 0) new_of[old_of[q]] = static_cast<int>(q);
+  long bad = 0, checked_new = 0;
+  for (long q = 0; q < d.n(); ++q) {
+    std::map<int, float> want;  // survivors' old pairs; pairs with a new particle by brute force
+    if (old_of[q] >= 0)
+      for (const auto& [p, gp] : before[old_of[q]])
+        if (new_of[p] >= 0) want[new_of[p]] = gp;
+    for (long j = 0; j < d.n(); ++j) {
+      if (j == q || (old_of[q] >= 0 && old_of[j] >= 0)) continue;
+      const double h = half * (d.r[q] + d.r[j]);
+      bool in = true;
+      for (int k = 0; k < D; ++k) {
+        const double dd = d.x[j * D + k] - d.x[q * D + k];
+        in = in && dd < h && -dd < h;
+      }
+      if (in) {
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) d2 += (d.x[j * D + k] - d.x[q * D + k]) * (d.x[j * D + k] - d.x[q * D + k]);
+        want[static_cast<int>(j)] = list_gap(std::sqrt(d2) - (d.r[q] + d.r[j]));
+        ++checked_new;
+      }
+    }
+    if (after[q] != want) ++bad;
+    for (const auto& [p, gp] : after[q])
+      if (!after[p].count(static_cast<int>(q))) ++bad;  // symmetric
+    for (int k = 0; k < D; ++k)                         // the build position: the old one, or where a new particle is
+      if (xb(q, k) != (old_of[q] >= 0 ? xb0(old_of[q], k) : d.x[q * D + k])) ++bad;
+  }
+  CHECK(bad == 0);
+  CHECK(checked_new > 20);
+  CHECK(nl.entries == [&] {
+    long e = 0;
+    for (const auto& row : after) e += static_cast<long>(row.size());
+    return e;
+  }());
+}
+
 TEST_CASE("a change of the particle set carries each surviving pair's history through its index map", "[kernels]") {
   // Particles removed (every 7th) and added (at the end), as an outlet and
   // a feed do (kernels/common/compaction.hpp): after remap_contact_list and

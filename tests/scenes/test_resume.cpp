@@ -28,6 +28,7 @@
 #include <utility>
 #include <vector>
 
+#include "tests/support/determinism.hpp"
 #include "tests/support/h5read.hpp"
 #include "tests/support/helpers.hpp"
 
@@ -482,6 +483,18 @@ TEST_CASE("feeds and outlets give the same bits on 1 and 2 threads, the Serial b
     for (const std::string other : {"r1", "r2", "cut"}) {
       INFO(c.label << ": " << other << " against 1 thread");
       require_same_file(ref, dir.file(other) + "/" + c.name + ".h5");
+    }
+    if (c.label != "open box, soft spheres") {
+      // hard spheres: the list carried through each change
+      // (update_hard_sphere_list) against a list rebuilt after every step:
+      // the same events, the same bits
+      auto every = run_dpm("run " + scene + " -q " + c.sets + " --set hard_sphere.neighbor_list_interval=1 --out " +
+                           dir.file("every"));
+      INFO(every.output);
+      REQUIRE(every.exit_code == 0);
+      require_bitwise_equal(ref, dir.file("every") + "/" + c.name + ".h5",
+                            {"particles/position", "particles/velocity", "particles/angular_velocity", "particles/id",
+                             "series/particles", "series/kinetic", "series/dissipated"});
     }
     // the balance of the count at every row, and particles did come and go
     const auto n = read_doubles(ref, "series/particles"), fed = read_doubles(ref, "series/fed"),
