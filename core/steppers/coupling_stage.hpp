@@ -219,13 +219,17 @@ class GasCoupling {
   static void download(double* to, const V& from) {
     Kokkos::deep_copy(host(to, from), from);
   }
-  // The per-particle arrays rewritten in every step, for n particles.
+  // The per-particle arrays rewritten in every step before they are read,
+  // for n particles (not zeroed: a feed resizes them at most every step).
   void size_scratch(long n) {
-    if (lift_reaction_) lift_terms_ = decltype(lift_terms_)("dpm::coupling::lift_terms", n);
-    if (lift_.torque) text_ = decltype(text_)("dpm::coupling::torque", n);
-    K_ = decltype(K_)("dpm::coupling::K", n);
+    if (lift_reaction_) lift_terms_ = decltype(lift_terms_)(uninitialized("dpm::coupling::lift_terms"), n);
+    if (lift_.torque) text_ = decltype(text_)(uninitialized("dpm::coupling::torque"), n);
+    K_ = decltype(K_)(uninitialized("dpm::coupling::K"), n);
     fw_.allocate(n);
-    fext_ = decltype(fext_)("dpm::coupling::force", n);
+    fext_ = decltype(fext_)(uninitialized("dpm::coupling::force"), n);
+  }
+  static auto uninitialized(const char* label) {
+    return Kokkos::view_alloc(Kokkos::WithoutInitializing, std::string(label));
   }
   // The void fraction into the gas solver, checked.
   void deposit(const ParticleViews<Space, D>& p) {

@@ -57,23 +57,30 @@ ParticleResize<Space> compaction_map(const Kokkos::View<int*, typename Space::me
 // another first extent (not allocated) becomes n_new zero rows.
 template <class Space, class V>
 V remap_rows(const V& v, const ParticleResize<Space>& z) {
-  V out(Kokkos::view_alloc(v.label().empty() ? std::string("dpm::resize::rows") : v.label()), z.n_new);
-  if (v.extent(0) != static_cast<size_t>(z.n_old) || z.n_old == 0) return out;
+  const std::string label = v.label().empty() ? std::string("dpm::resize::rows") : v.label();
+  if (v.extent(0) != static_cast<size_t>(z.n_old) || z.n_old == 0) return V(label, z.n_new);
+  // (without the zero fill: the survivors' rows are copied, the new rows zeroed below)
+  V out(Kokkos::view_alloc(Kokkos::WithoutInitializing, label), z.n_new);
   auto map = z.map;
   const bool identity = map.extent(0) == 0;
   const long cols = static_cast<long>(v.size() / (v.extent(0) > 0 ? v.extent(0) : 1));
+  const long kept = z.kept, n_old = z.n_old, end = z.n_old > z.n_new ? z.n_old : z.n_new;
+  using T = typename V::non_const_value_type;
   if constexpr (V::rank == 1) {
     Kokkos::parallel_for(
-        "dpm::resize::rows", Kokkos::RangePolicy<Space>(0, z.n_old), KOKKOS_LAMBDA(const long i) {
-          const long to = identity ? i : map(i);
+        "dpm::resize::rows", Kokkos::RangePolicy<Space>(0, end), KOKKOS_LAMBDA(const long i) {
+          const long to = i >= n_old ? -1 : (identity ? i : map(i));
           if (to >= 0) out(to) = v(i);
+          if (i >= kept && i < static_cast<long>(out.extent(0))) out(i) = T();
         });
   } else {
     Kokkos::parallel_for(
-        "dpm::resize::rows", Kokkos::RangePolicy<Space>(0, z.n_old), KOKKOS_LAMBDA(const long i) {
-          const long to = identity ? i : map(i);
+        "dpm::resize::rows", Kokkos::RangePolicy<Space>(0, end), KOKKOS_LAMBDA(const long i) {
+          const long to = i >= n_old ? -1 : (identity ? i : map(i));
           if (to >= 0)
             for (long k = 0; k < cols; ++k) out(to, k) = v(i, k);
+          if (i >= kept && i < static_cast<long>(out.extent(0)))
+            for (long k = 0; k < cols; ++k) out(i, k) = T();
         });
   }
   return out;
