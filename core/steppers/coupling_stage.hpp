@@ -64,14 +64,9 @@ class GasCoupling {
     lift_.thesis_shear = s.effects.lift_shear == LiftShear::Thesis;
     lift_reaction_ = s.effects.lift_reaction && two_way_;
     f_.allocate(g_);
-    if (lift_.torque) text_ = Kokkos::View<double * [SpinDim<D>::value], mem>("dpm::coupling::torque", n);
-    if (lift_reaction_) {  // no lift before the first step: no reaction in it
-      flift_ = Kokkos::View<double* [D], mem>("dpm::coupling::lift", n);
-      lift_terms_ = Kokkos::View<double* [2], mem>("dpm::coupling::lift_terms", n);
-    }
-    K_ = Kokkos::View<double*, mem>("dpm::coupling::K", n);
-    fw_.allocate(n);
-    fext_ = Kokkos::View<double* [D], mem>("dpm::coupling::force", n);
+    // no lift before the first step: no reaction in it
+    if (lift_reaction_) flift_ = Kokkos::View<double* [D], mem>("dpm::coupling::lift", n);
+    size_scratch(n);
     work_ = Kokkos::View<double*, mem>("dpm::coupling::gas_work", n);
     // the initial gas state: hydrostatic for the particles' void fraction
     deposit(p);

@@ -85,11 +85,8 @@ class HardSphereStepper final : public Simulation {
     const long n = hp.size();
     if (D == 3) check_depth(s, hp);
     upload_particles<Space, D>(hp, p_);
-    recs_.allocate(n);
     per_particle_.assign(static_cast<size_t>(n), 0);
-    diss_ = Kokkos::View<double**, mem>("dpm::hard_sphere::dissipated", n, 2);
-    parallel_ = s.hard_sphere.parallel(n, HostExec().concurrency());
-    if (parallel_) w0_ = decltype(w0_)("dpm::hard_sphere::w0", n);
+    size_step_arrays();
     const int S = s.species_count();
     S_ = S;
     for (int a = 0; a < S; ++a)

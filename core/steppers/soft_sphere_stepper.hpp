@@ -67,9 +67,7 @@ class SoftSphereStepper final : public Simulation {
     dt_ = s.time.dt;
     dtc_ = s.time.contact_dt();
     if (s.time.integrator == Integrator::DiscreteGradient) {  // its state exists only when it is used
-      dg_.x0 = decltype(dg_.x0)("dpm::dg::x0", n);
-      dg_.v0 = decltype(dg_.v0)("dpm::dg::v0", n);
-      dg_.w0 = decltype(dg_.w0)("dpm::dg::w0", n);
+      size_dg_state();
       // A position carries a round-off of eps * (box size); through the
       // stiffest spring it moves a velocity by k h / m times that, which is
       // where the iteration stops improving.
