@@ -11,8 +11,6 @@ void FlowBalance::add(const Ledger& l) {
   m.time = l.time;
   m.fed_mass = l.open.fed_mass;
   m.removed_mass = l.open.removed_mass;
-  last_ = m;
-  have_ = true;
   rows_.push_back(m);
   const double eps = 1e-9 * kWindow;
   // keep the latest row at or before t - window as the window's start
@@ -38,8 +36,6 @@ void FlowBalance::restore(const StateReader& r) {
   const std::vector<double> rows = r.vec<double>("flow/rows");
   rows_.clear();
   for (std::size_t k = 0; k + 2 < rows.size(); k += 3) rows_.push_back({rows[k], rows[k + 1], rows[k + 2]});
-  have_ = !rows_.empty();
-  if (have_) last_ = rows_.back();
   r.get("flow/steady", steady_);
   r.get("flow/window_fed", window_fed_);
   r.get("flow/window_removed", window_removed_);

@@ -20,7 +20,7 @@ class FlowBalance {
   static constexpr double kTolerance = 0.1;  // relative
 
   // The previous row (nullptr before the first).
-  const SeriesMemory* previous() const { return have_ ? &last_ : nullptr; }
+  const SeriesMemory* previous() const { return rows_.empty() ? nullptr : &rows_.back(); }
   // A row has been written with this ledger.
   void add(const Ledger& l);
   // The time at which the steady state was first reached; negative: not yet.
@@ -34,9 +34,7 @@ class FlowBalance {
   void restore(const StateReader& r);
 
  private:
-  bool have_ = false;
-  SeriesMemory last_;
-  std::deque<SeriesMemory> rows_;  // the rows of the last window and the one before it
+  std::deque<SeriesMemory> rows_;  // the rows of the last window and the one before it (the last: the previous row)
   double steady_ = -1.0;
   double window_fed_ = 0.0, window_removed_ = 0.0;
 };

@@ -268,7 +268,6 @@ class StepLoop {
   int run(Ledger& last, RunTimes& times, Clock::time_point t0) {
     const Scene& s = r_.scene;
     Simulation& sim = *r_.sim;
-    times_ = &times;
     const long nsteps = static_cast<long>(std::llround(s.duration / s.time.dt));
     const long signal_step = fault_signal_step();
     auto last_status = t0;
@@ -290,7 +289,7 @@ class StepLoop {
     } else {
       reports_.take(sim);
       last = sim.ledger();
-      append_row(last);
+      append_row(last, times);
       write_snapshot(times);
     }
     for (long step = first; step <= nsteps; ++step) {
@@ -325,7 +324,7 @@ class StepLoop {
     if (!(series_due || snap_due || final)) return;
     last = sim.ledger();
     if (series_due || final) {
-      append_row(last);
+      append_row(last, times);
       while (next_series_ * s.time.series_interval <= t + eps_) ++next_series_;
     }
     if (snap_due || final) {
@@ -333,14 +332,14 @@ class StepLoop {
       while (next_snap_ * s.time.output_interval <= t + eps_) ++next_snap_;
     }
   }
-  void append_row(const Ledger& l) {
+  void append_row(const Ledger& l, RunTimes& times) {
     const Scene& s = r_.scene;
     r_.file->append_series(series_row({s, l, r_.sim->substeps_done(), r_.sim->gas(), flow_.previous()}));
     if (s.particles.open()) {
       flow_.add(l);
-      times_->steady_from = flow_.steady_from();
-      times_->window_fed = flow_.window_fed();
-      times_->window_removed = flow_.window_removed();
+      times.steady_from = flow_.steady_from();
+      times.window_fed = flow_.window_fed();
+      times.window_removed = flow_.window_removed();
     }
   }
   void write_snapshot(RunTimes& times) {
@@ -403,7 +402,6 @@ class StepLoop {
   long next_snap_ = 1, next_series_ = 1, next_checkpoint_ = 1;
   Clock::time_point last_checkpoint_;
   FlowBalance flow_;  // open particle boundaries: the previous row and the steady state
-  RunTimes* times_ = nullptr;
 };
 
 }  // namespace
