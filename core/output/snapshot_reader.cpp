@@ -106,6 +106,16 @@ class Reader {
       fail("cannot read snapshot " + std::to_string(index) + " of '" + std::string(name) + "'");
   }
 
+  // Element `index` of the 1-D dataset ds (`name`, for the message) into v.
+  void read_element(const Handle& ds, long index, hid_t type, void* v, const char* name) const {
+    Handle fs(H5Dget_space(ds.id), H5Sclose);
+    const hsize_t st = static_cast<hsize_t>(index), c1 = 1;
+    Handle ms(H5Screate_simple(1, &c1, nullptr), H5Sclose);
+    if (fs.id < 0 || ms.id < 0 || H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, &st, nullptr, &c1, nullptr) < 0 ||
+        H5Dread(ds.id, type, ms.id, fs.id, H5P_DEFAULT, v) < 0)
+      fail(std::string("cannot read '") + name + "'");
+  }
+
   // The particles of snapshot `index`, snapshots/particle_count[index]:
   // between 0 and the extent n of the particle datasets. Files written
   // before that dataset existed hold n particles in every snapshot.
@@ -116,13 +126,8 @@ class Reader {
     if (dims[0] <= static_cast<hsize_t>(index))
       fail("the dataset 'snapshots/particle_count' has shape [" + std::to_string(dims[0]) +
            "], expected [snapshots >= " + std::to_string(index + 1) + "]");
-    Handle fs(H5Dget_space(ds.id), H5Sclose);
-    const hsize_t st = static_cast<hsize_t>(index), c1 = 1;
-    Handle ms(H5Screate_simple(1, &c1, nullptr), H5Sclose);
     long v = 0;
-    if (fs.id < 0 || ms.id < 0 || H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, &st, nullptr, &c1, nullptr) < 0 ||
-        H5Dread(ds.id, H5T_NATIVE_LONG, ms.id, fs.id, H5P_DEFAULT, &v) < 0)
-      fail("cannot read 'snapshots/particle_count'");
+    read_element(ds, index, H5T_NATIVE_LONG, &v, "snapshots/particle_count");
     if (v < 0 || v > n)
       fail("snapshot " + std::to_string(index) + " holds " + std::to_string(v) +
            " particles by 'snapshots/particle_count', not between 0 and the attribute 'particle_count' = " +
@@ -146,13 +151,8 @@ class Reader {
     if (dims[0] <= static_cast<hsize_t>(index))
       fail("the dataset 'snapshots/time' holds " + std::to_string(dims[0]) + " entries, not snapshot " +
            std::to_string(index));
-    Handle fs(H5Dget_space(ds.id), H5Sclose);
-    const hsize_t st = static_cast<hsize_t>(index), c1 = 1;
-    Handle ms(H5Screate_simple(1, &c1, nullptr), H5Sclose);
     double v = 0.0;
-    if (fs.id < 0 || ms.id < 0 || H5Sselect_hyperslab(fs.id, H5S_SELECT_SET, &st, nullptr, &c1, nullptr) < 0 ||
-        H5Dread(ds.id, H5T_NATIVE_DOUBLE, ms.id, fs.id, H5P_DEFAULT, &v) < 0)
-      fail("cannot read 'snapshots/time'");
+    read_element(ds, index, H5T_NATIVE_DOUBLE, &v, "snapshots/time");
     return v;
   }
 
