@@ -765,6 +765,27 @@ TEST_CASE("half-list verlet sub-step equals full-list forces + kick + kick_drift
   CHECK(eq(a.p.f, b.p.f) == 0);
 }
 
+namespace {
+
+// The history of every owned entry of a 2-D contact list over n particles,
+// keyed by (name(i), name(partner)); a wall keeps its partner code.
+template <class List, class Name>
+std::map<std::pair<int, int>, std::pair<double, double>> owned_histories(const List& nl, long n, Name&& name) {
+  using Host = Kokkos::HostSpace;
+  std::map<std::pair<int, int>, std::pair<double, double>> h;
+  auto off = Kokkos::create_mirror_view_and_copy(Host(), nl.offset);
+  auto fs = Kokkos::create_mirror_view_and_copy(Host(), nl.first_slot);
+  auto par = Kokkos::create_mirror_view_and_copy(Host(), nl.partner);
+  auto slot = Kokkos::create_mirror_view_and_copy(Host(), nl.slot);
+  auto xi = Kokkos::create_mirror_view_and_copy(Host(), nl.xi);
+  for (long i = 0; i < n; ++i)
+    for (int e = off(i); e < off(i) + (fs(i + 1) - fs(i)); ++e)
+      h[{name(static_cast<int>(i)), par(e) < 0 ? par(e) : name(par(e))}] = {xi(slot(e), 0), xi(slot(e), 1)};
+  return h;
+}
+
+}  // namespace
+
 TEST_CASE("list rebuilds carry each pair's history into the arrays of the list before", "[kernels]") {
   // A build writes the new list into the arrays of the list before the
   // current one (ContactList::spare) while it reads the current one's
@@ -780,18 +801,7 @@ TEST_CASE("list rebuilds carry each pair's history into the arrays of the list b
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   // (i, partner) -> history of the owned entry, read from the list
-  auto histories = [&]() {
-    std::map<std::pair<int, int>, std::pair<double, double>> h;
-    auto off = Kokkos::create_mirror_view_and_copy(Host(), b.nl.offset);
-    auto fs = Kokkos::create_mirror_view_and_copy(Host(), b.nl.first_slot);
-    auto par = Kokkos::create_mirror_view_and_copy(Host(), b.nl.partner);
-    auto slot = Kokkos::create_mirror_view_and_copy(Host(), b.nl.slot);
-    auto xi = Kokkos::create_mirror_view_and_copy(Host(), b.nl.xi);
-    for (long i = 0; i < c.n(); ++i)
-      for (int e = off(i); e < off(i) + (fs(i + 1) - fs(i)); ++e)
-        h[{static_cast<int>(i), par(e)}] = {xi(slot(e), 0), xi(slot(e), 1)};
-    return h;
-  };
+  auto histories = [&]() { return owned_histories(b.nl, c.n(), [](int i) { return i; }); };
   long carried = 0, fresh_pairs = 0, reused = 0;
   for (int round = 0; round < 4; ++round) {
     // distinct histories in the current list's slots
@@ -975,16 +985,7 @@ TEST_CASE("a change of the particle set carries each surviving pair's history th
     Kokkos::deep_copy(b.nl.xi, xi);
   }
   auto histories = [&](const std::vector<int>& name) {  // (name(i), name(partner) or wall) -> history
-    std::map<std::pair<int, int>, std::pair<double, double>> h;
-    auto off = Kokkos::create_mirror_view_and_copy(Host(), b.nl.offset);
-    auto fs = Kokkos::create_mirror_view_and_copy(Host(), b.nl.first_slot);
-    auto par = Kokkos::create_mirror_view_and_copy(Host(), b.nl.partner);
-    auto slot = Kokkos::create_mirror_view_and_copy(Host(), b.nl.slot);
-    auto xi = Kokkos::create_mirror_view_and_copy(Host(), b.nl.xi);
-    for (size_t i = 0; i < name.size(); ++i)
-      for (int e = off(i); e < off(i) + (fs(i + 1) - fs(i)); ++e)
-        h[{name[i], par(e) < 0 ? par(e) : name[par(e)]}] = {xi(slot(e), 0), xi(slot(e), 1)};
-    return h;
+    return owned_histories(b.nl, static_cast<long>(name.size()), [&](int i) { return name[i]; });
   };
   std::vector<int> old_name(c.n());
   for (long i = 0; i < c.n(); ++i) old_name[i] = static_cast<int>(i);
