@@ -58,16 +58,12 @@ run() {
     return 0
   }
   /usr/bin/python3 - "$log" "$scene" "$model" "$duration" "$GIT" "$THREADS" <<'EOF'
-import json, re, sys
+import json, sys
+sys.path.insert(0, "perf")
+from summary import read_summary
 log, scene, model, duration, git, threads = sys.argv[1:7]
-text = open(log).read()
-m = re.search(r"t = ([0-9.e+-]+) s in ([0-9.e+-]+) s", text)
-if not m:
-    m2 = re.search(r"t = ([0-9.e+-]+) s in ([0-9]+) min ([0-9.]+) s", text)
-    sim, wall = float(m2.group(1)), 60 * float(m2.group(2)) + float(m2.group(3))
-else:
-    sim, wall = float(m.group(1)), float(m.group(2))
-stages = {k: float(v) for k, v in re.findall(r"(\w+) ([0-9.e+-]+) s \(\d+ calls\)", text.split("stages:")[1].split("\n")[0])}
+summary = read_summary(open(log).read())
+sim, wall, stages = summary["simulated_s"], summary["wall_s"], summary["stages_s"]
 total = sum(stages.values())
 share = {k: 100.0 * v / total for k, v in stages.items()}
 gc = share.get("gas", 0.0) + share.get("coupling", 0.0)
