@@ -1,6 +1,7 @@
 // The time-series table (core/output/series.hpp).
 #include "core/output/series.hpp"
 
+#include <cmath>
 #include <ostream>
 
 #include "core/gas/gas_solver.hpp"
@@ -33,6 +34,10 @@ bool in_scene(SeriesGroup g, const Scene& s) {
     case SeriesGroup::Coupled: return s.coupled();
     case SeriesGroup::Open: return s.particles.open();
     case SeriesGroup::Probes: return !s.probes.empty();
+    case SeriesGroup::Segregation:
+      for (const StatisticsSpec& st : s.statistics)
+        if (st.kind == StatisticsKind::Segregation) return true;
+      return false;
   }
   return false;
 }
@@ -48,6 +53,16 @@ const std::vector<SeriesColumn>& probe_columns() {
   return c;
 }
 
+// The segregation statistics' columns (one per [[statistics]] entry of kind
+// = "segregation", named by StatisticsSpec::column).
+const std::vector<SeriesColumn>& segregation_columns() {
+  static const std::vector<SeriesColumn> c = {
+      {"s_<name>", "–", SeriesGroup::Segregation,
+       R"md(the degree of segregation s of the entry's jetsam and flotsam among the particles in its `region` at the row's time, whatever the entry's `start` and `interval` (kernels/statistics/segregation.hpp): 0 mixed, 1 completely segregated; NaN while either species has no particle in the region)md",
+       nullptr}};
+  return c;
+}
+
 const char* group_name(SeriesGroup g) {
   switch (g) {
     case SeriesGroup::Always: return "particles";
@@ -56,6 +71,7 @@ const char* group_name(SeriesGroup g) {
     case SeriesGroup::Coupled: return "coupled";
     case SeriesGroup::Open: return "open";
     case SeriesGroup::Probes: return "probes";
+    case SeriesGroup::Segregation: return "segregation";
   }
   return "?";
 }
@@ -200,6 +216,8 @@ std::vector<std::string> series_columns(const Scene& s) {
   for (const SeriesColumn& col : series_table())
     if (in_scene(col.group, s)) c.push_back(col.name);
   for (const ProbeSpec& p : s.probes) c.push_back(p.column());
+  for (const StatisticsSpec& st : s.statistics)
+    if (st.kind == StatisticsKind::Segregation) c.push_back(st.column());
   return c;
 }
 
@@ -209,12 +227,19 @@ std::vector<double> series_row(const SeriesRow& r) {
     if (in_scene(col.group, r.scene)) row.push_back(col.value(r));
   for (std::size_t k = 0; k < r.scene.probes.size(); ++k)
     row.push_back(k < r.ledger.probe_values.size() ? r.ledger.probe_values[k] : 0.0);
+  std::size_t k = 0;
+  for (const StatisticsSpec& st : r.scene.statistics)
+    if (st.kind == StatisticsKind::Segregation) {
+      row.push_back(k < r.ledger.segregation_values.size() ? r.ledger.segregation_values[k] : std::nan(""));
+      ++k;
+    }
   return row;
 }
 
 void write_series_docs(std::ostream& out) {
   std::vector<SeriesColumn> all = series_table();
   all.insert(all.end(), probe_columns().begin(), probe_columns().end());
+  all.insert(all.end(), segregation_columns().begin(), segregation_columns().end());
   const char* open = nullptr;
   for (const SeriesColumn& c : all) {
     const char* g = group_name(c.group);

@@ -23,6 +23,7 @@ enum class SeriesGroup {
   Coupled,             // particles and an enabled [gas]
   Open,                // [[particles.feeds]] or [[particles.outlets]]
   Probes,              // one column per [[probes]] entry
+  Segregation,         // one column per [[statistics]] entry of kind = "segregation"
 };
 
 // What the interval columns of a row compare with: the previous row's time
@@ -49,7 +50,8 @@ struct SeriesColumn {
   double (*value)(const SeriesRow&);
 };
 
-// Every fixed column, in output order (the probes' columns follow them).
+// Every fixed column, in output order (the probes' and the segregation
+// statistics' columns follow them).
 const std::vector<SeriesColumn>& series_table();
 
 // The columns of a scene, and the values of one row in the same order.

@@ -53,6 +53,22 @@ void OutputFile::create_statistics(const Scene& s) {
       H5Gclose(g);
       continue;
     }
+    if (sp.kind == StatisticsKind::Segregation) {
+      attr_doubles(g, "region", {sp.x0, sp.x1, sp.y0, sp.y1});
+      attr_string(g, "jetsam", s.particles.species[sp.jetsam].name);
+      attr_string(g, "flotsam", s.particles.species[sp.flotsam].name);
+      const hsize_t B = sp.bins;
+      std::vector<double> edges(B + 1);
+      for (hsize_t k = 0; k <= B; ++k) edges[k] = -1.0 + 2.0 * static_cast<double>(k) / B;
+      write_1d(g, "bin_edges", edges);
+      H5Dclose(make_dataset(g, "histogram", H5T_NATIVE_LONG, {B}, &zero));
+      H5Dclose(make_dataset(g, "empty_frames", H5T_NATIVE_LONG, {1}, &zero));
+      H5Dclose(make_dataset(g, "mean_index", H5T_NATIVE_DOUBLE, {1}, &nan));
+      H5Dclose(make_dataset(g, "index_std", H5T_NATIVE_DOUBLE, {1}, &nan));
+      H5Dclose(make_dataset(g, "mean_heights", H5T_NATIVE_DOUBLE, {2}, &nan));
+      H5Gclose(g);
+      continue;
+    }
     if (sp.kind == StatisticsKind::Particle) {
       const hsize_t N = static_cast<hsize_t>(s.particle_count()), D = s.dimension;
       const int minus = -1;
@@ -88,15 +104,20 @@ void OutputFile::write_statistics(const std::vector<StatisticsResult>& stats) {
     hid_t g = checked(H5Gopen2(file_, name.c_str(), H5P_DEFAULT), name.c_str());
     const double times[2] = {r.samples > 0 ? r.first : nan, r.samples > 0 ? r.last : nan};
     write_whole(g, "sample_times", H5T_NATIVE_DOUBLE, times);
-    if (sp.kind == StatisticsKind::Frame) {
+    if (sp.kind == StatisticsKind::Frame || sp.kind == StatisticsKind::Segregation) {
+      const bool frame = sp.kind == StatisticsKind::Frame;
       const long framed = r.samples - r.empty_frames;
       const double mean = framed > 0 ? r.fraction_sum / framed : nan;
       const double var = framed > 0 ? std::max(0.0, r.fraction_squares / framed - mean * mean) : nan;
       const double sd = std::sqrt(var);
       write_whole(g, "histogram", H5T_NATIVE_LONG, r.histogram.data());
       write_whole(g, "empty_frames", H5T_NATIVE_LONG, &r.empty_frames);
-      write_whole(g, "mean_fraction", H5T_NATIVE_DOUBLE, &mean);
-      write_whole(g, "fraction_std", H5T_NATIVE_DOUBLE, &sd);
+      write_whole(g, frame ? "mean_fraction" : "mean_index", H5T_NATIVE_DOUBLE, &mean);
+      write_whole(g, frame ? "fraction_std" : "index_std", H5T_NATIVE_DOUBLE, &sd);
+      if (!frame) {
+        const double h[2] = {framed > 0 ? r.height_sums[0] / framed : nan, framed > 0 ? r.height_sums[1] / framed : nan};
+        write_whole(g, "mean_heights", H5T_NATIVE_DOUBLE, h);
+      }
       H5Gclose(g);
       continue;
     }

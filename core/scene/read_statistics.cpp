@@ -8,6 +8,40 @@ namespace dpm {
 
 namespace {
 
+// The mass of one particle of a species at its diameter (the median of a
+// size distribution), up to the common factor pi / 6.
+double particle_mass(const SpeciesSpec& sp) { return sp.density * sp.diameter * sp.diameter * sp.diameter; }
+
+// kind = "segregation": the jetsam (the species that sinks) and the flotsam;
+// with two species they default to the heavier and the lighter particle.
+void read_segregation_pair(TableReader& r, const Scene& s, StatisticsSpec& st) {
+  const auto& species = s.particles.species;
+  auto index = [&](const char* key) {
+    const std::string name = r.string(key, std::nullopt);
+    const int k = s.species_index(name);
+    if (k < 0) r.fail(key, "names no species of [particles] (\"" + name + "\")");
+    return k;
+  };
+  if (r.has("jetsam") || r.has("flotsam") || species.size() != 2) {
+    if (species.size() < 2)
+      r.fail("kind", "\"segregation\" measures the separation of two species; [particles] has one");
+    for (const char* key : {"jetsam", "flotsam"})
+      if (!r.has(key))
+        r.fail(key, "is required" + std::string(species.size() > 2 ? " with more than two species" : "") +
+                        ": name the species that sinks (jetsam) and the one that floats (flotsam)");
+    st.jetsam = index("jetsam");
+    st.flotsam = index("flotsam");
+    if (st.jetsam == st.flotsam) r.fail("flotsam", "must name another species than jetsam");
+    return;
+  }
+  const double m0 = particle_mass(species[0]), m1 = particle_mass(species[1]);
+  if (m0 == m1)
+    r.fail("jetsam", "is required: the two species' particles weigh the same, so neither is the jetsam by default; "
+                     "name the species that sinks (jetsam) and the one that floats (flotsam)");
+  st.jetsam = m0 > m1 ? 0 : 1;
+  st.flotsam = 1 - st.jetsam;
+}
+
 StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
   StatisticsSpec st;
   st.kind = r.choice<StatisticsKind>("kind", StatisticsKind::Eulerian);
@@ -50,6 +84,10 @@ StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
       st.species = s.species_index(sp);
       if (st.species < 0) r.fail("species", "names no species of [particles] (\"" + sp + "\")");
       st.bins = static_cast<int>(r.integer("bins", 20, 1, 100000));
+    } else if (st.kind == StatisticsKind::Segregation) {
+      if (r.has("species")) r.fail("species", "is a key of kind = \"frame\" only (segregation: jetsam and flotsam)");
+      read_segregation_pair(r, s, st);
+      st.bins = static_cast<int>(r.integer("bins", 20, 1, 100000));
     } else if (r.has("region")) {
       r.fail("region", "is not a key of kind = \"particle\" (every particle is averaged)");
     }
@@ -58,6 +96,8 @@ StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
   }
   for (const char* key : {"species", "bins"})
     if (r.has(key)) r.fail(key, "is a key of kind = \"frame\" only");
+  for (const char* key : {"jetsam", "flotsam"})
+    if (r.has(key)) r.fail(key, "is a key of kind = \"segregation\" only");
   if (r.has("cells")) {
     const auto c = r.numbers("cells", 2, 2);
     for (double v : c)

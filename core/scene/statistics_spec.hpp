@@ -8,12 +8,13 @@
 
 namespace dpm {
 
-enum class StatisticsKind { Eulerian, Frame, Particle };
+enum class StatisticsKind { Eulerian, Frame, Particle, Segregation };
 template <>
 struct Choices<StatisticsKind> {
-  static constexpr std::array<Choice<StatisticsKind>, 3> all{{{StatisticsKind::Eulerian, "eulerian"},
+  static constexpr std::array<Choice<StatisticsKind>, 4> all{{{StatisticsKind::Eulerian, "eulerian"},
                                                               {StatisticsKind::Frame, "frame"},
-                                                              {StatisticsKind::Particle, "particle"}}};
+                                                              {StatisticsKind::Particle, "particle"},
+                                                              {StatisticsKind::Segregation, "segregation"}}};
 };
 
 // kind = "eulerian": per cell of an nx x ny grid over the region
@@ -27,16 +28,23 @@ struct Choices<StatisticsKind> {
 // (thesis Fig 6.7).
 // kind = "particle": per particle, the time averages of its velocity, speed
 // and position (thesis ch. 8 §4).
+// kind = "segregation": per sample, the degree of segregation s of a jetsam
+// and a flotsam species among the particles in the region (Goldschmidt et
+// al., Powder Technol. 138 (2003) 135-159; kernels/statistics/segregation.hpp),
+// kept as a histogram of `bins` bins over [-1, 1], its mean and spread and the
+// species' mean heights; and the series column s_<name> at every row.
 struct StatisticsSpec {
   StatisticsKind kind = StatisticsKind::Eulerian;
   std::string name;                               // the group /statistics/<name> of the output file
   int species = 0;                                // frame: the species whose mass fraction is taken
-  int bins = 20;                                  // frame: histogram bins over [0, 1]
+  int jetsam = 0, flotsam = 1;                    // segregation: the sinking and the floating species
+  int bins = 20;                                  // frame: histogram bins over [0, 1]; segregation: over [-1, 1]
   double start = 0.0;                             // s: the first sample (the thesis discards the first 2 s)
   double interval = 0.0;                          // s between samples (scene default: time.dt, every step)
   double x0 = 0.0, x1 = 0.0, y0 = 0.0, y1 = 0.0;  // the region, m
   int nx = 1, ny = 1;                             // its cells
   bool gas_grid = false;                          // the grid is the gas grid: the gas fields are averaged too
+  std::string column() const { return "s_" + name; }  // segregation: its series column
 };
 
 }  // namespace dpm

@@ -284,6 +284,7 @@ class HardSphereStepper final : public Simulation {
       l.total += l.open.removed_energy - l.open.fed_energy;
     }
     l.list_rebuilds = rebuilds_;
+    if (!stats_.empty()) timer_("statistics", [&] { l.segregation_values = stats_.series_values(p_); });
     l.collisions = tally_.pair;
     l.wall_collisions = tally_.wall;
     l.sliding_collisions = tally_.sliding;

@@ -63,6 +63,7 @@ struct Ledger {
   OpenFlowCounts open;
   std::vector<double>
       probe_values;  // [[probes]] in scene order (also in gas-only scenes): pressure, Pa, or bubble diameter, m
+  std::vector<double> segregation_values;  // the degree of segregation of each [[statistics]] entry of that kind
 };
 
 // Hard sphere: how the run's collisions spread over the particles (the run

@@ -177,6 +177,7 @@ class SoftSphereStepper final : public Simulation {
     l.max_overlap = s.max_overlap;
     l.list_rebuilds = rebuilds_;
     l.iterations = iterations_;
+    if (!stats_.empty()) timer_("statistics", [&] { l.segregation_values = stats_.series_values(p_); });
     if (!s.finite) fail_nonfinite();
     if (s.max_overlap > scene_.soft_sphere.max_overlap) fail_overlap(s.max_overlap);
     return l;

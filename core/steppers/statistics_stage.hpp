@@ -7,6 +7,8 @@
 // fraction and cell-centred velocity. A scene without [[statistics]] holds
 // no entry and costs one empty check per step.
 #include <Kokkos_Core.hpp>
+#include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,7 @@
 #include "kernels/statistics/eulerian.hpp"
 #include "kernels/statistics/frame.hpp"
 #include "kernels/statistics/particle_means.hpp"
+#include "kernels/statistics/segregation.hpp"
 
 namespace dpm {
 
@@ -47,6 +50,10 @@ class ParticleStatistics {
         e.sums = Sums("dpm::statistics::sums", static_cast<size_t>(sp.nx) * sp.ny, eulerian_quantities(e.r.species));
       if (sp.kind == StatisticsKind::Frame) {
         e.vals = decltype(e.vals)("dpm::statistics::frame_masses", particles, 2);
+        e.r.histogram.assign(sp.bins, 0);
+      }
+      if (sp.kind == StatisticsKind::Segregation) {
+        e.vals = decltype(e.vals)("dpm::statistics::segregation_moments", particles, kSegregationColumns);
         e.r.histogram.assign(sp.bins, 0);
       }
       if (sp.kind == StatisticsKind::Particle) e.sums = Sums("dpm::statistics::particle_sums", particles, 2 * D + 1);
@@ -83,6 +90,20 @@ class ParticleStatistics {
           ++e.r.empty_frames;
         }
       }
+      if (sp.kind == StatisticsKind::Segregation) {
+        const SegregationDegree d = segregation(p, e);
+        if (d.defined()) {
+          // bins over [-1, 1]; a value outside goes to the end bin on its side
+          const int k = static_cast<int>(std::floor((d.s + 1.0) * 0.5 * sp.bins));
+          ++e.r.histogram[std::clamp(k, 0, sp.bins - 1)];
+          e.r.fraction_sum += d.s;
+          e.r.fraction_squares += d.s * d.s;
+          e.r.height_sums[0] += d.jetsam_height;
+          e.r.height_sums[1] += d.flotsam_height;
+        } else {
+          ++e.r.empty_frames;
+        }
+      }
       if (gas && sp.gas_grid && sp.kind == StatisticsKind::Eulerian)
         for (int j = 0; j < sp.ny; ++j)
           for (int i = 0; i < sp.nx; ++i) {
@@ -96,6 +117,16 @@ class ParticleStatistics {
       ++e.r.samples;
       while (sp.start + e.next * sp.interval <= t + eps_) ++e.next;
     }
+  }
+
+  // The series columns s_<name> of the kind = "segregation" entries, in
+  // scene order: s of the state now (NaN where undefined).
+  template <class Layout>
+  std::vector<double> series_values(const ParticleViews<Space, D, Layout>& p) {
+    std::vector<double> out;
+    for (Entry& e : entries_)
+      if (e.r.spec.kind == StatisticsKind::Segregation) out.push_back(segregation(p, e).s);
+    return out;
   }
 
   template <class Layout>
@@ -128,6 +159,7 @@ class ParticleStatistics {
       w.put(g + "histogram", e.r.histogram);
       w.put(g + "empty_frames", e.r.empty_frames);
       w.put(g + "fraction_sums", std::vector<double>{e.r.fraction_sum, e.r.fraction_squares});
+      w.put(g + "height_sums", std::vector<double>{e.r.height_sums[0], e.r.height_sums[1]});
       w.put(g + "next", e.next);
       w.put(g + "first", e.r.first);
       w.put(g + "last", e.r.last);
@@ -159,6 +191,10 @@ class ParticleStatistics {
       if (fs.size() != 2) throw std::runtime_error("the checkpoint " + r.path() + ": bad fraction sums");
       e.r.fraction_sum = fs[0];
       e.r.fraction_squares = fs[1];
+      const auto hs = r.vec<double>(g + "height_sums");
+      if (hs.size() != 2) throw std::runtime_error("the checkpoint " + r.path() + ": bad height sums");
+      e.r.height_sums[0] = hs[0];
+      e.r.height_sums[1] = hs[1];
       r.get(g + "next", e.next);
       r.get(g + "first", e.r.first);
       r.get(g + "last", e.r.last);
@@ -166,11 +202,17 @@ class ParticleStatistics {
   }
 
  private:
+  struct Entry;
+  template <class Layout>
+  SegregationDegree segregation(const ParticleViews<Space, D, Layout>& p, Entry& e) {
+    segregation_moments<Space, D>(p, e.grid, e.r.spec.jetsam, e.r.spec.flotsam, e.vals);
+    return segregation_degree(block_column_sums<Space>(e.vals, e.blocks));
+  }
   struct Entry {
     StatisticsResult r;  // its spec and counters (the sums live in `sums` until results())
     StatisticsGrid grid;
     Sums sums;                                 // eulerian: per cell; particle: per particle
-    Kokkos::View<double**, mem> vals, blocks;  // frame: each particle's masses, their block sums
+    Kokkos::View<double**, mem> vals, blocks;  // frame, segregation: each particle's terms, their block sums
     CellList<Space> cl;
     long next = 0;  // the next sample is at start + next interval
   };

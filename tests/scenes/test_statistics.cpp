@@ -196,6 +196,161 @@ TEST_CASE("frame and per-particle statistics equal those of the run's snapshots"
   CHECK(bad == 0);
 }
 
+namespace {
+
+// Goldschmidt et al.'s degree of segregation (docs/scenes.md,
+// "[[statistics]]") of snapshot k of a 2-D run, brute force: jetsam and
+// flotsam species indices, heights above y = 0, area shares.
+double degree_of_segregation(const std::vector<double>& pos, const std::vector<double>& rad,
+                             const std::vector<double>& spc, const std::vector<double>& dens, long N, long k,
+                             int jetsam, int flotsam, double* hj = nullptr, double* hf = nullptr) {
+  double m[2] = {0, 0}, my[2] = {0, 0}, area[2] = {0, 0};
+  for (long i = 0; i < N; ++i) {
+    const long a = k * N + i;
+    const int s = static_cast<int>(spc[a]);
+    const int q = s == jetsam ? 0 : s == flotsam ? 1 : -1;
+    if (q < 0) continue;
+    const double r = rad[a], mass = dens[s] * 4.0 / 3.0 * kPi * r * r * r;
+    m[q] += mass;
+    my[q] += mass * pos[2 * a + 1];
+    area[q] += kPi * r * r;
+  }
+  const double h_j = my[0] / m[0], h_f = my[1] / m[1], fj = area[0] / (area[0] + area[1]);
+  if (hj) *hj = h_j;
+  if (hf) *hf = h_f;
+  return (h_f / h_j - 1.0) / ((1.0 + fj) / fj - 1.0);
+}
+
+// Two species of equal discs (2 mm, pitch 2.5 mm, 16 per row) on lattices in
+// the given regions, at rest, no gravity: nothing moves.
+std::string layers(const std::string& steel_region, const std::string& glass_region, const std::string& stats) {
+  return "[scene]\nname = \"lay\"\ndimension = 2\nduration = 0.001\n[domain]\nwidth = 0.04\nheight = 0.04\n"
+         "[time]\ndt = 1.0e-4\noutput_interval = 0.001\n[effects]\ngravity = false\n[particles]\n"
+         "model = \"hard-sphere\"\n"
+         "[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 2.0e-3\ncount = 64\n"
+         "placement = { kind = \"lattice\", region = " +
+         glass_region +
+         ", spacing = 2.5e-3 }\n"
+         "[[particles.species]]\nname = \"steel\"\ndensity = 7800.0\ndiameter = 2.0e-3\ncount = 64\n"
+         "placement = { kind = \"lattice\", region = " +
+         steel_region + ", spacing = 2.5e-3 }\n" + stats;
+}
+
+}  // namespace
+
+TEST_CASE("the degree of segregation is 1, 0 and -1/3 for layered, side-by-side and reversed beds",
+          "[statistics][segregation]") {
+  // equal discs, equal counts: f_j = 1/2, S_max = 3. Rows at (k + 1/2) 2.5 mm:
+  // the steel (jetsam, the heavier particle by default) in rows 0-3 and the
+  // glass in rows 4-7 give h_j = 5 mm, h_f = 15 mm, S = 3, s = 1; swapped
+  // S = 1/3, s = -f_j / (2 - f_j) = -1/3; side by side S = 1, s = 0
+  struct Case {
+    std::string steel, glass;
+    double s;
+  };
+  const std::string low = "[0.0, 0.04, 0.0, 0.01]", high = "[0.0, 0.04, 0.01, 0.02]";
+  const std::vector<Case> cases = {{low, high, 1.0},
+                                   {high, low, -1.0 / 3.0},
+                                   {"[0.0, 0.02, 0.0, 0.02]", "[0.02, 0.04, 0.0, 0.02]", 0.0}};
+  for (const Case& c : cases) {
+    ScratchDir dir("stats_layers");
+    const std::string stats = "[[statistics]]\nname = \"seg\"\nkind = \"segregation\"\nbins = 8\n";
+    auto r = run_dpm("run " + dir.write("l.toml", layers(c.steel, c.glass, stats)) + " -q --out " + dir.file("o"));
+    INFO(c.steel << " " << c.glass << "\n" << r.output);
+    REQUIRE(r.exit_code == 0);
+    const std::string h5 = dir.file("o") + "/lay.h5";
+    const long rows = read_count(h5, "series/count");
+    const auto col = read_doubles(h5, "series/s_seg");
+    REQUIRE(rows > 2);
+    for (long k = 0; k < rows; ++k) CHECK(col[k] == Approx(c.s).margin(1e-12));
+    const long samples = read_count(h5, "statistics/seg/samples");
+    CHECK(samples == 11);  // every step DT and t = 0
+    CHECK(read_doubles(h5, "statistics/seg/mean_index")[0] == Approx(c.s).margin(1e-12));
+    CHECK(read_doubles(h5, "statistics/seg/index_std")[0] == Approx(0.0).margin(1e-6));
+    // bins of width 0.25 over [-1, 1]: s = 1 in the last one (the upper edge
+    // belongs to it), 0 in bin 4, -1/3 in bin 2
+    const auto hist = read_doubles(h5, "statistics/seg/histogram");
+    const int bin = c.s == 1.0 ? 7 : c.s == 0.0 ? 4 : 2;
+    for (int b = 0; b < 8; ++b) CHECK(hist[b] == (b == bin ? static_cast<double>(samples) : 0.0));
+    const auto h = read_doubles(h5, "statistics/seg/mean_heights");
+    if (c.s == 1.0) {
+      CHECK(h[0] == Approx(5e-3).epsilon(1e-12));
+      CHECK(h[1] == Approx(15e-3).epsilon(1e-12));
+    }
+  }
+}
+
+TEST_CASE("the degree of segregation in a run equals that of its snapshots, on 1 and 2 threads",
+          "[statistics][segregation]") {
+  for (const std::string model : {"soft-sphere", "hard-sphere"}) {
+    ScratchDir dir("stats_seg");
+    const std::string stats =
+        "[[statistics]]\nname = \"mix\"\nkind = \"segregation\"\ninterval = 0.005\nbins = 10\n"
+        "[[statistics]]\nname = \"rev\"\nkind = \"segregation\"\njetsam = \"glass\"\nflotsam = \"steel\"\n"
+        "interval = 0.005\nstart = 0.01\n";
+    const std::string scene = dir.write("g.toml", pour("sg", model, stats));
+    auto r1 = run_dpm("run " + scene + " -q --threads 1 --out " + dir.file("t1"));
+    INFO(model << "\n" << r1.output);
+    REQUIRE(r1.exit_code == 0);
+    const std::string h5 = dir.file("t1") + "/sg.h5";
+    const long snaps = read_count(h5, "snapshots/count");
+    const auto pos = read_doubles(h5, "particles/position"), rad = read_doubles(h5, "particles/radius");
+    const auto spc = read_doubles(h5, "particles/species"), dens = read_doubles(h5, "species/density");
+    const auto times = read_doubles(h5, "snapshots/time");
+    const long N = static_cast<long>(rad.size() / times.size());
+    // the series rows at the snapshot times
+    const long rows = read_count(h5, "series/count");
+    const auto st = read_doubles(h5, "series/time"), col = read_doubles(h5, "series/s_mix");
+    const auto rev = read_doubles(h5, "series/s_rev");
+    long matched = 0;
+    double sum = 0.0, squares = 0.0, hj_sum = 0.0, hf_sum = 0.0, rev_sum = 0.0;
+    long rev_n = 0;
+    std::vector<long> hist(10, 0);
+    for (long k = 0; k < snaps; ++k) {
+      double hj = 0, hf = 0;
+      const double s = degree_of_segregation(pos, rad, spc, dens, N, k, 1, 0, &hj, &hf);
+      const double sr = degree_of_segregation(pos, rad, spc, dens, N, k, 0, 1);
+      sum += s;
+      squares += s * s;
+      hj_sum += hj;
+      hf_sum += hf;
+      ++hist[std::min(9, static_cast<int>(std::floor((s + 1.0) * 5.0)))];
+      if (times[k] >= 0.01 - 1e-12) {
+        rev_sum += sr;
+        ++rev_n;
+      }
+      for (long j = 0; j < rows; ++j)
+        if (std::fabs(st[j] - times[k]) < 1e-9) {
+          ++matched;
+          CHECK(close(col[j], s));
+          CHECK(close(rev[j], sr));
+        }
+    }
+    CHECK(matched == snaps);
+    const std::string g = "statistics/mix/";
+    REQUIRE(read_count(h5, g + "samples") == snaps);
+    CHECK(read_count(h5, g + "empty_frames") == 0);
+    CHECK(close(read_doubles(h5, g + "mean_index")[0], sum / snaps));
+    const double mean = sum / snaps;
+    CHECK(read_doubles(h5, g + "index_std")[0] == Approx(std::sqrt(squares / snaps - mean * mean)).epsilon(1e-8));
+    const auto h = read_doubles(h5, g + "mean_heights");
+    CHECK(close(h[0], hj_sum / snaps));
+    CHECK(close(h[1], hf_sum / snaps));
+    const auto got = read_doubles(h5, g + "histogram");
+    for (int b = 0; b < 10; ++b) CHECK(got[b] == static_cast<double>(hist[b]));
+    CHECK(read_count(h5, "statistics/rev/samples") == rev_n);
+    CHECK(close(read_doubles(h5, "statistics/rev/mean_index")[0], rev_sum / rev_n));
+    // 2 threads: the same bits
+    auto r2 = run_dpm("run " + scene + " -q --threads 2 --out " + dir.file("t2"));
+    REQUIRE(r2.exit_code == 0);
+    const auto col2 = read_doubles(dir.file("t2") + "/sg.h5", "series/s_mix");
+    long diff = 0;
+    for (long j = 0; j < rows; ++j) diff += !(col2[j] == col[j]);
+    CHECK(diff == 0);
+    CHECK(read_doubles(dir.file("t2") + "/sg.h5", g + "mean_index")[0] == read_doubles(h5, g + "mean_index")[0]);
+  }
+}
+
 TEST_CASE("statistics on the gas grid average the gas fields of the snapshot times exactly", "[statistics]") {
   ScratchDir dir("stats_gas");
   const std::string sets =
@@ -261,6 +416,12 @@ TEST_CASE("a scene without statistics runs no statistics stage; invalid entries 
       {"[[statistics]]\nkind = \"frame\"\nspecies = \"gold\"\n", "species"},
       {"[[statistics]]\nkind = \"frame\"\nspecies = \"steel\"\ncells = [2, 2]\n", "cells"},
       {"[[statistics]]\nkind = \"particle\"\nbins = 4\n", "bins"},
+      {"[[statistics]]\nkind = \"segregation\"\njetsam = \"steel\"\n", "flotsam"},
+      {"[[statistics]]\nkind = \"segregation\"\njetsam = \"steel\"\nflotsam = \"steel\"\n", "another species"},
+      {"[[statistics]]\nkind = \"segregation\"\njetsam = \"gold\"\nflotsam = \"steel\"\n", "gold"},
+      {"[[statistics]]\nkind = \"segregation\"\nspecies = \"steel\"\n", "species"},
+      {"[[statistics]]\nkind = \"segregation\"\ncells = [2, 2]\n", "cells"},
+      {"[[statistics]]\ncells = [2, 2]\njetsam = \"steel\"\n", "jetsam"},
   };
   for (const Bad& b : bad) {
     auto r = run_dpm("check " + dir.write("b.toml", pour("bad", "soft-sphere", b.stats)));
