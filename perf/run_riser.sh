@@ -9,7 +9,7 @@
 # simulated second on two cores.
 #
 #   perf/run_riser.sh                               # ideal, 4 s + 1 s, 2 threads
-#   VARIANT=nonideal WARMUP=35 MEASURE=1 perf/run_riser.sh   # (hours: the thesis' > 30 s to steady state)
+#   VARIANT=nonideal WARMUP=5 MEASURE=1 perf/run_riser.sh    # dpm's non-ideal riser is steady from 3 s (the thesis': > 30 s)
 #
 # Environment: BUILD_DIR (build/openmp), DPM (another dpm binary), THREADS
 # (2), VARIANT (ideal | nonideal | walls: ideal particles, non-ideal walls),

@@ -115,7 +115,8 @@ void OutputFile::write_statistics(const std::vector<StatisticsResult>& stats) {
       write_whole(g, frame ? "mean_fraction" : "mean_index", H5T_NATIVE_DOUBLE, &mean);
       write_whole(g, frame ? "fraction_std" : "index_std", H5T_NATIVE_DOUBLE, &sd);
       if (!frame) {
-        const double h[2] = {framed > 0 ? r.height_sums[0] / framed : nan, framed > 0 ? r.height_sums[1] / framed : nan};
+        const double h[2] = {framed > 0 ? r.height_sums[0] / framed : nan,
+                             framed > 0 ? r.height_sums[1] / framed : nan};
         write_whole(g, "mean_heights", H5T_NATIVE_DOUBLE, h);
       }
       H5Gclose(g);

@@ -36,8 +36,9 @@ void read_segregation_pair(TableReader& r, const Scene& s, StatisticsSpec& st) {
   }
   const double m0 = particle_mass(species[0]), m1 = particle_mass(species[1]);
   if (m0 == m1)
-    r.fail("jetsam", "is required: the two species' particles weigh the same, so neither is the jetsam by default; "
-                     "name the species that sinks (jetsam) and the one that floats (flotsam)");
+    r.fail("jetsam",
+           "is required: the two species' particles weigh the same, so neither is the jetsam by default; "
+           "name the species that sinks (jetsam) and the one that floats (flotsam)");
   st.jetsam = m0 > m1 ? 0 : 1;
   st.flotsam = 1 - st.jetsam;
 }

@@ -219,6 +219,15 @@ TEST_CASE("resume is exact for the parallel hard-sphere processor with balanced 
   check_resume(c, {1, 101, 217});
 }
 
+TEST_CASE("resume is exact for the segregation statistics and their series columns (ternary bed)", "[resume]") {
+  // cases/segregation_ternary.toml cut to 0.02 s, its statistics sampled every step from t = 0
+  std::string sets = "--set scene.duration=0.02 --set time.output_interval=0.01" + std::string(kEverySet);
+  for (int k = 0; k < 4; ++k)
+    sets += " --set statistics." + std::to_string(k) + ".start=0.0 --set statistics." + std::to_string(k) +
+            ".interval=1.0e-4";
+  check_resume({"ternary bed", "cases/segregation_ternary.toml", sets, "segregation_ternary", "--threads 2"}, {57});
+}
+
 TEST_CASE("resume is exact in 3-D, both models, and with the discrete-gradient and euler integrators", "[resume]") {
   check_resume({"soft 3-D", pour("ss3", 3, "soft-sphere"), kEverySet, "ss3", "--threads 2"}, {73, 188});
   check_resume({"hard 3-D", pour("hs3", 3, "hard-sphere"), kEverySet, "hs3", "--threads 1"}, {64});

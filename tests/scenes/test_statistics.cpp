@@ -249,9 +249,8 @@ TEST_CASE("the degree of segregation is 1, 0 and -1/3 for layered, side-by-side 
     double s;
   };
   const std::string low = "[0.0, 0.04, 0.0, 0.01]", high = "[0.0, 0.04, 0.01, 0.02]";
-  const std::vector<Case> cases = {{low, high, 1.0},
-                                   {high, low, -1.0 / 3.0},
-                                   {"[0.0, 0.02, 0.0, 0.02]", "[0.02, 0.04, 0.0, 0.02]", 0.0}};
+  const std::vector<Case> cases = {
+      {low, high, 1.0}, {high, low, -1.0 / 3.0}, {"[0.0, 0.02, 0.0, 0.02]", "[0.02, 0.04, 0.0, 0.02]", 0.0}};
   for (const Case& c : cases) {
     ScratchDir dir("stats_layers");
     const std::string stats = "[[statistics]]\nname = \"seg\"\nkind = \"segregation\"\nbins = 8\n";

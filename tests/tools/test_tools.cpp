@@ -9,6 +9,8 @@
 // of the same snapshots. The shared reader of a snapshot's own particles
 // (tools/dpm_output.py) and the tools on a file of varying particle counts
 // written by the output file itself (docs/output.md, "Particle counts").
+// tools/plot_riser.py and tools/plot_segregation.py against the series,
+// statistics and snapshots of short runs of their scenes.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -936,4 +938,124 @@ TEST_CASE("plot_riser.py reports the hold-up, the fluxes and the profiles of a r
   auto bad = run_command(tool("plot_riser.py") + " " + quoted(dir.file("out/riser.h5")) + " --stats nothing -o " +
                          quoted(dir.file("x.png")));
   CHECK(bad.exit_code == 2);
+}
+
+namespace {
+
+// The numbers printed after `label` on its line.
+std::vector<double> numbers_after(const std::string& text, const std::string& label) {
+  const auto at = text.find(label);
+  REQUIRE(at != std::string::npos);
+  std::istringstream line(text.substr(at + label.size(), text.find('\n', at) - at - label.size()));
+  std::vector<double> v;
+  std::string word;
+  while (line >> word) v.push_back(word == "nan" ? NAN : std::stod(word));
+  return v;
+}
+
+bool near(double a, double b, double rel) {
+  if (std::isnan(a) || std::isnan(b)) return std::isnan(a) && std::isnan(b);
+  return std::fabs(a - b) <= rel * std::max(std::fabs(b), 1e-3);
+}
+
+}  // namespace
+
+TEST_CASE("plot_segregation.py reports the slices, the frame PDF and the index of a mixture's run",
+          "[tools][segregation]") {
+  // cases/segregation_binary.toml for 0.03 s, the statistics sampled at the
+  // snapshot times
+  ScratchDir dir("segregation_tool");
+  auto run = run_dpm("run " + source_file("cases/segregation_binary.toml") +
+                     " -q --set scene.duration=0.03 --set time.output_interval=0.01"
+                     " --set statistics.0.interval=0.01 --set statistics.1.interval=0.01"
+                     " --set statistics.2.interval=0.01 --threads 2 --out " +
+                     dir.file("out"));
+  INFO(run.output);
+  REQUIRE(run.exit_code == 0);
+  const std::string h5 = dir.file("out/segregation_binary.h5"), png = dir.file("seg.png");
+  auto r = run_command(tool("plot_segregation.py") + " " + quoted(h5) + " -o " + quoted(png));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  check_png(png);
+  // brute force from the snapshots: the slices' masses per species, summed
+  // over the snapshots (the statistics' samples), and the last one alone
+  const long snaps = read_count(h5, "snapshots/count");
+  REQUIRE(snaps == 4);
+  const auto pos = read_doubles(h5, "particles/position"), rad = read_doubles(h5, "particles/radius");
+  const auto spc = read_doubles(h5, "particles/species"), dens = read_doubles(h5, "species/density");
+  const long N = static_cast<long>(rad.size() / read_doubles(h5, "snapshots/time").size());
+  const int ny = 10;
+  std::vector<double> all(2 * ny, 0.0), last(2 * ny, 0.0);
+  std::vector<long> hist(20, 0);
+  double frame_sum = 0.0;
+  for (long k = 0; k < snaps; ++k) {
+    double in = 0.0, big = 0.0;
+    for (long i = 0; i < N; ++i) {
+      const long a = k * N + i;
+      const double y = pos[2 * a + 1], r0 = rad[a];
+      const int s = static_cast<int>(spc[a]);
+      const double m = dens[s] * 4.0 / 3.0 * 3.14159265358979323846 * r0 * r0 * r0;
+      const int j = std::min(ny - 1, static_cast<int>(y / 0.025));
+      all[s * ny + j] += m;
+      if (k == snaps - 1) last[s * ny + j] += m;
+      if (y >= 0.0625 && y < 0.0875) {
+        in += m;
+        big += s == 0 ? m : 0.0;
+      }
+    }
+    REQUIRE(in > 0.0);
+    ++hist[std::min(19, static_cast<int>(big / in * 20))];
+    frame_sum += big / in;
+  }
+  for (int s = 0; s < 2; ++s) {
+    const std::string name = s == 0 ? "big" : "small";
+    const auto got = numbers_after(r.output, "    mass fraction " + name + ": ");  // the time average
+    const auto one = numbers_after(r.output.substr(r.output.find("single frame")), "    mass fraction " + name + ": ");
+    REQUIRE(got.size() == static_cast<size_t>(ny));
+    REQUIRE(one.size() == static_cast<size_t>(ny));
+    long bad = 0;
+    for (int j = 0; j < ny; ++j) {
+      const double t = all[j] + all[ny + j], l = last[j] + last[ny + j];
+      bad += !near(got[j], t > 0 ? all[s * ny + j] / t : NAN, 1e-3);
+      bad += !near(one[j], l > 0 ? last[s * ny + j] / l : NAN, 1e-3);
+    }
+    INFO(name);
+    CHECK(bad == 0);
+  }
+  // the PDF of the big particles' mass fraction around 0.075 m: the
+  // histogram over the samples and the bins' width 0.05
+  const auto pdf = numbers_after(r.output, "probability density over [0, 1]: ");
+  REQUIRE(pdf.size() == 20);
+  for (int b = 0; b < 20; ++b) CHECK(pdf[b] == Approx(hist[b] / (snaps * 0.05)).epsilon(1e-3));
+  CHECK(number_after(r.output, "0 empty): mean ") == Approx(frame_sum / snaps).epsilon(1e-3));
+  // the index: the statistic's mean and the series' last row
+  CHECK(number_after(r.output, "(big against small): mean ") ==
+        Approx(read_doubles(h5, "statistics/segregation/mean_index")[0]).epsilon(1e-3));
+  const long rows = read_count(h5, "series/count");
+  CHECK(number_after(r.output, "; last row ") ==
+        Approx(read_doubles(h5, "series/s_segregation")[rows - 1]).epsilon(1e-3));
+  // a run of two species without slices needs --slice; one of one species is refused
+  auto two = run_dpm("run " + dir.write("two.toml", kScene2d) + " -q --out " + dir.file("two"));
+  REQUIRE(two.exit_code == 0);
+  auto no_slices = run_command(tool("plot_segregation.py") + " " + quoted(dir.file("two/tools_2d.h5")) + " -o " +
+                               quoted(dir.file("x.png")));
+  INFO(no_slices.output);
+  CHECK(no_slices.exit_code == 2);
+  CHECK(no_slices.output.find("give --slice") != std::string::npos);
+  auto sliced = run_command(tool("plot_segregation.py") + " " + quoted(dir.file("two/tools_2d.h5")) +
+                            " --slice 0.02 -o " + quoted(dir.file("x.png")));
+  CHECK(sliced.exit_code == 0);
+  CHECK(numbers_after(sliced.output, "slice centres (m): ").size() == 6);  // 0.12 m in slices of 0.02 m
+  const std::string single =
+      "[scene]\nname = \"one\"\ndimension = 2\nduration = 0.001\n[domain]\nwidth = 0.06\nheight = 0.12\n"
+      "[time]\ndt = 1.0e-4\noutput_interval = 0.001\n[particles]\nmodel = \"hard-sphere\"\n"
+      "[[particles.species]]\nname = \"glass\"\ndensity = 2500.0\ndiameter = 3.0e-3\ncount = 10\n"
+      "placement = { kind = \"random\", region = [0.0, 0.06, 0.0, 0.06] }\n";
+  auto one = run_dpm("run " + dir.write("one.toml", single) + " -q --out " + dir.file("one"));
+  REQUIRE(one.exit_code == 0);
+  auto bad = run_command(tool("plot_segregation.py") + " " + quoted(dir.file("one/one.h5")) + " -o " +
+                         quoted(dir.file("x.png")));
+  INFO(bad.output);
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.output.find("holds one species (glass)") != std::string::npos);
 }
