@@ -11,7 +11,7 @@ width, time-averaged from the in-run statistics entry --stats (an eulerian
 entry of one column, `cells = [1, ny]`; default: the first such entry) and
 from the snapshot alone (a single frame, Figs 6.3, 6.5-6.6); the
 probability distribution of a species' mass fraction in a region from the
-`kind = "frame"` entry --frame (default: the first; Fig 6.7); the degree of
+`kind = "frame"` entry --frame of one region (default: the first; Fig 6.7); the degree of
 segregation over time from every series column s_<name> (docs/scenes.md,
 [[statistics]] kind = "segregation").
 
@@ -26,7 +26,10 @@ distribution.
 
 Prints: the time-averaged slices (heights of their centres and each
 species' mass fraction), the single frame's, each frame entry's mean and
-standard deviation with its histogram as a probability density, and per
+standard deviation with its histogram as a probability density (a frame
+entry with `cells = [1, ny]`: its mean and standard deviation per slice,
+the spread of the profile over the frames, Figs 6.6 and 6.9, drawn as
+error bars), and per
 segregation column its mean and standard deviation over the entry's
 samples (from the output file's /statistics/<name>) and its value in the
 last row.
@@ -142,7 +145,8 @@ def read_run(path, stats_name, frame_name, slice_height):
             phi = np.asarray(g["species_solids_fraction"], dtype=float)[:, :, 0]  # [S, ny]
             run["stats"] = {"name": name, "samples": samples(g), "region": region,
                             "times": np.asarray(g["sample_times"], dtype=float), "phi": phi}
-        name = pick_entry(f, path, "frame", frame_name)
+        single = lambda g: np.asarray(g["mean_fraction"]).shape == (1,)  # noqa: E731
+        name = pick_entry(f, path, "frame", frame_name, single, " of one region (no cells)")
         run["frame"] = None
         if name is not None:
             g = f["statistics/" + name]
@@ -153,6 +157,17 @@ def read_run(path, stats_name, frame_name, slice_height):
                             "empty": int(np.asarray(g["empty_frames"]).reshape(-1)[0]),
                             "mean": float(np.asarray(g["mean_fraction"]).reshape(-1)[0]),
                             "std": float(np.asarray(g["fraction_std"]).reshape(-1)[0])}
+        # frame entries over slices (cells = [1, ny]): the spread of a profile
+        run["spread"] = []
+        for n in entries(f, "frame"):
+            g = f["statistics/" + n]
+            m = np.asarray(g["mean_fraction"], dtype=float)
+            if m.ndim == 2 and m.shape[1] == 1 and samples(g) > 0:
+                reg = np.asarray(g.attrs["region"], dtype=float)
+                ny = m.shape[0]
+                run["spread"].append({"name": n, "species": decode(g.attrs["species"]), "samples": samples(g),
+                                      "centres": reg[2] + (np.arange(ny) + 0.5) * (reg[3] - reg[2]) / ny,
+                                      "mean": m[:, 0], "std": np.asarray(g["fraction_std"], dtype=float)[:, 0]})
     st = run["stats"]
     if st is not None:
         y0, y1 = st["region"][2], st["region"][3]
@@ -229,6 +244,11 @@ def main(argv=None):
         print(f"  frame '{fr['name']}' ({fr['species']} in x = {reg[0]:g}-{reg[1]:g}, y = {reg[2]:g}-{reg[3]:g} m, "
               f"{framed} samples, {fr['empty']} empty): mean {fr['mean']:.4g}, std {fr['std']:.4g}")
         print(f"    probability density over [{fr['edges'][0]:g}, {fr['edges'][-1]:g}]: {fmt(pdf)}")
+    for sp in run["spread"]:
+        print(f"  over frames '{sp['name']}' ({sp['species']}, {sp['samples']} samples), slice centres (m): "
+              f"{fmt(sp['centres'])}")
+        print(f"    mean mass fraction: {fmt(sp['mean'])}")
+        print(f"    standard deviation: {fmt(sp['std'])}")
     for n, ix in run["index"].items():
         print(f"  segregation '{n}' ({ix['jetsam']} against {ix['flotsam']}): mean {ix['mean']:.4g}, std "
               f"{ix['std']:.4g} over {ix['samples']} samples (t = {ix['times'][0]:g} to {ix['times'][1]:g} s); "
@@ -249,6 +269,10 @@ def main(argv=None):
         if averaged is not None:
             ax.plot(averaged[s], centres, "-o", color=c, markersize=3, label=f"{names[s]}, time mean")
         ax.plot(single[s], centres, "--", color=c, linewidth=1.0, label=f"{names[s]}, t = {run['snap_times'][k]:g} s")
+    for sp in run["spread"]:
+        s = names.index(sp["species"]) if sp["species"] in names else 0
+        ax.errorbar(sp["mean"], sp["centres"], xerr=sp["std"], fmt="none", ecolor=SPECIES_COLOURS[s % 6],
+                    elinewidth=0.8, capsize=2, label=f"{sp['species']}, ± std over frames")
     ax.set_xlim(0, 1)
     ax.set_xlabel("mass fraction")
     ax.set_ylabel("height (m)")

@@ -46,10 +46,13 @@ void OutputFile::create_statistics(const Scene& s) {
       std::vector<double> edges(B + 1);
       for (hsize_t k = 0; k <= B; ++k) edges[k] = static_cast<double>(k) / B;
       write_1d(g, "bin_edges", edges);
-      H5Dclose(make_dataset(g, "histogram", H5T_NATIVE_LONG, {B}, &zero));
-      H5Dclose(make_dataset(g, "empty_frames", H5T_NATIVE_LONG, {1}, &zero));
-      H5Dclose(make_dataset(g, "mean_fraction", H5T_NATIVE_DOUBLE, {1}, &nan));
-      H5Dclose(make_dataset(g, "fraction_std", H5T_NATIVE_DOUBLE, {1}, &nan));
+      // with `cells`: one histogram per cell, [ny, nx, bins] and [ny, nx]
+      const std::vector<hsize_t> per = sp.per_cell ? std::vector<hsize_t>{NY, NX} : std::vector<hsize_t>{1};
+      const std::vector<hsize_t> hist = sp.per_cell ? std::vector<hsize_t>{NY, NX, B} : std::vector<hsize_t>{B};
+      H5Dclose(make_dataset(g, "histogram", H5T_NATIVE_LONG, hist, &zero));
+      H5Dclose(make_dataset(g, "empty_frames", H5T_NATIVE_LONG, per, &zero));
+      H5Dclose(make_dataset(g, "mean_fraction", H5T_NATIVE_DOUBLE, per, &nan));
+      H5Dclose(make_dataset(g, "fraction_std", H5T_NATIVE_DOUBLE, per, &nan));
       H5Gclose(g);
       continue;
     }
@@ -106,15 +109,19 @@ void OutputFile::write_statistics(const std::vector<StatisticsResult>& stats) {
     write_whole(g, "sample_times", H5T_NATIVE_DOUBLE, times);
     if (sp.kind == StatisticsKind::Frame || sp.kind == StatisticsKind::Segregation) {
       const bool frame = sp.kind == StatisticsKind::Frame;
-      const long framed = r.samples - r.empty_frames;
-      const double mean = framed > 0 ? r.fraction_sum / framed : nan;
-      const double var = framed > 0 ? std::max(0.0, r.fraction_squares / framed - mean * mean) : nan;
-      const double sd = std::sqrt(var);
+      const size_t cells = r.empty_frames.size();
+      std::vector<double> mean(cells), sd(cells);
+      for (size_t c = 0; c < cells; ++c) {
+        const long framed = r.samples - r.empty_frames[c];
+        mean[c] = framed > 0 ? r.fraction_sums[c] / framed : nan;
+        sd[c] = framed > 0 ? std::sqrt(std::max(0.0, r.fraction_squares[c] / framed - mean[c] * mean[c])) : nan;
+      }
       write_whole(g, "histogram", H5T_NATIVE_LONG, r.histogram.data());
-      write_whole(g, "empty_frames", H5T_NATIVE_LONG, &r.empty_frames);
-      write_whole(g, frame ? "mean_fraction" : "mean_index", H5T_NATIVE_DOUBLE, &mean);
-      write_whole(g, frame ? "fraction_std" : "index_std", H5T_NATIVE_DOUBLE, &sd);
+      write_whole(g, "empty_frames", H5T_NATIVE_LONG, r.empty_frames.data());
+      write_whole(g, frame ? "mean_fraction" : "mean_index", H5T_NATIVE_DOUBLE, mean.data());
+      write_whole(g, frame ? "fraction_std" : "index_std", H5T_NATIVE_DOUBLE, sd.data());
       if (!frame) {
+        const long framed = r.samples - r.empty_frames[0];
         const double h[2] = {framed > 0 ? r.height_sums[0] / framed : nan,
                              framed > 0 ? r.height_sums[1] / framed : nan};
         write_whole(g, "mean_heights", H5T_NATIVE_DOUBLE, h);

@@ -43,6 +43,18 @@ void read_segregation_pair(TableReader& r, const Scene& s, StatisticsSpec& st) {
   st.flotsam = 1 - st.jetsam;
 }
 
+// `cells` = [nx, ny]: two whole numbers in [1, 1e5], at most `most` cells
+// (`most_text` in words).
+void read_cells(TableReader& r, StatisticsSpec& st, double most, const char* most_text) {
+  const auto c = r.numbers("cells", 2, 2);
+  for (double v : c)
+    if (!(v >= 1.0 && v <= 100000.0 && v == static_cast<double>(static_cast<long>(v))))
+      r.fail("cells", "must be two whole numbers in [1, 100000]");
+  if (c[0] * c[1] > most) r.fail("cells", std::string("must hold at most ") + most_text + " cells");
+  st.nx = static_cast<int>(c[0]);
+  st.ny = static_cast<int>(c[1]);
+}
+
 StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
   StatisticsSpec st;
   st.kind = r.choice<StatisticsKind>("kind", StatisticsKind::Eulerian);
@@ -78,13 +90,19 @@ StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
   }
   const bool whole = st.x0 == 0.0 && st.x1 == w && st.y0 == 0.0 && st.y1 == h;
   if (st.kind != StatisticsKind::Eulerian) {
-    for (const char* key : {"cells"})
-      if (r.has(key)) r.fail(key, "is a key of kind = \"eulerian\" only");
+    if (st.kind != StatisticsKind::Frame && r.has("cells"))
+      r.fail("cells", "is a key of kind = \"eulerian\" and \"frame\" only");
     if (st.kind == StatisticsKind::Frame) {
       const std::string sp = r.string("species", std::nullopt);
       st.species = s.species_index(sp);
       if (st.species < 0) r.fail("species", "names no species of [particles] (\"" + sp + "\")");
       st.bins = static_cast<int>(r.integer("bins", 20, 1, 100000));
+      if (r.has("cells")) {
+        read_cells(r, st, 1.0e5, "1e5");
+        st.per_cell = true;
+        if (static_cast<double>(st.nx) * st.ny * st.bins > 4.0e6)
+          r.fail("bins", "times the cells' " + std::to_string(st.nx * st.ny) + " must be at most 4e6 histogram bins");
+      }
     } else if (st.kind == StatisticsKind::Segregation) {
       if (r.has("species")) r.fail("species", "is a key of kind = \"frame\" only (segregation: jetsam and flotsam)");
       read_segregation_pair(r, s, st);
@@ -100,13 +118,7 @@ StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
   for (const char* key : {"jetsam", "flotsam"})
     if (r.has(key)) r.fail(key, "is a key of kind = \"segregation\" only");
   if (r.has("cells")) {
-    const auto c = r.numbers("cells", 2, 2);
-    for (double v : c)
-      if (!(v >= 1.0 && v <= 100000.0 && v == static_cast<double>(static_cast<long>(v))))
-        r.fail("cells", "must be two whole numbers in [1, 100000]");
-    if (c[0] * c[1] > 4.0e6) r.fail("cells", "must hold at most 4e6 cells");
-    st.nx = static_cast<int>(c[0]);
-    st.ny = static_cast<int>(c[1]);
+    read_cells(r, st, 4.0e6, "4e6");
   } else if (s.gas.enabled && whole) {
     st.nx = s.gas.nx;
     st.ny = s.gas.ny;

@@ -25,7 +25,8 @@ struct Choices<StatisticsKind> {
 // height h a grid of nx x 1 cells over a band around h.
 // kind = "frame": per sample, the mass fraction of one species among the
 // particles in the region, kept as a histogram of `bins` bins over [0, 1]
-// (thesis Fig 6.7).
+// (thesis Fig 6.7); with `cells`, in each cell of the grid (the variance of
+// a profile over slices, Figs 6.6 and 6.9).
 // kind = "particle": per particle, the time averages of its velocity, speed
 // and position (thesis ch. 8 §4).
 // kind = "segregation": per sample, the degree of segregation s of a jetsam
@@ -44,6 +45,7 @@ struct StatisticsSpec {
   double x0 = 0.0, x1 = 0.0, y0 = 0.0, y1 = 0.0;  // the region, m
   int nx = 1, ny = 1;                             // its cells
   bool gas_grid = false;                          // the grid is the gas grid: the gas fields are averaged too
+  bool per_cell = false;                          // frame: a histogram in each of the nx x ny cells (`cells` given)
   std::string column() const { return "s_" + name; }  // segregation: its series column
 };
 

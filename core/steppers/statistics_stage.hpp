@@ -48,13 +48,16 @@ class ParticleStatistics {
       e.grid.inv_dy = sp.ny / (sp.y1 - sp.y0);
       if (sp.kind == StatisticsKind::Eulerian)
         e.sums = Sums("dpm::statistics::sums", static_cast<size_t>(sp.nx) * sp.ny, eulerian_quantities(e.r.species));
-      if (sp.kind == StatisticsKind::Frame) {
-        e.vals = decltype(e.vals)("dpm::statistics::frame_masses", particles, 2);
-        e.r.histogram.assign(sp.bins, 0);
-      }
-      if (sp.kind == StatisticsKind::Segregation) {
-        e.vals = decltype(e.vals)("dpm::statistics::segregation_moments", particles, kSegregationColumns);
-        e.r.histogram.assign(sp.bins, 0);
+      if (sp.kind == StatisticsKind::Frame || sp.kind == StatisticsKind::Segregation) {
+        const size_t cells = sp.per_cell ? static_cast<size_t>(sp.nx) * sp.ny : 1;
+        if (sp.per_cell) e.vals = decltype(e.vals)("dpm::statistics::frame_cells", cells, 2);
+        else if (sp.kind == StatisticsKind::Frame)
+          e.vals = decltype(e.vals)("dpm::statistics::frame_masses", particles, 2);
+        else e.vals = decltype(e.vals)("dpm::statistics::segregation_moments", particles, kSegregationColumns);
+        e.r.histogram.assign(cells * sp.bins, 0);
+        e.r.empty_frames.assign(cells, 0);
+        e.r.fraction_sums.assign(cells, 0.0);
+        e.r.fraction_squares.assign(cells, 0.0);
       }
       if (sp.kind == StatisticsKind::Particle) e.sums = Sums("dpm::statistics::particle_sums", particles, 2 * D + 1);
       if (sp.gas_grid && sp.kind == StatisticsKind::Eulerian) {
@@ -77,18 +80,15 @@ class ParticleStatistics {
       if (t < sp.start + e.next * sp.interval - eps_) continue;
       if (sp.kind == StatisticsKind::Eulerian) eulerian_sample<Space, D>(p, e.grid, e.r.species, e.cl, e.sums);
       if (sp.kind == StatisticsKind::Particle) particle_sums<Space, D>(p, e.sums);
-      if (sp.kind == StatisticsKind::Frame) {
+      if (sp.kind == StatisticsKind::Frame && !sp.per_cell) {
         frame_masses<Space, D>(p, e.grid, sp.species, e.vals);
         const std::vector<double> m = block_column_sums<Space>(e.vals, e.blocks);
-        if (m[0] > 0.0) {
-          const double f = m[1] / m[0];
-          const int k = std::min(sp.bins - 1, static_cast<int>(f * sp.bins));
-          ++e.r.histogram[k];
-          e.r.fraction_sum += f;
-          e.r.fraction_squares += f * f;
-        } else {
-          ++e.r.empty_frames;
-        }
+        count_fraction(e, 0, m[0], m[1]);
+      }
+      if (sp.kind == StatisticsKind::Frame && sp.per_cell) {
+        frame_cell_masses<Space, D>(p, e.grid, sp.species, e.cl, e.vals);
+        auto m = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), e.vals);
+        for (size_t c = 0; c < m.extent(0); ++c) count_fraction(e, c, m(c, 0), m(c, 1));
       }
       if (sp.kind == StatisticsKind::Segregation) {
         const SegregationDegree d = segregation(p, e);
@@ -96,12 +96,12 @@ class ParticleStatistics {
           // bins over [-1, 1]; a value outside goes to the end bin on its side
           const int k = static_cast<int>(std::floor((d.s + 1.0) * 0.5 * sp.bins));
           ++e.r.histogram[std::clamp(k, 0, sp.bins - 1)];
-          e.r.fraction_sum += d.s;
-          e.r.fraction_squares += d.s * d.s;
+          e.r.fraction_sums[0] += d.s;
+          e.r.fraction_squares[0] += d.s * d.s;
           e.r.height_sums[0] += d.jetsam_height;
           e.r.height_sums[1] += d.flotsam_height;
         } else {
-          ++e.r.empty_frames;
+          ++e.r.empty_frames[0];
         }
       }
       if (gas && sp.gas_grid && sp.kind == StatisticsKind::Eulerian)
@@ -158,7 +158,8 @@ class ParticleStatistics {
       w.put(g + "samples", e.r.samples);
       w.put(g + "histogram", e.r.histogram);
       w.put(g + "empty_frames", e.r.empty_frames);
-      w.put(g + "fraction_sums", std::vector<double>{e.r.fraction_sum, e.r.fraction_squares});
+      w.put(g + "fraction_sums", e.r.fraction_sums);
+      w.put(g + "fraction_squares", e.r.fraction_squares);
       w.put(g + "height_sums", std::vector<double>{e.r.height_sums[0], e.r.height_sums[1]});
       w.put(g + "next", e.next);
       w.put(g + "first", e.r.first);
@@ -186,11 +187,14 @@ class ParticleStatistics {
       if (e.r.histogram.size() != bins)
         throw std::runtime_error("the checkpoint " + r.path() + " holds statistics '" + e.r.spec.name +
                                  "' with another number of bins");
+      const size_t frames = e.r.empty_frames.size();
       r.get(g + "empty_frames", e.r.empty_frames);
-      const auto fs = r.vec<double>(g + "fraction_sums");
-      if (fs.size() != 2) throw std::runtime_error("the checkpoint " + r.path() + ": bad fraction sums");
-      e.r.fraction_sum = fs[0];
-      e.r.fraction_squares = fs[1];
+      r.get(g + "fraction_sums", e.r.fraction_sums);
+      r.get(g + "fraction_squares", e.r.fraction_squares);
+      if (e.r.empty_frames.size() != frames || e.r.fraction_sums.size() != frames ||
+          e.r.fraction_squares.size() != frames)
+        throw std::runtime_error("the checkpoint " + r.path() + " holds statistics '" + e.r.spec.name +
+                                 "' of another number of cells");
       const auto hs = r.vec<double>(g + "height_sums");
       if (hs.size() != 2) throw std::runtime_error("the checkpoint " + r.path() + ": bad height sums");
       e.r.height_sums[0] = hs[0];
@@ -203,6 +207,19 @@ class ParticleStatistics {
 
  private:
   struct Entry;
+  // kind = "frame": one sample of cell c, the masses of all its particles and
+  // of the species'
+  static void count_fraction(Entry& e, size_t c, double all, double of) {
+    if (!(all > 0.0)) {
+      ++e.r.empty_frames[c];
+      return;
+    }
+    const int bins = e.r.spec.bins;
+    const double f = of / all;
+    ++e.r.histogram[c * bins + std::min(bins - 1, static_cast<int>(f * bins))];
+    e.r.fraction_sums[c] += f;
+    e.r.fraction_squares[c] += f * f;
+  }
   template <class Layout>
   SegregationDegree segregation(const ParticleViews<Space, D, Layout>& p, Entry& e) {
     segregation_moments<Space, D>(p, e.grid, e.r.spec.jetsam, e.r.spec.flotsam, e.vals);
@@ -212,7 +229,7 @@ class ParticleStatistics {
     StatisticsResult r;  // its spec and counters (the sums live in `sums` until results())
     StatisticsGrid grid;
     Sums sums;                                 // eulerian: per cell; particle: per particle
-    Kokkos::View<double**, mem> vals, blocks;  // frame, segregation: each particle's terms, their block sums
+    Kokkos::View<double**, mem> vals, blocks;  // frame, segregation: each particle's (or cell's) terms, block sums
     CellList<Space> cl;
     long next = 0;  // the next sample is at start + next interval
   };

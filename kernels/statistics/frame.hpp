@@ -27,4 +27,30 @@ void frame_masses(const ParticleViews<Space, D, Layout>& p, const StatisticsGrid
       });
 }
 
+// The same per cell of the grid (kind = "frame" with `cells`): the
+// particles binned by the cell of their centre (cl), and per cell the mass
+// of all its particles and of the species' into the two columns of `cell`
+// (cells x 2), summed in the binning's order: the same bits on any thread
+// count and backend.
+template <class Space, int D, class Layout>
+void frame_cell_masses(const ParticleViews<Space, D, Layout>& p, const StatisticsGrid& grid, int species,
+                       CellList<Space>& cl, const Kokkos::View<double**, typename Space::memory_space>& cell) {
+  bin_particles<Space, D>(p.x, p.size(), grid, cl);
+  auto start = cl.cell_start;
+  auto sorted = cl.sorted;
+  auto mass = p.mass;
+  auto sp = p.species;
+  Kokkos::parallel_for(
+      "dpm::statistics::frame_cells", Kokkos::RangePolicy<Space>(0, grid.nx * grid.ny), KOKKOS_LAMBDA(const int c) {
+        double all = 0.0, of = 0.0;
+        for (int k = start(c); k < start(c + 1); ++k) {
+          const int i = sorted(k);
+          all += mass(i);
+          of += sp(i) == species ? mass(i) : 0.0;
+        }
+        cell(c, 0) = all;
+        cell(c, 1) = of;
+      });
+}
+
 }  // namespace dpm

@@ -2,8 +2,10 @@
 // brute-force post-processing of the same run's snapshots: with the samples
 // at the snapshot times, every average of /statistics/<name> equals the one
 // computed here from the snapshots; the same bits on 1 and 2 threads, with
-// either model, and after a resume; a scene without statistics runs no
-// statistics stage; invalid entries are refused with exit code 2.
+// either model, and after a resume; the degree of segregation against
+// lattices of known value and a brute-force computation from snapshots; a
+// scene without statistics runs no statistics stage; invalid entries are
+// refused with exit code 2.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -135,7 +137,9 @@ TEST_CASE("frame and per-particle statistics equal those of the run's snapshots"
   const std::string stats =
       "[[statistics]]\nname = \"mix\"\nkind = \"frame\"\nspecies = \"steel\"\nbins = 10\n"
       "region = [0.0, 0.04, 0.0, 0.02]\ninterval = 0.005\n"
-      "[[statistics]]\nname = \"each\"\nkind = \"particle\"\ninterval = 0.005\n";
+      "[[statistics]]\nname = \"each\"\nkind = \"particle\"\ninterval = 0.005\n"
+      "[[statistics]]\nname = \"slices\"\nkind = \"frame\"\nspecies = \"steel\"\nbins = 5\ncells = [2, 3]\n"
+      "region = [0.0, 0.04, 0.0, 0.06]\ninterval = 0.005\n";
   auto r = run_dpm("run " + dir.write("f.toml", pour("fr", "soft-sphere", stats)) + " -q --out " + dir.file("o"));
   INFO(r.output);
   REQUIRE(r.exit_code == 0);
@@ -173,6 +177,56 @@ TEST_CASE("frame and per-particle statistics equal those of the run's snapshots"
   for (int b = 0; b < 10; ++b) CHECK(got[b] == static_cast<double>(hist[b]));
   CHECK(read_count(h5, "statistics/mix/empty_frames") == empty);
   CHECK(read_doubles(h5, "statistics/mix/mean_fraction")[0] == Approx(sum / (snaps - empty)).epsilon(1e-10));
+  // per cell of a 2 x 3 grid over the box: histograms, empty frames, means and spreads
+  {
+    const int C = 6, B = 5;
+    std::vector<long> h(C * B, 0), none(C, 0);
+    std::vector<double> s1(C, 0.0), s2(C, 0.0);
+    for (long k = 0; k < snaps; ++k) {
+      std::vector<double> all(C, 0.0), steel(C, 0.0);
+      for (long i = 0; i < N; ++i) {
+        const long a = k * N + i;
+        const int ci = std::min(1, static_cast<int>(pos[2 * a] / 0.02)),
+                  cj = std::min(2, static_cast<int>(pos[2 * a + 1] / 0.02));
+        const int s = static_cast<int>(spc[a]);
+        const double m = dens[s] * 4.0 / 3.0 * kPi * rad[a] * rad[a] * rad[a];
+        all[cj * 2 + ci] += m;
+        steel[cj * 2 + ci] += s == 1 ? m : 0.0;
+      }
+      for (int c = 0; c < C; ++c) {
+        if (!(all[c] > 0.0)) {
+          ++none[c];
+          continue;
+        }
+        const double f = steel[c] / all[c];
+        ++h[c * B + std::min(B - 1, static_cast<int>(f * B))];
+        s1[c] += f;
+        s2[c] += f * f;
+      }
+    }
+    const auto gh = read_doubles(h5, "statistics/slices/histogram"),
+               ge = read_doubles(h5, "statistics/slices/empty_frames");
+    const auto gm = read_doubles(h5, "statistics/slices/mean_fraction"),
+               gs = read_doubles(h5, "statistics/slices/fraction_std");
+    REQUIRE(gh.size() == static_cast<size_t>(C * B));
+    REQUIRE(gm.size() == static_cast<size_t>(C));
+    long bad = 0, framed_cells = 0;
+    for (int c = 0; c < C; ++c) {
+      for (int b = 0; b < B; ++b) bad += !(gh[c * B + b] == static_cast<double>(h[c * B + b]));
+      bad += !(ge[c] == static_cast<double>(none[c]));
+      const long n = snaps - none[c];
+      if (n == 0) {
+        bad += !std::isnan(gm[c]);
+        continue;
+      }
+      ++framed_cells;
+      const double mean = s1[c] / n;
+      bad += !close(gm[c], mean);
+      bad += !(std::fabs(gs[c] - std::sqrt(std::max(0.0, s2[c] / n - mean * mean))) <= 1e-9);
+    }
+    CHECK(framed_cells >= 3);  // the pour fills the lower cells
+    CHECK(bad == 0);
+  }
   // per particle: the means over the snapshots
   const auto mv = read_doubles(h5, "statistics/each/mean_velocity"),
              ms = read_doubles(h5, "statistics/each/mean_speed");
@@ -413,7 +467,10 @@ TEST_CASE("a scene without statistics runs no statistics stage; invalid entries 
       {"[[statistics]]\nkind = \"lagrangian\"\ncells = [4, 4]\n", "kind"},
       {"[[statistics]]\ncells = [0, 4]\n", "cells"},
       {"[[statistics]]\nkind = \"frame\"\nspecies = \"gold\"\n", "species"},
-      {"[[statistics]]\nkind = \"frame\"\nspecies = \"steel\"\ncells = [2, 2]\n", "cells"},
+      {"[[statistics]]\nkind = \"frame\"\nspecies = \"steel\"\ncells = [0, 2]\n", "cells"},
+      {"[[statistics]]\nkind = \"frame\"\nspecies = \"steel\"\ncells = [1000, 200]\n", "at most 1e5 cells"},
+      {"[[statistics]]\nkind = \"frame\"\nspecies = \"steel\"\ncells = [1000, 100]\nbins = 100\n", "histogram bins"},
+      {"[[statistics]]\nkind = \"particle\"\ncells = [2, 2]\n", "cells"},
       {"[[statistics]]\nkind = \"particle\"\nbins = 4\n", "bins"},
       {"[[statistics]]\nkind = \"segregation\"\njetsam = \"steel\"\n", "flotsam"},
       {"[[statistics]]\nkind = \"segregation\"\njetsam = \"steel\"\nflotsam = \"steel\"\n", "another species"},

@@ -962,13 +962,12 @@ bool near(double a, double b, double rel) {
 
 TEST_CASE("plot_segregation.py reports the slices, the frame PDF and the index of a mixture's run",
           "[tools][segregation]") {
-  // cases/segregation_binary.toml for 0.03 s, the statistics sampled at the
-  // snapshot times
+  // cases/segregation_binary.toml for 0.03 s: its statistics, every 0.01 s
+  // from t = 0, sample the snapshot times
   ScratchDir dir("segregation_tool");
   auto run = run_dpm("run " + source_file("cases/segregation_binary.toml") +
                      " -q --set scene.duration=0.03 --set time.output_interval=0.01"
-                     " --set statistics.0.interval=0.01 --set statistics.1.interval=0.01"
-                     " --set statistics.2.interval=0.01 --threads 2 --out " +
+                     " --threads 2 --out " +
                      dir.file("out"));
   INFO(run.output);
   REQUIRE(run.exit_code == 0);
@@ -985,11 +984,13 @@ TEST_CASE("plot_segregation.py reports the slices, the frame PDF and the index o
   const auto spc = read_doubles(h5, "particles/species"), dens = read_doubles(h5, "species/density");
   const long N = static_cast<long>(rad.size() / read_doubles(h5, "snapshots/time").size());
   const int ny = 10;
-  std::vector<double> all(2 * ny, 0.0), last(2 * ny, 0.0);
+  std::vector<double> all(2 * ny, 0.0), last(2 * ny, 0.0), f1(ny, 0.0), f2(ny, 0.0);
+  std::vector<long> framed(ny, 0);
   std::vector<long> hist(20, 0);
   double frame_sum = 0.0;
   for (long k = 0; k < snaps; ++k) {
     double in = 0.0, big = 0.0;
+    std::vector<double> slice(2 * ny, 0.0);
     for (long i = 0; i < N; ++i) {
       const long a = k * N + i;
       const double y = pos[2 * a + 1], r0 = rad[a];
@@ -997,11 +998,19 @@ TEST_CASE("plot_segregation.py reports the slices, the frame PDF and the index o
       const double m = dens[s] * 4.0 / 3.0 * 3.14159265358979323846 * r0 * r0 * r0;
       const int j = std::min(ny - 1, static_cast<int>(y / 0.025));
       all[s * ny + j] += m;
+      slice[s * ny + j] += m;
       if (k == snaps - 1) last[s * ny + j] += m;
       if (y >= 0.0625 && y < 0.0875) {
         in += m;
         big += s == 0 ? m : 0.0;
       }
+    }
+    for (int j = 0; j < ny; ++j) {
+      const double t = slice[j] + slice[ny + j];
+      if (!(t > 0.0)) continue;
+      ++framed[j];
+      f1[j] += slice[j] / t;
+      f2[j] += (slice[j] / t) * (slice[j] / t);
     }
     REQUIRE(in > 0.0);
     ++hist[std::min(19, static_cast<int>(big / in * 20))];
@@ -1020,6 +1029,21 @@ TEST_CASE("plot_segregation.py reports the slices, the frame PDF and the index o
       bad += !near(one[j], l > 0 ? last[s * ny + j] / l : NAN, 1e-3);
     }
     INFO(name);
+    CHECK(bad == 0);
+  }
+  // the spread over the frames per slice ("spread", cells = [1, 10]): the
+  // mean and standard deviation of each frame's fraction
+  {
+    const auto mean = numbers_after(r.output, "    mean mass fraction: "),
+               sd = numbers_after(r.output, "    standard deviation: ");
+    REQUIRE(mean.size() == static_cast<size_t>(ny));
+    REQUIRE(sd.size() == static_cast<size_t>(ny));
+    long bad = 0;
+    for (int j = 0; j < ny; ++j) {
+      const double m = framed[j] > 0 ? f1[j] / framed[j] : NAN;
+      const double v = framed[j] > 0 ? std::sqrt(std::max(0.0, f2[j] / framed[j] - m * m)) : NAN;
+      bad += !near(mean[j], m, 1e-3) + !(std::isnan(v) ? std::isnan(sd[j]) : std::fabs(sd[j] - v) <= 1e-3 * m + 1e-6);
+    }
     CHECK(bad == 0);
   }
   // the PDF of the big particles' mass fraction around 0.075 m: the
