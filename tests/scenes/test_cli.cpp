@@ -50,7 +50,7 @@ TEST_CASE("docs/output.md lists the time-series columns of the series table", "[
     INFO("block " << (*it)[1] << ": run scripts/update-docs");
     CHECK(doc.str().find(it->str()) != std::string::npos);
   }
-  CHECK(blocks == 5);  // particles, coupled, open, gas, probes
+  CHECK(blocks == 6);  // particles, coupled, open, gas, probes, segregation
 }
 
 TEST_CASE("run's default thread count: the cores idle at its start, rounded, at least 1, at most the cores", "[cli]") {
