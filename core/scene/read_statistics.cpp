@@ -12,16 +12,19 @@ namespace {
 // size distribution), up to the common factor pi / 6.
 double particle_mass(const SpeciesSpec& sp) { return sp.density * sp.diameter * sp.diameter * sp.diameter; }
 
+// The species that `key` names (frame: `species`; segregation: `jetsam`,
+// `flotsam`; required).
+int species_key(TableReader& r, const Scene& s, const char* key) {
+  const std::string name = r.string(key, std::nullopt);
+  const int k = s.species_index(name);
+  if (k < 0) r.fail(key, "names no species of [particles] (\"" + name + "\")");
+  return k;
+}
+
 // kind = "segregation": the jetsam (the species that sinks) and the flotsam;
 // with two species they default to the heavier and the lighter particle.
 void read_segregation_pair(TableReader& r, const Scene& s, StatisticsSpec& st) {
   const auto& species = s.particles.species;
-  auto index = [&](const char* key) {
-    const std::string name = r.string(key, std::nullopt);
-    const int k = s.species_index(name);
-    if (k < 0) r.fail(key, "names no species of [particles] (\"" + name + "\")");
-    return k;
-  };
   if (r.has("jetsam") || r.has("flotsam") || species.size() != 2) {
     if (species.size() < 2)
       r.fail("kind", "\"segregation\" measures the separation of two species; [particles] has one");
@@ -29,8 +32,8 @@ void read_segregation_pair(TableReader& r, const Scene& s, StatisticsSpec& st) {
       if (!r.has(key))
         r.fail(key, "is required" + std::string(species.size() > 2 ? " with more than two species" : "") +
                         ": name the species that sinks (jetsam) and the one that floats (flotsam)");
-    st.jetsam = index("jetsam");
-    st.flotsam = index("flotsam");
+    st.jetsam = species_key(r, s, "jetsam");
+    st.flotsam = species_key(r, s, "flotsam");
     if (st.jetsam == st.flotsam) r.fail("flotsam", "must name another species than jetsam");
     return;
   }
@@ -93,9 +96,7 @@ StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
     if (st.kind != StatisticsKind::Frame && r.has("cells"))
       r.fail("cells", "is a key of kind = \"eulerian\" and \"frame\" only");
     if (st.kind == StatisticsKind::Frame) {
-      const std::string sp = r.string("species", std::nullopt);
-      st.species = s.species_index(sp);
-      if (st.species < 0) r.fail("species", "names no species of [particles] (\"" + sp + "\")");
+      st.species = species_key(r, s, "species");
       st.bins = static_cast<int>(r.integer("bins", 20, 1, 100000));
       if (r.has("cells")) {
         read_cells(r, st, 1.0e5, "1e5");

@@ -92,16 +92,11 @@ class ParticleStatistics {
       }
       if (sp.kind == StatisticsKind::Segregation) {
         const SegregationDegree d = segregation(p, e);
+        // bins over [-1, 1]; a value outside goes to the end bin on its side
+        count_value(e, 0, d.defined(), d.s, static_cast<int>(std::floor((d.s + 1.0) * 0.5 * sp.bins)));
         if (d.defined()) {
-          // bins over [-1, 1]; a value outside goes to the end bin on its side
-          const int k = static_cast<int>(std::floor((d.s + 1.0) * 0.5 * sp.bins));
-          ++e.r.histogram[std::clamp(k, 0, sp.bins - 1)];
-          e.r.fraction_sums[0] += d.s;
-          e.r.fraction_squares[0] += d.s * d.s;
           e.r.height_sums[0] += d.jetsam_height;
           e.r.height_sums[1] += d.flotsam_height;
-        } else {
-          ++e.r.empty_frames[0];
         }
       }
       if (gas && sp.gas_grid && sp.kind == StatisticsKind::Eulerian)
@@ -210,15 +205,21 @@ class ParticleStatistics {
   // kind = "frame": one sample of cell c, the masses of all its particles and
   // of the species'
   static void count_fraction(Entry& e, size_t c, double all, double of) {
-    if (!(all > 0.0)) {
+    const double f = all > 0.0 ? of / all : 0.0;
+    count_value(e, c, all > 0.0, f, static_cast<int>(f * e.r.spec.bins));
+  }
+  // kind = "frame" or "segregation": one sample's value v of cell c into the
+  // histogram (bin k, clamped to the bins), the sums and their squares; or,
+  // when the sample has none (`defined` false), into the empty frames
+  static void count_value(Entry& e, size_t c, bool defined, double v, int k) {
+    if (!defined) {
       ++e.r.empty_frames[c];
       return;
     }
     const int bins = e.r.spec.bins;
-    const double f = of / all;
-    ++e.r.histogram[c * bins + std::min(bins - 1, static_cast<int>(f * bins))];
-    e.r.fraction_sums[c] += f;
-    e.r.fraction_squares[c] += f * f;
+    ++e.r.histogram[c * bins + std::clamp(k, 0, bins - 1)];
+    e.r.fraction_sums[c] += v;
+    e.r.fraction_squares[c] += v * v;
   }
   template <class Layout>
   SegregationDegree segregation(const ParticleViews<Space, D, Layout>& p, Entry& e) {
