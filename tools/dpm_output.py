@@ -145,6 +145,16 @@ def pressure_fluctuation(t, p, skip):
     return mean, float(np.sqrt(np.mean((p[keep] - mean) ** 2))), keep
 
 
+def statistics_entries(f, kind):
+    """The names of the [[statistics]] entries of `kind` ("eulerian", "frame",
+    "particle", "segregation") in the open dpm output file f, in file order
+    (docs/output.md, "Statistics"); none without /statistics."""
+    if "statistics" not in f:
+        return []
+    return [n for n in f["statistics"].keys()
+            if decode(f["statistics/" + n].attrs.get("kind", b"eulerian")) == kind]
+
+
 def save_figure(fig, out, dpi, tight=True):
     """Writes `fig` to `out` (the format from its suffix) and closes it;
     ToolError when the file cannot be written. `tight`: trimmed to the

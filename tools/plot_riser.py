@@ -31,7 +31,7 @@ import argparse
 import os
 
 from dpm_output import ToolError, decode, open_dpm, particle_count, pick_snapshot, run_tool, save_figure, \
-    series_rows, snapshot_particles
+    series_rows, snapshot_particles, statistics_entries
 
 import numpy as np  # noqa: E402
 
@@ -81,8 +81,7 @@ def read_run(path, stats_name):
         run["file"] = path
         stats = None
         if "statistics" in f:
-            names = [n for n in f["statistics"].keys()
-                     if decode(f["statistics/" + n].attrs.get("kind", b"eulerian")) == "eulerian"]
+            names = statistics_entries(f, "eulerian")
             if stats_name is not None:
                 if stats_name not in names:
                     raise ToolError(f"{path}: no eulerian statistics entry '{stats_name}' (has: "

@@ -41,7 +41,7 @@ import argparse
 import os
 
 from dpm_output import ToolError, decode, open_dpm, pick_snapshot, run_tool, save_figure, series_rows, \
-    snapshot_particles
+    snapshot_particles, statistics_entries
 
 import numpy as np  # noqa: E402
 
@@ -57,20 +57,10 @@ PROG = "plot_segregation.py"
 SPECIES_COLOURS = ("#b2182b", "#2166ac", "#f2b701", "#1b7837", "#762a83", "#8c510a")
 
 
-def kind_of(g):
-    return decode(g.attrs.get("kind", b"eulerian"))
-
-
-def entries(f, kind):
-    if "statistics" not in f:
-        return []
-    return [n for n in f["statistics"].keys() if kind_of(f["statistics/" + n]) == kind]
-
-
 def pick_entry(f, path, kind, name, accept=lambda g: True, what=""):
     """The statistics entry `name` of `kind` (None: the first that `accept`s),
     or None when the run has none and no name was asked for."""
-    names = [n for n in entries(f, kind) if accept(f["statistics/" + n])]
+    names = [n for n in statistics_entries(f, kind) if accept(f["statistics/" + n])]
     if name is None:
         return names[0] if names else None
     if name not in names:
@@ -114,7 +104,7 @@ def read_run(path, stats_name, frame_name, slice_height):
         rows = series_rows(f, path)
         run["time"] = np.asarray(f["series/time"][:rows], dtype=float)
         run["index"] = {}
-        for n in entries(f, "segregation"):
+        for n in statistics_entries(f, "segregation"):
             col = "series/s_" + n
             if col in f:
                 g = f["statistics/" + n]
@@ -159,7 +149,7 @@ def read_run(path, stats_name, frame_name, slice_height):
                             "std": float(np.asarray(g["fraction_std"]).reshape(-1)[0])}
         # frame entries over slices (cells = [1, ny]): the spread of a profile
         run["spread"] = []
-        for n in entries(f, "frame"):
+        for n in statistics_entries(f, "frame"):
             g = f["statistics/" + n]
             m = np.asarray(g["mean_fraction"], dtype=float)
             if m.ndim == 2 and m.shape[1] == 1 and samples(g) > 0:
