@@ -9,12 +9,12 @@
 set(DPM_HOST_SOURCES
   scene/scene.cpp scene/parse_scene.cpp scene/table_reader.cpp
   scene/read_run.cpp scene/read_particles.cpp scene/read_collisions.cpp scene/read_contact_models.cpp
-  scene/read_effects.cpp scene/read_gas.cpp scene/read_probes.cpp scene/read_statistics.cpp
+  scene/read_effects.cpp scene/read_gas.cpp scene/read_probes.cpp scene/read_statistics.cpp scene/read_tracers.cpp
   placement/placement.cpp placement/rng.cpp placement/separate.cpp placement/initial_state.cpp
   gas/gas_solver.cpp gas/boundaries.cpp gas/momentum.cpp gas/pressure_correction.cpp gas/pressure_system.cpp
   gas/bubbles.cpp
   output/output_file.cpp output/xdmf.cpp output/snapshot_reader.cpp output/hdf5_helpers.cpp
-  output/series.cpp output/state_file.cpp output/statistics_output.cpp
+  output/series.cpp output/state_file.cpp output/statistics_output.cpp output/tracer_output.cpp
   steppers/memory_estimate.cpp common/machine_memory.cpp
   app/check.cpp app/thread_count.cpp)
 list(TRANSFORM DPM_HOST_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE DPM_HOST_SOURCE_PATHS)

@@ -35,7 +35,7 @@ endif()
 # sanitizer stage of CI, scripts/test-sanitize --ci; the target
 # dpm_host_tests builds them all).
 set(DPM_HOST_TESTS test_coupling_laws test_gas_laws test_hard_sphere_law test_soft_sphere_law
-    test_fuzz_corpus test_placement test_gas test_output test_restart_file test_series test_kernels)
+    test_fuzz_corpus test_placement test_gas test_output test_restart_file test_series test_kernels test_tracking)
 add_custom_target(dpm_host_tests)
 
 file(GLOB DPM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)

@@ -147,7 +147,7 @@ def pressure_fluctuation(t, p, skip):
 
 def statistics_entries(f, kind):
     """The names of the [[statistics]] entries of `kind` ("eulerian", "frame",
-    "particle", "segregation") in the open dpm output file f, in file order
+    "particle", "segregation", "tracking") in the open dpm output file f, in file order
     (docs/output.md, "Statistics"); none without /statistics."""
     if "statistics" not in f:
         return []

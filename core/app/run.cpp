@@ -130,6 +130,24 @@ void open_resumed(const RunOptions& o, Run& r) {
   r.checkpoint_path = path;
 }
 
+// Every id of the scene's [tracers] names a particle (its row of the
+// tracer state is not NaN); throws SceneError naming those that do not.
+void check_tracer_ids(const Scene& s, const std::vector<double>& state) {
+  const std::vector<long>& ids = s.tracers.ids;
+  if (ids.empty()) return;
+  const size_t w = 2 * static_cast<size_t>(s.dimension);
+  std::string missing;
+  long count = 0;
+  for (size_t k = 0; k < ids.size(); ++k)
+    if (std::isnan(state[k * w])) {
+      if (++count <= 5) missing += (missing.empty() ? "" : ", ") + std::to_string(ids[k]);
+    }
+  if (count > 0)
+    throw SceneError("[tracers] ids: " + std::to_string(count) + " name no particle of the scene (" + missing +
+                     (count > 5 ? ", ..." : "") +
+                     "); ids are /particles/id (docs/output.md): 0 .. N - 1 for a fresh placement of N particles");
+}
+
 // The scene, the particles, the stepper and the output file; the exit code
 // of a failure (2 invalid input, 3 numerically invalid, 1 output), else 0.
 int open_run(const RunOptions& o, Run& r, std::ostream& out, std::ostream& err) {
@@ -148,6 +166,7 @@ int open_run(const RunOptions& o, Run& r, std::ostream& out, std::ostream& err) 
     }
     r.sim = make_simulation(r.scene, r.particles, o.backend);
     if (r.resumed) r.sim->restore_state(*r.resumed);
+    check_tracer_ids(r.scene, r.sim->tracer_state());
   } catch (const SceneError& e) {
     err << "error: " << e.what() << "\n";
     return 2;
@@ -176,6 +195,7 @@ int open_run(const RunOptions& o, Run& r, std::ostream& out, std::ostream& err) 
       OutputResume at;
       at.snapshots = r.resumed->integer("run/snapshots");
       at.series_rows = r.resumed->integer("run/series_rows");
+      at.tracer_rows = r.resumed->integer("run/tracer_rows");
       r.file = std::make_unique<OutputFile>(dir, r.scene, capacity, series_columns(r.scene), at);
     } else {
       r.file = std::make_unique<OutputFile>(dir, r.scene, info, capacity, series_columns(r.scene));
@@ -229,16 +249,20 @@ long fault_signal_step() {
 }
 
 // The progress line: a bar on a terminal (stderr), else a status line.
-void print_progress(std::ostream& out, std::ostream& err, bool tty, const Run& r, long step, long nsteps, double wall) {
+// A resumed run's rates and ETA count this process's work only: from the
+// checkpoint's step (`first_step`) and counters (`times.start_*`).
+void print_progress(std::ostream& out, std::ostream& err, bool tty, const Run& r, long step, long first_step,
+                    long nsteps, const RunTimes& times, double wall) {
   const Simulation& sim = *r.sim;
   const double frac = static_cast<double>(step) / nsteps;
-  const double eta = wall / frac - wall;
+  const double eta = wall * static_cast<double>(nsteps - step) / static_cast<double>(step - first_step);
   const GasSolver* gas = sim.gas();
   const bool hs = r.scene.hard_sphere_model() && sim.particle_count() > 0;
   const bool gas_only = gas && sim.particle_count() == 0;
-  const double thr = gas_only ? static_cast<double>(gas->nx()) * gas->ny() * sim.step() / wall
-                     : hs     ? static_cast<double>(sim.events_done()) / wall
-                              : static_cast<double>(sim.substeps_done()) * sim.particle_count() / wall;
+  const double thr =
+      gas_only ? static_cast<double>(gas->nx()) * gas->ny() * (step - first_step) / wall
+      : hs     ? static_cast<double>(sim.events_done() - times.start_events) / wall
+               : static_cast<double>(sim.substeps_done() - times.start_substeps) * sim.particle_count() / wall;
   std::ostringstream line;
   line << "t = " << std::fixed << std::setprecision(4) << sim.time() << " / " << r.scene.duration << " s, wall "
        << human_time(wall) << ", ETA " << human_time(eta) << ", " << std::scientific << std::setprecision(2) << thr
@@ -278,6 +302,7 @@ class StepLoop {
       next_snap_ = c.integer("run/next_snapshot");
       next_series_ = c.integer("run/next_series");
       next_checkpoint_ = c.integer("run/next_checkpoint");
+      next_tracer_ = c.integer("run/next_tracer");
       reports_.restore(c);
       if (s.particles.open()) flow_.restore(c);
       first = sim.step() + 1;
@@ -290,6 +315,7 @@ class StepLoop {
       reports_.take(sim);
       last = sim.ledger();
       append_row(last, times);
+      sample_tracers(times);
       write_snapshot(times);
     }
     for (long step = first; step <= nsteps; ++step) {
@@ -307,7 +333,7 @@ class StepLoop {
       const double since = std::chrono::duration<double>(now - last_status).count();
       if (!o_.quiet && ((tty_ && since > 0.2) || (!tty_ && since > o_.status_interval)) && step != nsteps) {
         last_status = now;
-        print_progress(out_, err_, tty_, r_, step, nsteps, wall);
+        print_progress(out_, err_, tty_, r_, step, first - 1, nsteps, times, wall);
       }
     }
     return 0;
@@ -321,6 +347,7 @@ class StepLoop {
     const double t = sim.time();
     const bool series_due = t >= next_series_ * s.time.series_interval - eps_;
     const bool snap_due = t >= next_snap_ * s.time.output_interval - eps_;
+    sample_tracers(times);
     if (!(series_due || snap_due || final)) return;
     last = sim.ledger();
     if (series_due || final) {
@@ -331,6 +358,18 @@ class StepLoop {
       write_snapshot(times);
       while (next_snap_ * s.time.output_interval <= t + eps_) ++next_snap_;
     }
+  }
+  // The [tracers] sample of a step (or of t = 0), when it is due.
+  void sample_tracers(RunTimes& times) {
+    const TracerSpec& tr = r_.scene.tracers;
+    if (!tr.enabled()) return;
+    const Simulation& sim = *r_.sim;
+    const double t = sim.time();
+    if (t < tr.start + next_tracer_ * tr.interval - eps_) return;
+    const auto a = Clock::now();
+    r_.file->append_tracers(t, sim.tracer_state());
+    while (tr.start + next_tracer_ * tr.interval <= t + eps_) ++next_tracer_;
+    times.output += std::chrono::duration<double>(Clock::now() - a).count();
   }
   void append_row(const Ledger& l, RunTimes& times) {
     const Scene& s = r_.scene;
@@ -381,6 +420,8 @@ class StepLoop {
     w.put("run/next_snapshot", next_snap_);
     w.put("run/next_series", next_series_);
     w.put("run/next_checkpoint", next_checkpoint_);
+    w.put("run/tracer_rows", r_.file->tracer_rows_written());
+    w.put("run/next_tracer", next_tracer_);
     reports_.save(w);
     if (r_.scene.particles.open()) flow_.save(w);
     sim.save_state(w);
@@ -400,6 +441,7 @@ class StepLoop {
   const bool tty_;
   const double eps_;
   long next_snap_ = 1, next_series_ = 1, next_checkpoint_ = 1;
+  long next_tracer_ = 0;  // the next [tracers] sample is at start + next interval
   Clock::time_point last_checkpoint_;
   FlowBalance flow_;  // open particle boundaries: the previous row and the steady state
 };

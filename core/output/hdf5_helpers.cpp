@@ -53,14 +53,14 @@ hid_t make_dataset(hid_t loc, const char* name, hid_t type, std::vector<hsize_t>
 }
 
 // writes `data` at [index, ...] of a dataset whose first dimension is the record
-void write_record(hid_t file, const char* name, hid_t type, long index, const void* data) {
+void write_record(hid_t file, const char* name, hid_t type, long index, const void* data, long records) {
   hid_t d = checked(H5Dopen2(file, name, H5P_DEFAULT), name);
   hid_t fs = H5Dget_space(d);
   int rank = H5Sget_simple_extent_ndims(fs);
   std::vector<hsize_t> dims(rank), start(rank, 0), count(rank);
   H5Sget_simple_extent_dims(fs, dims.data(), nullptr);
   start[0] = static_cast<hsize_t>(index);
-  count[0] = 1;
+  count[0] = static_cast<hsize_t>(records);
   for (int k = 1; k < rank; ++k) count[k] = dims[k];
   check(H5Sselect_hyperslab(fs, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr), name);
   hid_t ms = H5Screate_simple(rank, count.data(), nullptr);

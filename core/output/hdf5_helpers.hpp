@@ -23,8 +23,9 @@ void attr_long(hid_t obj, const char* name, long v);
 hid_t make_dataset(hid_t loc, const char* name, hid_t type, std::vector<hsize_t> dims, const void* fill);
 // a rank-1 dataset holding v
 void write_1d(hid_t loc, const char* name, const std::vector<double>& v);
-// writes `data` at [index, ...] of a dataset whose first dimension is the record
-void write_record(hid_t file, const char* name, hid_t type, long index, const void* data);
+// writes `data` at [index, ...] of a dataset whose first dimension is the
+// record (`records` consecutive records from there)
+void write_record(hid_t file, const char* name, hid_t type, long index, const void* data, long records = 1);
 void write_scalar_long(hid_t file, const char* name, long v);
 
 }  // namespace dpm::h5

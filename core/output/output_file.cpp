@@ -61,6 +61,7 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, const RunInfo& in
   create_snapshots();
   if (s.gas.enabled) create_gas(s);
   create_series();
+  create_tracers(s);
   create_statistics(s);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
   create_xdmf();
@@ -72,6 +73,7 @@ void OutputFile::set_names(const std::string& dir, const Scene& s) {
   xdmf_path_ = (std::filesystem::path(dir) / (s.name + ".xdmf")).string();
   snap_cap_ = static_cast<long>(std::floor(s.duration / s.time.output_interval + 1e-9)) + 2;
   series_cap_ = static_cast<long>(std::floor(s.duration / s.time.series_interval + 1e-9)) + 3;
+  set_tracer_layout(s);
 }
 
 namespace {
@@ -111,6 +113,7 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, long n, const std
   if (n_ > 0) ok = ok && first_extent(file_, "particles/position") == snap_cap_;
   for (const auto& c : series_columns_) ok = ok && first_extent(file_, ("series/" + c).c_str()) == series_cap_;
   if (gas_) ok = ok && first_extent(file_, "gas/pressure") == snap_cap_;
+  ok = ok && tracers_match(s);
   if (ok && n_ > 0) {
     hid_t d = H5Dopen2(file_, "particles/position", H5P_DEFAULT);
     hid_t sp = H5Dget_space(d);
@@ -133,8 +136,10 @@ OutputFile::OutputFile(const std::string& dir, const Scene& s, long n, const std
                              std::to_string(at.snapshots) + " (is it the file of another run?)");
   snapshots_ = at.snapshots;
   series_rows_ = at.series_rows;
+  tracer_rows_ = at.tracer_rows;
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
   write_scalar_long(file_, "series/count", series_rows_);
+  if (tracer_cap_ > 0) write_scalar_long(file_, "tracers/count", tracer_rows_);
   write_scalar_long(file_, "snapshots/count", snapshots_);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
   // the index of the counted snapshots, as the run had written it
@@ -321,10 +326,13 @@ void OutputFile::write_pending_series() {
 
 // the rows, a flush, their count, a flush: a counted row is on disk
 void OutputFile::flush_series() {
-  if (pending_.empty()) return;
+  if (pending_.empty() && pending_tracer_times_.empty()) return;
+  const bool rows = !pending_.empty();
   write_pending_series();
+  const bool samples = write_pending_tracers();
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
-  write_scalar_long(file_, "series/count", series_rows_);
+  if (rows) write_scalar_long(file_, "series/count", series_rows_);
+  if (samples) write_scalar_long(file_, "tracers/count", tracer_rows_);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");
 }
 
@@ -373,6 +381,7 @@ void OutputFile::write_snapshot(double time, long step, const HostParticles& p, 
   if (gas_ != (gas != nullptr)) throw std::runtime_error("gas snapshot expected by the file layout");
   const bool rows = !pending_.empty();
   write_pending_series();
+  const bool samples = write_pending_tracers();
   const double nan = std::nan("");
   // each record in full, n particles and N - n fill rows (the dataset's fill)
   auto doubles = [&](const char* name, const std::vector<double>& v, long width) {
@@ -401,6 +410,7 @@ void OutputFile::write_snapshot(double time, long step, const HostParticles& p, 
   write_record(file_, "snapshots/particle_count", H5T_NATIVE_LONG, snapshots_, &n);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");  // the data before the counts
   if (rows) write_scalar_long(file_, "series/count", series_rows_);
+  if (samples) write_scalar_long(file_, "tracers/count", tracer_rows_);
   ++snapshots_;
   write_scalar_long(file_, "snapshots/count", snapshots_);
   check(H5Fflush(file_, H5F_SCOPE_GLOBAL), "flush");

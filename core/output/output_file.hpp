@@ -18,6 +18,8 @@
 //   /particles/id          [capacity, N]      stable particle id
 //   /series/count          number of time-series rows written
 //   /series/<column>       [capacity]         see docs/output.md
+//   /tracers/...           scenes with [tracers]: count, id, and per sample
+//                          time, position, velocity (docs/output.md)
 //   /gas/...               scenes with an enabled [gas]: grid geometry and
 //                          flags, and per snapshot void_fraction, pressure,
 //                          u, v and cell_velocity (docs/output.md)
@@ -60,6 +62,7 @@ struct RunInfo {
 struct OutputResume {
   long snapshots = 0;    // snapshots written before the checkpoint
   long series_rows = 0;  // time-series rows written before it
+  long tracer_rows = 0;  // [tracers] samples written before it
 };
 
 class OutputFile {
@@ -86,6 +89,10 @@ class OutputFile {
   // the rows of the records after its particles are written with the fill.
   void write_snapshot(double time, long step, const HostParticles& p, const GasSolver* gas = nullptr);
   void append_series(const std::vector<double>& row);
+  // One sample of the scene's [tracers] (core/output/tracer_output.cpp):
+  // its time and, per tracer, position then velocity (Simulation::tracer_state).
+  // Kept with the pending series rows and written with them.
+  void append_tracers(double time, const std::vector<double>& state);
   // The averages of the scene's [[statistics]] from their running sums, in
   // /statistics/<name> (core/output/statistics_output.cpp, docs/output.md);
   // written at the end of a run (and when it stops), replacing earlier ones.
@@ -93,6 +100,7 @@ class OutputFile {
   void flush_series();
   long snapshots_written() const { return snapshots_; }
   long series_rows_written() const { return series_rows_ + static_cast<long>(pending_.size()); }
+  long tracer_rows_written() const { return tracer_rows_ + static_cast<long>(pending_tracer_times_.size()); }
   long snapshot_capacity() const { return snap_cap_; }
   long particle_capacity() const { return n_; }
   const std::string& path() const { return path_; }
@@ -112,6 +120,10 @@ class OutputFile {
   void write_xdmf_particles(std::ostream& x, long k, long particles) const;
   void write_xdmf_gas(std::ostream& x, long k) const;
   void write_pending_series();
+  void set_tracer_layout(const Scene& s);
+  void create_tracers(const Scene& s);
+  bool tracers_match(const Scene& s) const;
+  bool write_pending_tracers();  // whether there were any
   void write_gas(const GasSolver& gas);
   std::string path_, xdmf_path_, h5_name_, scene_name_;
   int xdmf_fd_ = -1;
@@ -126,6 +138,8 @@ class OutputFile {
   long series_cap_ = 0, series_rows_ = 0;
   std::vector<std::string> series_columns_;
   std::vector<std::vector<double>> pending_;
+  long tracer_cap_ = 0, tracer_rows_ = 0, tracer_width_ = 0;  // [tracers]: samples, written, values per sample
+  std::vector<double> pending_tracer_times_, pending_tracer_state_;
   std::vector<double> fill_double_;  // a record of fewer than N particles, padded
   std::vector<int> fill_int_;
 };

@@ -21,6 +21,42 @@ void write_whole(hid_t g, const char* name, hid_t type, const void* data) {
   H5Dclose(d);
 }
 
+// kind = "tracking" (kernels/statistics/tracking.hpp): the occupancy and the
+// number-weighted means per cell, the speed histogram and the speeds' mean
+// and spread over every cell (integer counts: exact in any order)
+void write_tracking(hid_t g, const StatisticsResult& r) {
+  const StatisticsSpec& sp = r.spec;
+  const double nan = std::nan("");
+  const size_t C = static_cast<size_t>(sp.nx) * sp.ny, B = sp.bins, Q = B + 6;
+  std::vector<double> occ(C), count(C), speed(C), vel(2 * C);
+  std::vector<long> hist(B, 0);
+  long above = 0;
+  double all = 0.0, s1 = 0.0, s2 = 0.0;
+  for (size_t c = 0; c < C; ++c) {
+    const double* q = &r.sums[c * Q];
+    count[c] = q[0];
+    occ[c] = q[0] / (static_cast<double>(r.samples) * static_cast<double>(r.particles));
+    vel[2 * c] = q[0] > 0 ? q[1] / q[0] : nan;
+    vel[2 * c + 1] = q[0] > 0 ? q[2] / q[0] : nan;
+    speed[c] = q[0] > 0 ? q[3] / q[0] : nan;
+    for (size_t b = 0; b < B; ++b) hist[b] += static_cast<long>(q[5 + b]);
+    above += static_cast<long>(q[5 + B]);
+    all += q[0];
+    s1 += q[3];
+    s2 += q[4];
+  }
+  const double mean = all > 0 ? s1 / all : nan;
+  const double sd = all > 0 ? std::sqrt(std::max(0.0, s2 / all - mean * mean)) : nan;
+  write_whole(g, "occupancy", H5T_NATIVE_DOUBLE, occ.data());
+  write_whole(g, "particle_samples", H5T_NATIVE_DOUBLE, count.data());
+  write_whole(g, "mean_speed", H5T_NATIVE_DOUBLE, speed.data());
+  write_whole(g, "velocity", H5T_NATIVE_DOUBLE, vel.data());
+  write_whole(g, "speed_histogram", H5T_NATIVE_LONG, hist.data());
+  write_whole(g, "speed_above", H5T_NATIVE_LONG, &above);
+  write_whole(g, "speed_mean", H5T_NATIVE_DOUBLE, &mean);
+  write_whole(g, "speed_std", H5T_NATIVE_DOUBLE, &sd);
+}
+
 }  // namespace
 
 // Every dataset of the statistics, allocated with the file (NaN until the
@@ -79,6 +115,30 @@ void OutputFile::create_statistics(const Scene& s) {
       H5Dclose(make_dataset(g, "mean_velocity", H5T_NATIVE_DOUBLE, {N, D}, &nan));
       H5Dclose(make_dataset(g, "mean_speed", H5T_NATIVE_DOUBLE, {N}, &nan));
       H5Dclose(make_dataset(g, "mean_position", H5T_NATIVE_DOUBLE, {N, D}, &nan));
+      H5Gclose(g);
+      continue;
+    }
+    if (sp.kind == StatisticsKind::Tracking) {
+      attr_doubles(g, "region", {sp.x0, sp.x1, sp.y0, sp.y1});
+      attr_doubles(g, "speed_max", {sp.speed_max});
+      const hsize_t B = sp.bins;
+      std::vector<double> edges(B + 1);
+      for (hsize_t k = 0; k <= B; ++k) edges[k] = sp.speed_max * static_cast<double>(k) / B;
+      write_1d(g, "speed_bin_edges", edges);
+      const long tracked = sp.ids.empty() ? s.particle_count() : static_cast<long>(sp.ids.size());
+      H5Dclose(make_dataset(g, "tracked", H5T_NATIVE_LONG, {1}, &tracked));
+      if (!sp.ids.empty()) {
+        hid_t d = make_dataset(g, "ids", H5T_NATIVE_LONG, {sp.ids.size()}, &zero);
+        check(H5Dwrite(d, H5T_NATIVE_LONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, sp.ids.data()), "ids");
+        H5Dclose(d);
+      }
+      for (const char* f : {"occupancy", "particle_samples", "mean_speed"})
+        H5Dclose(make_dataset(g, f, H5T_NATIVE_DOUBLE, {NY, NX}, &nan));
+      H5Dclose(make_dataset(g, "velocity", H5T_NATIVE_DOUBLE, {NY, NX, 2}, &nan));
+      H5Dclose(make_dataset(g, "speed_histogram", H5T_NATIVE_LONG, {B}, &zero));
+      H5Dclose(make_dataset(g, "speed_above", H5T_NATIVE_LONG, {1}, &zero));
+      H5Dclose(make_dataset(g, "speed_mean", H5T_NATIVE_DOUBLE, {1}, &nan));
+      H5Dclose(make_dataset(g, "speed_std", H5T_NATIVE_DOUBLE, {1}, &nan));
       H5Gclose(g);
       continue;
     }
@@ -144,6 +204,11 @@ void OutputFile::write_statistics(const std::vector<StatisticsResult>& stats) {
       write_whole(g, "mean_velocity", H5T_NATIVE_DOUBLE, mv.data());
       write_whole(g, "mean_speed", H5T_NATIVE_DOUBLE, ms.data());
       write_whole(g, "mean_position", H5T_NATIVE_DOUBLE, mx.data());
+      H5Gclose(g);
+      continue;
+    }
+    if (sp.kind == StatisticsKind::Tracking) {
+      write_tracking(g, r);
       H5Gclose(g);
       continue;
     }

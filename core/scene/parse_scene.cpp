@@ -163,6 +163,7 @@ Scene parse_scene_text(const std::string& text, const std::string& label, const 
   read_effects(top, s);
   read_probes(top, s);
   read_statistics(top, s);
+  read_tracers(top, s);
   top.finish();
   // last: a scene that needs more memory than the machine has is refused
   // before the placement or the run allocates it

@@ -1,4 +1,5 @@
 // The [[statistics]] of a scene (docs/scenes.md, core/scene/statistics_spec.hpp).
+#include <algorithm>
 #include <cctype>
 
 #include "core/common/format.hpp"
@@ -58,6 +59,19 @@ void read_cells(TableReader& r, StatisticsSpec& st, double most, const char* mos
   st.ny = static_cast<int>(c[1]);
 }
 
+// kind = "tracking": the speed histogram's `bins` over [0, `speed_max`] and
+// the tracked particles' `ids` (every particle without it).
+void read_tracking(TableReader& r, StatisticsSpec& st) {
+  st.bins = static_cast<int>(r.integer("bins", 40, 1, 100000));
+  st.speed_max = r.number("speed_max", 1.0, 0.0, 1e3, true, "m/s");
+  if (!r.has("ids")) return;
+  const std::size_t n = r.array_size("ids");
+  if (n < 1 || n > 100000) r.fail("ids", "must be an array of 1 to 100000 particle ids");
+  st.ids = r.integers("ids", n, 0, 2000000000);
+  std::sort(st.ids.begin(), st.ids.end());
+  if (std::adjacent_find(st.ids.begin(), st.ids.end()) != st.ids.end()) r.fail("ids", "names a particle twice");
+}
+
 StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
   StatisticsSpec st;
   st.kind = r.choice<StatisticsKind>("kind", StatisticsKind::Eulerian);
@@ -92,9 +106,10 @@ StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
     st.y1 = reg[3];
   }
   const bool whole = st.x0 == 0.0 && st.x1 == w && st.y0 == 0.0 && st.y1 == h;
-  if (st.kind != StatisticsKind::Eulerian) {
+  const bool gridded = st.kind == StatisticsKind::Eulerian || st.kind == StatisticsKind::Tracking;
+  if (!gridded) {
     if (st.kind != StatisticsKind::Frame && r.has("cells"))
-      r.fail("cells", "is a key of kind = \"eulerian\" and \"frame\" only");
+      r.fail("cells", "is a key of kind = \"eulerian\", \"tracking\" and \"frame\" only");
     if (st.kind == StatisticsKind::Frame) {
       st.species = species_key(r, s, "species");
       st.bins = static_cast<int>(r.integer("bins", 20, 1, 100000));
@@ -114,10 +129,17 @@ StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
     r.finish();
     return st;
   }
-  for (const char* key : {"species", "bins"})
-    if (r.has(key)) r.fail(key, "is a key of kind = \"frame\" only");
+  if (r.has("species")) r.fail("species", "is a key of kind = \"frame\" only");
   for (const char* key : {"jetsam", "flotsam"})
     if (r.has(key)) r.fail(key, "is a key of kind = \"segregation\" only");
+  if (st.kind == StatisticsKind::Tracking) {
+    read_tracking(r, st);
+  } else {
+    for (const char* key : {"bins", "speed_max", "ids"})
+      if (r.has(key))
+        r.fail(key, std::string("is not a key of kind = \"eulerian\"") +
+                        (key[0] == 'b' ? " (bins: \"frame\", \"segregation\", \"tracking\")" : " (\"tracking\")"));
+  }
   if (r.has("cells")) {
     read_cells(r, st, 4.0e6, "4e6");
   } else if (s.gas.enabled && whole) {
@@ -126,6 +148,9 @@ StatisticsSpec read_statistic(TableReader& r, const Scene& s, std::size_t k) {
   } else {
     r.fail("cells", "is required: [nx, ny] (it defaults to the gas grid only in a scene with [gas] and no region)");
   }
+  if (st.kind == StatisticsKind::Tracking && static_cast<double>(st.nx) * st.ny * (st.bins + 6.0) > 1.0e8)
+    r.fail("bins", "plus 6, times the cells' " + std::to_string(static_cast<long>(st.nx) * st.ny) +
+                       ", must be at most 1e8 sums (a speed histogram per cell)");
   st.gas_grid = s.gas.enabled && whole && st.nx == s.gas.nx && st.ny == s.gas.ny;
   r.finish();
   return st;

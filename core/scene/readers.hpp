@@ -20,5 +20,6 @@ void read_hard_sphere(TableReader& top, Scene& s);        // [hard_sphere]
 void read_effects(TableReader& top, Scene& s);            // [effects]
 void read_probes(TableReader& top, Scene& s);             // [[probes]]
 void read_statistics(TableReader& top, Scene& s);         // [[statistics]]
+void read_tracers(TableReader& top, Scene& s);            // [tracers]
 
 }  // namespace dpm

@@ -19,6 +19,7 @@
 #include "core/scene/run_spec.hpp"
 #include "core/scene/soft_sphere_spec.hpp"
 #include "core/scene/statistics_spec.hpp"
+#include "core/scene/tracer_spec.hpp"
 
 namespace dpm {
 
@@ -41,6 +42,7 @@ struct Scene {
   GasSpec gas;  // gas.enabled = false: a dry scene
   std::vector<ProbeSpec> probes;
   std::vector<StatisticsSpec> statistics;
+  TracerSpec tracers;  // [tracers]: none when its ids are empty
 
   bool coupled() const { return gas.enabled && has_particles(); }
   bool hard_sphere_model() const { return particles.model == ParticleModel::HardSphere; }

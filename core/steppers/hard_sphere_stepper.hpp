@@ -65,6 +65,7 @@
 #include "kernels/hard_sphere/region_processor.hpp"
 #include "kernels/hard_sphere/serial_processor.hpp"
 #include "kernels/hard_sphere/slab_cuts.hpp"
+#include "kernels/statistics/tracers.hpp"
 
 namespace dpm {
 
@@ -82,6 +83,7 @@ class HardSphereStepper final : public Simulation {
  public:
   HardSphereStepper(const Scene& s, const HostParticles& hp, std::string backend)
       : scene_(s), backend_(std::move(backend)), stats_(s, hp.size()) {
+    if (s.tracers.enabled()) tracers_.emplace(s.tracers.ids);
     const long n = hp.size();
     if (D == 3) check_depth(s, hp);
     upload_particles<Space, D>(hp, p_);
@@ -348,6 +350,7 @@ class HardSphereStepper final : public Simulation {
   // and the gas. The records and the event schedule are rebuilt from the
   // state at the start of every step.
   std::vector<StatisticsResult> statistics() const override { return stats_.results(p_); }
+  std::vector<double> tracer_state() const override { return tracers_ ? (*tracers_)(p_) : std::vector<double>{}; }
 
   void save_state(StateWriter& w) const override {
     stats_.save(w);
@@ -730,8 +733,9 @@ class HardSphereStepper final : public Simulation {
   long step_segments_ = 0, step_border_events_ = 0, step_undone_ = 0;
   int regions_ = 0, threads_ = 0;
   long total_segments_ = 0, total_border_events_ = 0, total_undone_ = 0, rollbacks_ = 0;
-  long stalls_ = 0;                     // of the rollbacks: steps whose parallel processing made no progress
-  ParticleStatistics<Space, D> stats_;  // the scene's [[statistics]] (none: nothing sampled)
+  long stalls_ = 0;                                // of the rollbacks: steps whose parallel processing made no progress
+  ParticleStatistics<Space, D> stats_;             // the scene's [[statistics]] (none: nothing sampled)
+  std::optional<TracerGather<Space, D>> tracers_;  // the scene's [tracers] (none: nothing gathered)
   StageTimer timer_;
 };
 

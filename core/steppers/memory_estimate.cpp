@@ -48,7 +48,8 @@ double particle_estimate(const Scene& s) {
 // [[statistics]] (core/steppers/statistics_stage.hpp): the running sums per
 // cell (eulerian, with the gas fields on the gas grid and a cell list) or
 // per particle (particle: 2 D + 1 doubles; frame: 2 and their block sums,
-// with `cells` a cell list and the histograms; segregation: 6).
+// with `cells` a cell list and the histograms; segregation: 6; tracking: 6
+// and a speed histogram per cell, and a cell list).
 double statistics_estimate(const Scene& s) {
   const double n = static_cast<double>(s.particle_capacity(s.particle_count()));  // feeds: their bound
   double b = 0.0;
@@ -58,6 +59,8 @@ double statistics_estimate(const Scene& s) {
       b += cells * (7.0 + 3.0 * s.species_count() + 3.0) * sizeof(double) + (2.0 * n + cells) * sizeof(int);
     else if (st.kind == StatisticsKind::Particle) b += n * (2.0 * s.dimension + 1.0) * sizeof(double);
     else if (st.kind == StatisticsKind::Segregation) b += n * 6.0 * sizeof(double);
+    else if (st.kind == StatisticsKind::Tracking)
+      b += cells * (6.0 + st.bins) * sizeof(double) + (2.0 * n + cells) * sizeof(int) + st.ids.size() * sizeof(long);
     else if (st.per_cell)
       b += cells * (3.0 * sizeof(double) + st.bins * sizeof(long)) + (2.0 * n + cells) * sizeof(int);
     else b += n * 2.0 * sizeof(double);

@@ -118,6 +118,10 @@ class Simulation {
   virtual void save_state(StateWriter& w) const = 0;
   // The running sums of the scene's [[statistics]] (empty without them).
   virtual std::vector<StatisticsResult> statistics() const { return {}; }
+  // The scene's [tracers] now: per tracer (ascending id) its position and
+  // velocity (2 D values, NaN when no particle carries the id); empty
+  // without [tracers].
+  virtual std::vector<double> tracer_state() const { return {}; }
   virtual void restore_state(const StateReader& r) = 0;
 };
 

@@ -21,6 +21,7 @@
 #include "kernels/soft_sphere/discrete_gradient.hpp"
 #include "kernels/soft_sphere/ledger.hpp"
 #include "kernels/soft_sphere/verlet_substep.hpp"
+#include "kernels/statistics/tracers.hpp"
 
 namespace dpm {
 
@@ -31,6 +32,7 @@ class SoftSphereStepper final : public Simulation {
  public:
   SoftSphereStepper(const Scene& s, const HostParticles& hp, std::string backend)
       : scene_(s), backend_(std::move(backend)), stats_(s, hp.size()) {
+    if (s.tracers.enabled()) tracers_.emplace(s.tracers.ids);
     const long n = hp.size();
     upload_particles<Space, D>(hp, p_);
     // contact parameters per pair kind
@@ -192,6 +194,7 @@ class SoftSphereStepper final : public Simulation {
   // discrete-gradient iterates and the build buffers are rebuilt or
   // rewritten before they are read.
   std::vector<StatisticsResult> statistics() const override { return stats_.results(p_); }
+  std::vector<double> tracer_state() const override { return tracers_ ? (*tracers_)(p_) : std::vector<double>{}; }
 
   void save_state(StateWriter& w) const override {
     stats_.save(w);
@@ -385,6 +388,7 @@ class SoftSphereStepper final : public Simulation {
   double dg_floor_ = 0.0;                       // round-off floor of the iteration's velocity change
   long step_ = 0, substeps_ = 0, rebuilds_ = 0, iterations_ = 0;
   ParticleStatistics<Space, D> stats_;              // the scene's [[statistics]] (none: nothing sampled)
+  std::optional<TracerGather<Space, D>> tracers_;   // the scene's [tracers] (none: nothing gathered)
   std::unique_ptr<OpenBoundaries<Space, D>> open_;  // feeds and outlets (null without them)
   StageTimer timer_;
 };

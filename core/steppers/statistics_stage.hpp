@@ -9,9 +9,11 @@
 #include <Kokkos_Core.hpp>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "core/common/errors.hpp"
 #include "core/gas/gas_solver.hpp"
 #include "core/output/statistics_result.hpp"
 #include "core/scene/scene.hpp"
@@ -21,6 +23,7 @@
 #include "kernels/statistics/frame.hpp"
 #include "kernels/statistics/particle_means.hpp"
 #include "kernels/statistics/segregation.hpp"
+#include "kernels/statistics/tracking.hpp"
 
 namespace dpm {
 
@@ -60,6 +63,14 @@ class ParticleStatistics {
         e.r.fraction_squares.assign(cells, 0.0);
       }
       if (sp.kind == StatisticsKind::Particle) e.sums = Sums("dpm::statistics::particle_sums", particles, 2 * D + 1);
+      if (sp.kind == StatisticsKind::Tracking) {
+        e.sums = Sums("dpm::statistics::tracking", static_cast<size_t>(sp.nx) * sp.ny, tracking_quantities(sp.bins));
+        e.ids = decltype(e.ids)("dpm::statistics::tracked_ids", sp.ids.size());
+        auto h = Kokkos::create_mirror_view(e.ids);
+        for (size_t k = 0; k < sp.ids.size(); ++k) h(k) = sp.ids[k];
+        Kokkos::deep_copy(e.ids, h);
+        if (!sp.ids.empty()) e.r.particles = static_cast<long>(sp.ids.size());
+      }
       if (sp.gas_grid && sp.kind == StatisticsKind::Eulerian) {
         const size_t c = static_cast<size_t>(sp.nx) * sp.ny;
         e.r.gas_eps.assign(c, 0.0);
@@ -80,6 +91,10 @@ class ParticleStatistics {
       if (t < sp.start + e.next * sp.interval - eps_) continue;
       if (sp.kind == StatisticsKind::Eulerian) eulerian_sample<Space, D>(p, e.grid, e.r.species, e.cl, e.sums);
       if (sp.kind == StatisticsKind::Particle) particle_sums<Space, D>(p, e.sums);
+      if (sp.kind == StatisticsKind::Tracking) {
+        if (!e.checked) check_ids(p, e);
+        tracking_sample<Space, D>(p, e.grid, sp.bins, sp.speed_max, e.ids, e.cl, e.sums);
+      }
       if (sp.kind == StatisticsKind::Frame && !sp.per_cell) {
         frame_masses<Space, D>(p, e.grid, sp.species, e.vals);
         const std::vector<double> m = block_column_sums<Space>(e.vals, e.blocks);
@@ -202,6 +217,26 @@ class ParticleStatistics {
 
  private:
   struct Entry;
+  // kind = "tracking" with `ids`: every id names a particle of the scene
+  // (checked at the first sample; a fresh placement numbers its particles
+  // 0 .. N - 1, a file placement keeps the file's /particles/id)
+  template <class Layout>
+  static void check_ids(const ParticleViews<Space, D, Layout>& p, Entry& e) {
+    e.checked = true;
+    const long want = static_cast<long>(e.ids.extent(0));
+    if (want == 0) return;
+    auto ids = e.ids;
+    auto id = p.id;
+    long found = 0;
+    Kokkos::parallel_reduce(
+        "dpm::statistics::tracked_count", Kokkos::RangePolicy<Space>(0, p.size()),
+        KOKKOS_LAMBDA(const long i, long& c) { c += tracked(ids, want, id(i)) ? 1 : 0; }, found);
+    if (found != want)
+      throw SceneError("[[statistics]] \"" + e.r.spec.name + "\": " + std::to_string(want - found) + " of its " +
+                       std::to_string(want) +
+                       " ids name no particle of the scene (ids are /particles/id, docs/output.md: 0 .. N - 1 "
+                       "for a fresh placement of N particles)");
+  }
   // kind = "frame": one sample of cell c, the masses of all its particles and
   // of the species'
   static void count_fraction(Entry& e, size_t c, double all, double of) {
@@ -232,7 +267,9 @@ class ParticleStatistics {
     Sums sums;                                 // eulerian: per cell; particle: per particle
     Kokkos::View<double**, mem> vals, blocks;  // frame, segregation: each particle's (or cell's) terms, block sums
     CellList<Space> cl;
-    long next = 0;  // the next sample is at start + next interval
+    Kokkos::View<long*, mem> ids;  // tracking: the tracked ids, ascending (empty: all)
+    bool checked = false;          // tracking: its ids were found
+    long next = 0;                 // the next sample is at start + next interval
   };
   double eps_;
   std::vector<Entry> entries_;

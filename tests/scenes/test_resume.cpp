@@ -219,6 +219,17 @@ TEST_CASE("resume is exact for the parallel hard-sphere processor with balanced 
   check_resume(c, {1, 101, 217});
 }
 
+TEST_CASE("resume is exact for the tracking statistics and the tracers (soft spheres, 2 threads)", "[resume]") {
+  // the tracers every 2 steps: a stop between two samples and one right after a sample
+  const Case c{"pour, tracking and tracers", pour("trk", 2, "soft-sphere"),
+               std::string(kEverySet) +
+                   " --set 'statistics=[{name=\"t\",kind=\"tracking\",cells=[3,5],interval=0.0005,bins=5,"
+                   "speed_max=0.5},{name=\"one\",kind=\"tracking\",cells=[2,2],ids=[7]}]'"
+                   " --set 'tracers={ids=[17,3],interval=0.0002,start=0.001}'",
+               "trk", "--threads 2"};
+  check_resume(c, {13, 54, 200});
+}
+
 TEST_CASE("resume is exact for the segregation statistics and their series columns (ternary bed)", "[resume]") {
   // cases/segregation_ternary.toml cut to 0.02 s, its statistics sampled every step from t = 0
   std::string sets = "--set scene.duration=0.02 --set time.output_interval=0.01" + std::string(kEverySet);

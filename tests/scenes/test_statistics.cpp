@@ -3,9 +3,10 @@
 // at the snapshot times, every average of /statistics/<name> equals the one
 // computed here from the snapshots; the same bits on 1 and 2 threads, with
 // either model, and after a resume; the degree of segregation against
-// lattices of known value and a brute-force computation from snapshots; a
-// scene without statistics runs no statistics stage; invalid entries are
-// refused with exit code 2.
+// lattices of known value and a brute-force computation from snapshots; the
+// tracking statistics (thesis ch. 8 §4) and the tracers against the
+// snapshots; a scene without statistics runs no statistics stage; invalid
+// entries and unknown particle ids are refused with exit code 2.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -478,11 +479,168 @@ TEST_CASE("a scene without statistics runs no statistics stage; invalid entries 
       {"[[statistics]]\nkind = \"segregation\"\nspecies = \"steel\"\n", "species"},
       {"[[statistics]]\nkind = \"segregation\"\ncells = [2, 2]\n", "cells"},
       {"[[statistics]]\ncells = [2, 2]\njetsam = \"steel\"\n", "jetsam"},
+      {"[[statistics]]\ncells = [2, 2]\nspeed_max = 0.5\n", "speed_max"},
+      {"[[statistics]]\ncells = [2, 2]\nids = [1]\n", "ids"},
+      {"[[statistics]]\nkind = \"tracking\"\n", "cells"},
+      {"[[statistics]]\nkind = \"tracking\"\ncells = [2, 2]\nids = [3, 3]\n", "twice"},
+      {"[[statistics]]\nkind = \"tracking\"\ncells = [2, 2]\nids = [-1]\n", "ids"},
+      {"[[statistics]]\nkind = \"tracking\"\ncells = [2, 2]\nspeed_max = 0.0\n", "speed_max"},
+      {"[[statistics]]\nkind = \"tracking\"\ncells = [1000, 1000]\nbins = 200\n", "1e8 sums"},
+      {"[[statistics]]\nkind = \"tracking\"\ncells = [2, 2]\nspecies = \"steel\"\n", "species"},
+      {"[tracers]\ninterval = 0.001\n", "ids"},
+      {"[tracers]\nids = []\n", "ids"},
+      {"[tracers]\nids = [1, 2, 1]\n", "twice"},
+      {"[tracers]\nids = [1]\ninterval = 1e-5\n", "interval"},
+      {"[tracers]\nids = [1]\nstart = 0.5\n", "start"},
+      {"[tracers]\nids = [1]\ncolour = \"red\"\n", "colour"},
   };
   for (const Bad& b : bad) {
     auto r = run_dpm("check " + dir.write("b.toml", pour("bad", "soft-sphere", b.stats)));
     INFO(b.stats << "\n" << r.output);
     CHECK(r.exit_code == 2);
     CHECK(r.output.find(b.needle) != std::string::npos);
+  }
+}
+
+namespace {
+
+// The speed bin of v among `bins` over [0, top] (bins: at or above top).
+int speed_bin(double v, int bins, double top) { return std::min(bins, static_cast<int>(v * (bins / top))); }
+
+}  // namespace
+
+TEST_CASE("tracking statistics and tracers equal those of the run's snapshots (both models)",
+          "[statistics][tracking]") {
+  // the pour, sampled at the snapshot times: every particle tracked on the
+  // grid of "low", three of them apart ("few"), and two tracers every 0.5 ms
+  const std::string stats =
+      "[[statistics]]\nname = \"all\"\nkind = \"tracking\"\nregion = [0.0, 0.04, 0.0, 0.045]\ncells = [4, 6]\n"
+      "interval = 0.005\nbins = 6\nspeed_max = 0.4\n"
+      "[[statistics]]\nname = \"few\"\nkind = \"tracking\"\ncells = [2, 3]\ninterval = 0.005\nids = [160, 2, 5]\n"
+      "[tracers]\nids = [160, 5]\ninterval = 5.0e-4\n";
+  for (const std::string model : {"soft-sphere", "hard-sphere"}) {
+    ScratchDir dir("stats_tracking");
+    auto r = run_dpm("run " + dir.write("t.toml", pour("tr", model, stats)) + " -q --threads 2 --out " + dir.file("o"));
+    INFO(model << "\n" << r.output);
+    REQUIRE(r.exit_code == 0);
+    const std::string h5 = dir.file("o") + "/tr.h5";
+    const long snaps = read_count(h5, "snapshots/count");
+    REQUIRE(snaps == 7);
+    const auto pos = read_doubles(h5, "particles/position"), vel = read_doubles(h5, "particles/velocity");
+    const auto ids = read_doubles(h5, "particles/id"), st = read_doubles(h5, "snapshots/time");
+    const long N = static_cast<long>(ids.size() / st.size());
+    // brute force: entry "all" (4 x 6 cells over [0, 0.04] x [0, 0.045], 6 bins over [0, 0.4] m/s)
+    {
+      const int nx = 4, ny = 6, B = 6;
+      std::vector<double> n(nx * ny, 0.0), vx(nx * ny, 0.0), vy(nx * ny, 0.0), sp(nx * ny, 0.0);
+      std::vector<long> hist(B + 1, 0);
+      double s1 = 0.0, s2 = 0.0, all = 0.0;
+      for (long k = 0; k < snaps; ++k)
+        for (long i = 0; i < N; ++i) {
+          const long a = k * N + i;
+          const double x = pos[2 * a], y = pos[2 * a + 1];
+          if (!(x >= 0.0 && x <= 0.04 && y >= 0.0 && y <= 0.045)) continue;
+          const int c = std::min(ny - 1, static_cast<int>(y * (ny / 0.045))) * nx +
+                        std::min(nx - 1, static_cast<int>(x * (nx / 0.04)));
+          const double u = vel[2 * a], w = vel[2 * a + 1], speed = std::sqrt(u * u + w * w);
+          n[c] += 1.0;
+          vx[c] += u;
+          vy[c] += w;
+          sp[c] += speed;
+          ++hist[speed_bin(speed, B, 0.4)];
+          all += 1.0;
+          s1 += speed;
+          s2 += speed * speed;
+        }
+      const std::string g = "statistics/all/";
+      REQUIRE(read_count(h5, g + "samples") == snaps);
+      CHECK(read_count(h5, g + "tracked") == N);
+      const auto occ = read_doubles(h5, g + "occupancy"), v = read_doubles(h5, g + "velocity");
+      const auto ms = read_doubles(h5, g + "mean_speed"), ps = read_doubles(h5, g + "particle_samples");
+      const auto gh = read_doubles(h5, g + "speed_histogram"), edges = read_doubles(h5, g + "speed_bin_edges");
+      long bad = 0, visited = 0;
+      for (int c = 0; c < nx * ny; ++c) {
+        visited += n[c] > 0;
+        bad += !(ps[c] == n[c]);
+        bad += !close(occ[c], n[c] / (static_cast<double>(snaps) * N));
+        bad += !close(v[2 * c], n[c] > 0 ? vx[c] / n[c] : NAN) + !close(v[2 * c + 1], n[c] > 0 ? vy[c] / n[c] : NAN);
+        bad += !close(ms[c], n[c] > 0 ? sp[c] / n[c] : NAN);
+      }
+      CHECK(visited > 12);
+      CHECK(bad == 0);
+      REQUIRE(gh.size() == static_cast<size_t>(B));
+      for (int b = 0; b < B; ++b) CHECK(gh[b] == static_cast<double>(hist[b]));
+      CHECK(read_count(h5, g + "speed_above") == hist[B]);
+      REQUIRE(edges.size() == static_cast<size_t>(B + 1));
+      CHECK(edges[B] == Approx(0.4));
+      const double mean = s1 / all;
+      CHECK(read_doubles(h5, g + "speed_mean")[0] == Approx(mean).epsilon(1e-10));
+      CHECK(read_doubles(h5, g + "speed_std")[0] == Approx(std::sqrt(s2 / all - mean * mean)).epsilon(1e-8));
+    }
+    // entry "few": ids 2, 5, 160 on 2 x 3 cells over the box; occupancy over 3 tracers
+    {
+      std::vector<double> n(6, 0.0);
+      for (long k = 0; k < snaps; ++k)
+        for (long i = 0; i < N; ++i) {
+          const long a = k * N + i;
+          if (!(ids[a] == 2 || ids[a] == 5 || ids[a] == 160)) continue;
+          const int c = std::min(2, static_cast<int>(pos[2 * a + 1] * (3 / 0.06))) * 2 +
+                        std::min(1, static_cast<int>(pos[2 * a] * (2 / 0.04)));
+          n[c] += 1.0;
+        }
+      const auto occ = read_doubles(h5, "statistics/few/occupancy");
+      CHECK(read_count(h5, "statistics/few/tracked") == 3);
+      CHECK(read_doubles(h5, "statistics/few/ids") == std::vector<double>{2, 5, 160});
+      double total = 0.0;
+      for (int c = 0; c < 6; ++c) {
+        CHECK(close(occ[c], n[c] / (3.0 * snaps)));
+        total += occ[c];
+      }
+      CHECK(total == Approx(1.0));  // the tracers never leave the box
+    }
+    // the tracers: ids as declared (ascending), a sample every 0.5 ms from
+    // t = 0 to 0.03 s, and at the snapshot times the snapshots' rows
+    {
+      CHECK(read_doubles(h5, "tracers/id") == std::vector<double>{5, 160});
+      const long count = read_count(h5, "tracers/count");
+      CHECK(count == 61);
+      const auto t = read_doubles(h5, "tracers/time");
+      const auto tp = read_doubles(h5, "tracers/position"), tv = read_doubles(h5, "tracers/velocity");
+      REQUIRE(static_cast<long>(t.size()) >= count);
+      long off = 0, matched = 0, bad = 0;
+      for (long q = 0; q < count; ++q) off += !(std::fabs(t[q] - 5.0e-4 * q) <= 1e-12);
+      CHECK(off == 0);
+      for (long q = count; q < static_cast<long>(t.size()); ++q) CHECK(std::isnan(t[q]));  // the capacity's spare
+      for (long k = 0; k < snaps; ++k) {
+        const long q = std::lround(st[k] / 5.0e-4);
+        REQUIRE(std::fabs(t[q] - st[k]) <= 1e-12);
+        for (int tr = 0; tr < 2; ++tr) {
+          const double want = tr == 0 ? 5.0 : 160.0;
+          for (long i = 0; i < N; ++i) {
+            const long a = k * N + i;
+            if (ids[a] != want) continue;
+            ++matched;
+            for (int d = 0; d < 2; ++d) {
+              bad += !(tp[(q * 2 + tr) * 2 + d] == pos[2 * a + d]);
+              bad += !(tv[(q * 2 + tr) * 2 + d] == vel[2 * a + d]);
+            }
+          }
+        }
+      }
+      CHECK(matched == 2 * snaps);
+      CHECK(bad == 0);
+    }
+  }
+}
+
+TEST_CASE("ids that name no particle stop a run with exit code 2 before its first step", "[statistics][tracking]") {
+  ScratchDir dir("stats_ids");
+  for (const std::string extra :
+       {"[tracers]\nids = [3, 170, 9999]\n", "[[statistics]]\nkind = \"tracking\"\ncells = [2, 2]\nids = [170]\n"}) {
+    auto r = run_dpm("run " + dir.write("i.toml", pour("ids", "soft-sphere", extra)) + " --out " + dir.file("o"));
+    INFO(r.output);
+    CHECK(r.exit_code == 2);
+    CHECK(r.output.find("name no particle") != std::string::npos);
+    CHECK((r.output.find("170") != std::string::npos || r.output.find("1 of its 1 ids") != std::string::npos));
   }
 }

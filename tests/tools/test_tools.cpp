@@ -1083,3 +1083,72 @@ TEST_CASE("plot_segregation.py reports the slices, the frame PDF and the index o
   CHECK(bad.exit_code == 2);
   CHECK(bad.output.find("holds one species (glass)") != std::string::npos);
 }
+
+TEST_CASE("plot_pept.py makes the maps of a tracer on a circle, and of a run's tracer as the run does",
+          "[tools][tracking]") {
+  ScratchDir dir("pept_tool");
+  // a tracer on a circle of 30 mm at 0.31 m/s, one revolution in 20,000
+  // samples, beside the maps of the continuous circle as the ensemble
+  // (tests/tools/write_tracer.py): the sampled maps approach them to O(1/M)
+  const std::string circle = dir.file("circle.h5");
+  auto w = run_command(std::string(DPM_PYTHON) + " " + quoted(source_file("tests/tools/write_tracer.py")) + " " +
+                       quoted(circle) + " --radius 0.03 --centre 0.05 0.05 --speed 0.31 --samples 20000 --spare 5");
+  INFO(w.output);
+  REQUIRE(w.exit_code == 0);
+  auto r = run_command(tool("plot_pept.py") + " " + quoted(circle) + " --tracer 3 -o " + quoted(dir.file("c.png")));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  check_png(dir.file("c.png"));
+  CHECK(number_after(r.output, "tracer 3: ") == 20000);
+  CHECK(number_after(r.output, "against the ensemble: occupancy distance ") < 1e-3);
+  CHECK(number_after(r.output, "velocity rms difference ") < 1e-3 * 0.31);
+  CHECK(number_after(r.output, ", speed mean ") == Approx(0.31).epsilon(1e-9));
+  // the circle's columns: down on the left, up on the right, symmetric
+  const auto cols = numbers_after(r.output.substr(r.output.find("tracer 3:")), "vertical velocity by column (m/s): ");
+  REQUIRE(cols.size() == 4);
+  CHECK(cols[0] < 0);
+  CHECK(cols[3] > 0);
+  CHECK(cols[0] == Approx(-cols[3]).epsilon(1e-6));
+
+  // a run's tracer: the pour of two species with particle 7 as a tracer
+  // every 0.5 ms and a tracking entry of that one particle at the same
+  // times: the tool's maps of the trajectory are the run's to round-off
+  const std::string extra =
+      "\n[[statistics]]\nname = \"one\"\nkind = \"tracking\"\ncells = [3, 4]\ninterval = 5.0e-4\nids = [7]\n"
+      "bins = 10\nspeed_max = 0.5\n[[statistics]]\nname = \"all\"\nkind = \"tracking\"\ncells = [3, 4]\n"
+      "[tracers]\nids = [7, 11]\ninterval = 5.0e-4\n";
+  const std::string h5 = run_scene(dir, "tools_2d", std::string(kScene2d) + extra);
+  auto t =
+      run_command(tool("plot_pept.py") + " " + quoted(h5) + " --stats one --tracer 7 -o " + quoted(dir.file("t.png")));
+  INFO(t.output);
+  REQUIRE(t.exit_code == 0);
+  CHECK(number_after(t.output, "tools_2d: ") == 101);  // 0.05 s at 0.5 ms, from t = 0
+  CHECK(number_after(t.output, "tracer 7: ") == 101);
+  CHECK(number_after(t.output, "against the ensemble: occupancy distance ") < 1e-12);
+  CHECK(number_after(t.output, "velocity rms difference ") < 1e-12);
+  CHECK(number_after(t.output, ", speed mean ") ==
+        Approx(read_doubles(h5, "statistics/one/speed_mean")[0]).epsilon(1e-5));  // (printed to 6 digits)
+  // two runs side by side (the second labelled by its file stem), the default entry (the first)
+  auto two =
+      run_command(tool("plot_pept.py") + " " + quoted(h5) + " " + quoted(h5) + " -o " + quoted(dir.file("two.png")));
+  INFO(two.output);
+  CHECK(two.exit_code == 0);
+  check_png(dir.file("two.png"));
+  // refusals: an unknown entry or tracer, a run without a tracking entry
+  for (const auto& [args, needle] :
+       std::vector<std::pair<std::string, std::string>>{{quoted(h5) + " --stats nope", "nope"},
+                                                        {quoted(h5) + " --tracer 12", "12"},
+                                                        {quoted(circle) + " --stats pept --tracer 4", "4"}}) {
+    auto b = run_command(tool("plot_pept.py") + " " + args + " -o " + quoted(dir.file("x.png")));
+    INFO(args << ": " << b.output);
+    CHECK(b.exit_code == 2);
+    CHECK(b.output.find(needle) != std::string::npos);
+  }
+  auto plain = run_dpm("run " + dir.write("plain.toml", kScene2d) + " -q --out " + dir.file("plain"));
+  REQUIRE(plain.exit_code == 0);
+  auto none = run_command(tool("plot_pept.py") + " " + quoted(dir.file("plain/tools_2d.h5")) + " -o " +
+                          quoted(dir.file("x.png")));
+  INFO(none.output);
+  CHECK(none.exit_code == 2);
+  CHECK(none.output.find("tracking") != std::string::npos);
+}
