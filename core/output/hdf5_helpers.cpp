@@ -75,6 +75,23 @@ void write_scalar_long(hid_t file, const char* name, long v) {
   H5Dclose(d);
 }
 
+std::vector<long> dataset_extents(hid_t file, const char* name) {
+  if (H5Lexists(file, name, H5P_DEFAULT) <= 0) return {};
+  hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
+  if (d < 0) return {};
+  hid_t sp = H5Dget_space(d);
+  hsize_t dims[8] = {0};
+  const int rank = H5Sget_simple_extent_ndims(sp);
+  std::vector<long> out;
+  if (rank >= 1 && rank <= 8) {
+    H5Sget_simple_extent_dims(sp, dims, nullptr);
+    out.assign(dims, dims + rank);
+  }
+  H5Sclose(sp);
+  H5Dclose(d);
+  return out;
+}
+
 void write_1d(hid_t loc, const char* name, const std::vector<double>& v) {
   hsize_t n1 = v.size();
   hid_t sp = H5Screate_simple(1, &n1, nullptr);

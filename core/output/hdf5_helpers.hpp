@@ -27,5 +27,7 @@ void write_1d(hid_t loc, const char* name, const std::vector<double>& v);
 // record (`records` consecutive records from there)
 void write_record(hid_t file, const char* name, hid_t type, long index, const void* data, long records = 1);
 void write_scalar_long(hid_t file, const char* name, long v);
+// the extents of a dataset (its shape), empty when it is missing
+std::vector<long> dataset_extents(hid_t file, const char* name);
 
 }  // namespace dpm::h5

@@ -80,16 +80,8 @@ namespace {
 
 // the first extent of a dataset, -1 when it is missing
 long first_extent(hid_t file, const char* name) {
-  if (H5Lexists(file, name, H5P_DEFAULT) <= 0) return -1;
-  hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
-  if (d < 0) return -1;
-  hid_t sp = H5Dget_space(d);
-  hsize_t dims[8] = {0};
-  const int rank = H5Sget_simple_extent_ndims(sp);
-  if (rank >= 1 && rank <= 8) H5Sget_simple_extent_dims(sp, dims, nullptr);
-  H5Sclose(sp);
-  H5Dclose(d);
-  return rank >= 1 ? static_cast<long>(dims[0]) : -1;
+  const std::vector<long> e = dataset_extents(file, name);
+  return e.empty() ? -1 : e[0];
 }
 
 }  // namespace

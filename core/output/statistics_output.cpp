@@ -109,7 +109,7 @@ void OutputFile::create_statistics(const Scene& s) {
       continue;
     }
     if (sp.kind == StatisticsKind::Particle) {
-      const hsize_t N = static_cast<hsize_t>(s.particle_count()), D = s.dimension;
+      const hsize_t N = static_cast<hsize_t>(n_), D = s.dimension;  // (a file placement's count: the file's)
       const int minus = -1;
       H5Dclose(make_dataset(g, "id", H5T_NATIVE_INT, {N}, &minus));
       H5Dclose(make_dataset(g, "mean_velocity", H5T_NATIVE_DOUBLE, {N, D}, &nan));
@@ -125,7 +125,7 @@ void OutputFile::create_statistics(const Scene& s) {
       std::vector<double> edges(B + 1);
       for (hsize_t k = 0; k <= B; ++k) edges[k] = sp.speed_max * static_cast<double>(k) / B;
       write_1d(g, "speed_bin_edges", edges);
-      const long tracked = sp.ids.empty() ? s.particle_count() : static_cast<long>(sp.ids.size());
+      const long tracked = sp.ids.empty() ? n_ : static_cast<long>(sp.ids.size());
       H5Dclose(make_dataset(g, "tracked", H5T_NATIVE_LONG, {1}, &tracked));
       if (!sp.ids.empty()) {
         hid_t d = make_dataset(g, "ids", H5T_NATIVE_LONG, {sp.ids.size()}, &zero);

@@ -3,7 +3,7 @@
 // velocity, kept with the pending time-series rows and written with them,
 // so that a counted sample is on disk as a counted series row is.
 #include <cmath>
-#include <utility>
+#include <vector>
 
 #include "core/output/hdf5_helpers.hpp"
 #include "core/output/output_file.hpp"
@@ -47,32 +47,15 @@ void OutputFile::create_tracers(const Scene& s) {
   H5Gclose(g);
 }
 
-namespace {
-
-// the first two extents of a dataset, {-1, -1} when it is missing
-std::pair<long, long> extents(hid_t file, const char* name) {
-  if (H5Lexists(file, "tracers", H5P_DEFAULT) <= 0 || H5Lexists(file, name, H5P_DEFAULT) <= 0) return {-1, -1};
-  hid_t d = H5Dopen2(file, name, H5P_DEFAULT);
-  if (d < 0) return {-1, -1};
-  hid_t sp = H5Dget_space(d);
-  hsize_t dims[8] = {0};
-  const int rank = H5Sget_simple_extent_ndims(sp);
-  if (rank >= 1 && rank <= 8) H5Sget_simple_extent_dims(sp, dims, nullptr);
-  H5Sclose(sp);
-  H5Dclose(d);
-  return {rank >= 1 ? static_cast<long>(dims[0]) : -1, rank >= 2 ? static_cast<long>(dims[1]) : -1};
-}
-
-}  // namespace
-
 // The file of a resumed run has the scene's tracer layout (none without
 // [tracers]).
 bool OutputFile::tracers_match(const Scene& s) const {
-  if (!s.tracers.enabled()) return extents(file_, "tracers/time").first < 0;
-  const long K = static_cast<long>(s.tracers.ids.size());
-  return extents(file_, "tracers/time").first == tracer_capacity(s) &&
-         extents(file_, "tracers/position") == std::make_pair(tracer_capacity(s), K) &&
-         extents(file_, "tracers/id").first == K;
+  if (!s.tracers.enabled()) return dataset_extents(file_, "tracers/time").empty();
+  const long T = tracer_capacity(s), K = static_cast<long>(s.tracers.ids.size()), D = s.dimension;
+  return dataset_extents(file_, "tracers/time") == std::vector<long>{T} &&
+         dataset_extents(file_, "tracers/position") == std::vector<long>{T, K, D} &&
+         dataset_extents(file_, "tracers/velocity") == std::vector<long>{T, K, D} &&
+         dataset_extents(file_, "tracers/id") == std::vector<long>{K};
 }
 
 void OutputFile::append_tracers(double time, const std::vector<double>& state) {

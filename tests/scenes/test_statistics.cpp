@@ -644,3 +644,31 @@ TEST_CASE("ids that name no particle stop a run with exit code 2 before its firs
     CHECK((r.output.find("170") != std::string::npos || r.output.find("1 of its 1 ids") != std::string::npos));
   }
 }
+
+TEST_CASE("per-particle and tracking statistics of a run placed from a file hold the file's particles",
+          "[statistics][tracking]") {
+  // placement kind = "file" with count 0: the scene does not know the
+  // particle count, the file does (170 particles of the pour)
+  ScratchDir dir("stats_file");
+  auto first = run_dpm("run " + dir.write("a.toml", pour("first", "soft-sphere", "")) + " -q --out " + dir.file("a"));
+  REQUIRE(first.exit_code == 0);
+  std::string scene = pour("second", "soft-sphere",
+                           "[[statistics]]\nname = \"each\"\nkind = \"particle\"\n"
+                           "[[statistics]]\nname = \"all\"\nkind = \"tracking\"\ncells = [2, 2]\n");
+  const std::string file = "placement = { kind = \"file\", file = \"" + dir.file("a") + "/first.h5\" }";
+  for (const char* random : {"count = 150\nplacement = { kind = \"random\", region = [0.0, 0.04, 0.0, 0.06] }",
+                             "count = 20\nplacement = { kind = \"random\", region = [0.0, 0.04, 0.0, 0.06] }"}) {
+    const size_t at = scene.find(random);
+    REQUIRE(at != std::string::npos);
+    scene.replace(at, std::string(random).size(), "count = 0\n" + file);
+  }
+  auto r = run_dpm("run " + dir.write("b.toml", scene) + " -q --out " + dir.file("b"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const std::string h5 = dir.file("b") + "/second.h5";
+  CHECK(read_doubles(h5, "statistics/each/mean_speed").size() == 170);
+  CHECK(read_count(h5, "statistics/all/tracked") == 170);
+  double total = 0.0;
+  for (double o : read_doubles(h5, "statistics/all/occupancy")) total += o;
+  CHECK(total == Approx(1.0));  // every particle in the box at every sample
+}
