@@ -9,10 +9,12 @@ RUN.h5 is the run with the measured collision parameters, IDEAL.h5 (optional)
 the run with ideal collisions (e = 1, mu = 0; the thesis' right-hand
 panels). Per file a column of panels from its [[statistics]] entry
 kind = "tracking" --stats (default: the first; docs/scenes.md, docs/output.md
-"Statistics"): the velocity map (the mean velocity of each visited cell at
-its centre, Fig 8.4), the occupancy map (Fig 8.5) and the speed histogram
-as a probability density (samples per bin / (all samples in the region x
-bin width), Fig 8.6) with the experiment's mean speed (--experiment-mean,
+"Statistics"): the velocity map (the mean velocity of each cell at its
+centre, Fig 8.4; the cells with at least 1 % of the fullest cell's samples,
+the same scale in every column, the 95th percentile of the drawn cells'
+speeds one cell long), the occupancy map (Fig 8.5) and the speed histogram
+as a probability density on a logarithmic axis (samples per bin / (all
+samples in the region x bin width), Fig 8.6) with the experiment's mean speed (--experiment-mean,
 default 0.15 m/s, thesis ch. 8 §4) and the run's marked. Samples at or
 above the entry's speed_max are not in the bins (`speed_above`): the
 panel's title gives their share.
@@ -88,6 +90,8 @@ PROG = "plot_pept.py"
 FAST = 0.4
 # a bed row holds at least this share of the fullest row's occupancy
 BED_ROW = 0.01
+# the velocity map draws the cells with at least this share of the fullest cell's samples
+ARROW_CELLS = 0.01
 
 
 def first(value):
@@ -352,11 +356,15 @@ def draw(cols, experiment_mean):
     W, H = reg[1] - reg[0], reg[3] - reg[2]
     panel_w = 3.4
     map_h = float(np.clip(0.8 * panel_w * H / W, 2.2, 6.5))
-    fig = plt.figure(figsize=(panel_w * len(cols), 2 * map_h + 2.8))
+    fig = plt.figure(figsize=(panel_w * len(cols), 2 * map_h + 2.8), layout="constrained")
     grid = fig.add_gridspec(3, len(cols), height_ratios=[map_h, map_h, 2.4])
-    speeds = [np.nanmax(np.hypot(c["velocity"][..., 0], c["velocity"][..., 1]))
-              for c in cols if np.any(np.isfinite(c["velocity"]))]
-    vmax = max([s for s in speeds if np.isfinite(s)] + [0.0])
+    # the arrows: cells with at least ARROW_CELLS of the column's fullest
+    # cell's samples (the bed, not the few samples of its splashes), the
+    # 95th percentile of their speeds over every column drawn one cell long
+    drawn = [(np.asarray(c["particle_samples"]) >= ARROW_CELLS * np.max(c["particle_samples"]))
+             & np.all(np.isfinite(c["velocity"]), axis=-1) for c in cols]
+    speeds = np.concatenate([np.hypot(c["velocity"][..., 0], c["velocity"][..., 1])[d] for c, d in zip(cols, drawn)])
+    vmax = float(np.percentile(speeds, 95)) if speeds.size else 0.0
     ref = nice(vmax) if vmax > 0 else 0.1
     occ_max = max(float(np.nanmax(c["occupancy"])) for c in cols)
     for k, c in enumerate(cols):
@@ -367,10 +375,9 @@ def draw(cols, experiment_mean):
         yc = r[2] + (np.arange(ny) + 0.5) * dy
         X, Y = np.meshgrid(xc, yc)
         u, v = c["velocity"][..., 0], c["velocity"][..., 1]
-        seen = (np.asarray(c["particle_samples"]) > 0) & np.isfinite(u) & np.isfinite(v)
+        seen = drawn[k]
         ax = fig.add_subplot(grid[0, k])
-        # the longest mean velocity is drawn 1.2 cells long, the same scale in every column
-        scale = (vmax if vmax > 0 else 1.0) / (1.2 * min(dx, dy))
+        scale = (vmax if vmax > 0 else 1.0) / min(dx, dy)  # the same scale in every column
         q = ax.quiver(X[seen], Y[seen], u[seen], v[seen], angles="xy", scale_units="xy", scale=scale,
                       width=0.006, color="k")
         ax.quiverkey(q, 0.75, 1.02, ref, f"{ref:g} m/s", labelpos="E", coordinates="axes",
@@ -383,11 +390,11 @@ def draw(cols, experiment_mean):
         ax = fig.add_subplot(grid[1, k])
         mesh = ax.pcolormesh(np.linspace(r[0], r[1], nx + 1), np.linspace(r[2], r[3], ny + 1), c["occupancy"],
                              vmin=0.0, vmax=occ_max if occ_max > 0 else 1.0, cmap="viridis", shading="flat")
-        fig.colorbar(mesh, ax=ax, fraction=0.08, pad=0.03, label="occupancy")
+        fig.colorbar(mesh, ax=ax, fraction=0.06, pad=0.02)
         ax.set_aspect("equal")
         ax.set_xlabel("x (m)")
         ax.set_ylabel("height (m)")
-        ax.set_title("occupancy (Fig 8.5)", fontsize=9)
+        ax.set_title("occupancy (Fig 8.5): share of the samples", fontsize=9)
         ax = fig.add_subplot(grid[2, k])
         hist = np.asarray(c["speed_histogram"], dtype=float)
         edges = np.asarray(c["edges"], dtype=float)
@@ -399,6 +406,7 @@ def draw(cols, experiment_mean):
         if np.isfinite(c["speed_mean"]):
             ax.axvline(c["speed_mean"], color="tab:blue", linestyle="-", linewidth=1.0,
                        label=f"mean {c['speed_mean']:.3g} m/s")
+        ax.set_yscale("log")  # the tail of the fast samples (the bubbles' wakes, thesis ch. 8 §4)
         ax.set_xlabel("speed (m/s)")
         ax.set_ylabel("probability density (1/(m/s))")
         ax.legend(fontsize=7)
@@ -406,7 +414,6 @@ def draw(cols, experiment_mean):
         ax.set_title(f"speeds (Fig 8.6)\n{above:.3g} of the samples >= {c['speed_max']:g} m/s, not drawn",
                      fontsize=8)
     fig.suptitle(f"tracking statistics '{cols[0]['name']}' (thesis ch. 8 §4)", fontsize=11)
-    fig.tight_layout()
     return fig
 
 
