@@ -67,13 +67,14 @@ share = {k: 100.0 * v / total for k, v in s["stages_s"].items()}
 # the summary's throughput counts the resumed part: collisions per wall s
 # times wall s per simulated s
 th = re.search(r"throughput ([0-9.e+-]+) collisions/s .*, ([0-9.e+-]+) wall s per simulated s", text)
-ran = re.search(r"event processor: (\w+)", text)
+ran = re.search(r"event processor: (\w+)", text)  # (printed for "auto" only: a named one is the one that ran)
+ran = ran.group(1) if ran else processor
 per_sim = float(th.group(1)) * float(th.group(2)) if th else float("nan")
-print(f"PEPT bed ({variant}, processor {processor}: {ran.group(1) if ran else '?'}): {sim:.3f} simulated s in "
+print(f"PEPT bed ({variant}, processor {processor}: {ran}): {sim:.3f} simulated s in "
       f"{wall:.1f} s: {wall / sim:.1f} wall s per simulated s; {per_sim:.3g} collisions per simulated s")
 print("    stages: " + ", ".join(f"{k} {v:.1f} %" for k, v in sorted(share.items(), key=lambda kv: -kv[1])))
 with open("perf/results/pept.jsonl", "a") as f:
-    f.write(json.dumps({"variant": variant, "processor": processor, "ran": ran.group(1) if ran else None,
+    f.write(json.dumps({"variant": variant, "processor": processor, "ran": ran,
                         "threads": int(threads), "simulated_s": sim, "wall_s": wall,
                         "wall_per_simulated": wall / sim, "collisions_per_simulated_s": per_sim,
                         "stages_s": s["stages_s"], "git": git}) + "\n")

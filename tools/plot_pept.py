@@ -11,8 +11,8 @@ panels). Per file a column of panels from its [[statistics]] entry
 kind = "tracking" --stats (default: the first; docs/scenes.md, docs/output.md
 "Statistics"): the velocity map (the mean velocity of each cell at its
 centre, Fig 8.4; the cells with at least 1 % of the fullest cell's samples,
-the same scale in every column, the 95th percentile of the drawn cells'
-speeds one cell long), the occupancy map (Fig 8.5) and the speed histogram
+the same scale in every column, the 95th percentile of the runs' drawn
+cells' speeds one cell long), the occupancy map (Fig 8.5) and the speed histogram
 as a probability density on a logarithmic axis (samples per bin / (all
 samples in the region x bin width), Fig 8.6) with the experiment's mean speed (--experiment-mean,
 default 0.15 m/s, thesis ch. 8 §4) and the run's marked. Samples at or
@@ -351,7 +351,10 @@ def nice(v):
     return 10 ** e
 
 
-def draw(cols, experiment_mean):
+def draw(cols, experiment_mean, ensembles):
+    """The figure of the columns `cols`, the first `ensembles` of them runs'
+    tracking entries (their arrows set the scale of every map), the rest
+    a tracer's."""
     reg = cols[0]["region"]
     W, H = reg[1] - reg[0], reg[3] - reg[2]
     panel_w = 3.4
@@ -360,13 +363,15 @@ def draw(cols, experiment_mean):
     grid = fig.add_gridspec(3, len(cols), height_ratios=[map_h, map_h, 2.4])
     # the arrows: cells with at least ARROW_CELLS of the column's fullest
     # cell's samples (the bed, not the few samples of its splashes), the
-    # 95th percentile of their speeds over every column drawn one cell long
+    # 95th percentile of their speeds over the runs' columns (not a tracer's
+    # noisier map) drawn one cell long
     drawn = [(np.asarray(c["particle_samples"]) >= ARROW_CELLS * np.max(c["particle_samples"]))
              & np.all(np.isfinite(c["velocity"]), axis=-1) for c in cols]
-    speeds = np.concatenate([np.hypot(c["velocity"][..., 0], c["velocity"][..., 1])[d] for c, d in zip(cols, drawn)])
+    speeds = np.concatenate([np.hypot(c["velocity"][..., 0], c["velocity"][..., 1])[d]
+                             for c, d in zip(cols[:ensembles], drawn[:ensembles])])
     vmax = float(np.percentile(speeds, 95)) if speeds.size else 0.0
     ref = nice(vmax) if vmax > 0 else 0.1
-    occ_max = max(float(np.nanmax(c["occupancy"])) for c in cols)
+    occ_max = max(float(np.nanmax(c["occupancy"])) for c in cols[:ensembles])  # (a tracer's cells beyond: the top colour)
     for k, c in enumerate(cols):
         r = c["region"]
         nx, ny = c["nx"], c["ny"]
@@ -449,7 +454,7 @@ def main(argv=None):
         print(f"  against the ensemble: occupancy distance {distance:.6g}, speed mean {tracer['speed_mean']:.6g} "
               f"against {runs[0]['speed_mean']:.6g} m/s, velocity rms difference {rms:.6g} m/s")
 
-    fig = draw(runs + ([tracer] if tracer is not None else []), args.experiment_mean)
+    fig = draw(runs + ([tracer] if tracer is not None else []), args.experiment_mean, len(runs))
     out = args.output or os.path.splitext(args.files[0])[0] + "_pept.png"
     save_figure(fig, out, args.dpi, tight=False)
     print(f"wrote {out}")
