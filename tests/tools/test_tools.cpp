@@ -10,7 +10,9 @@
 // (tools/dpm_output.py) and the tools on a file of varying particle counts
 // written by the output file itself (docs/output.md, "Particle counts").
 // tools/plot_riser.py and tools/plot_segregation.py against the series,
-// statistics and snapshots of short runs of their scenes.
+// statistics and snapshots of short runs of their scenes. tools/plot_pept.py
+// on a made-up tracer on a circle (tests/tools/write_tracer.py) and on a
+// run's tracer against the run's tracking statistics of that particle.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
