@@ -65,10 +65,7 @@ class ParticleStatistics {
       if (sp.kind == StatisticsKind::Particle) e.sums = Sums("dpm::statistics::particle_sums", particles, 2 * D + 1);
       if (sp.kind == StatisticsKind::Tracking) {
         e.sums = Sums("dpm::statistics::tracking", static_cast<size_t>(sp.nx) * sp.ny, tracking_quantities(sp.bins));
-        e.ids = decltype(e.ids)("dpm::statistics::tracked_ids", sp.ids.size());
-        auto h = Kokkos::create_mirror_view(e.ids);
-        for (size_t k = 0; k < sp.ids.size(); ++k) h(k) = sp.ids[k];
-        Kokkos::deep_copy(e.ids, h);
+        e.ids = device_ids<Space>(sp.ids, "dpm::statistics::tracked_ids");
         if (!sp.ids.empty()) e.r.particles = static_cast<long>(sp.ids.size());
       }
       if (sp.gas_grid && sp.kind == StatisticsKind::Eulerian) {

@@ -22,11 +22,8 @@ class TracerGather {
  public:
   // `ids` ascending, as core/scene/tracer_spec.hpp holds them
   explicit TracerGather(const std::vector<long>& ids)
-      : ids_("dpm::statistics::tracer_ids", ids.size()), rows_("dpm::statistics::tracer_rows", ids.size(), 2 * D) {
-    auto h = Kokkos::create_mirror_view(ids_);
-    for (size_t k = 0; k < ids.size(); ++k) h(k) = ids[k];
-    Kokkos::deep_copy(ids_, h);
-  }
+      : ids_(device_ids<Space>(ids, "dpm::statistics::tracer_ids")),
+        rows_("dpm::statistics::tracer_rows", ids.size(), 2 * D) {}
 
   // Row k: the position (D) then the velocity (D) of the particle with the
   // k-th id, NaN when no particle carries it.

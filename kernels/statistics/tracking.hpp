@@ -15,6 +15,9 @@
 // and backend. Label family: dpm::statistics.
 #include <Kokkos_Core.hpp>
 
+#include <string>
+#include <vector>
+
 #include "kernels/common/binning.hpp"
 #include "kernels/common/particle_views.hpp"
 #include "kernels/laws/vec.hpp"
@@ -35,6 +38,17 @@ KOKKOS_INLINE_FUNCTION long id_position(const IdView& ids, long n, long id) {
     else hi = mid;
   }
   return lo < n && ids(lo) == id ? lo : -1;
+}
+
+// Ascending particle ids (core/scene/statistics_spec.hpp, tracer_spec.hpp)
+// as a device view, for id_position and tracked.
+template <class Space>
+Kokkos::View<long*, typename Space::memory_space> device_ids(const std::vector<long>& ids, const char* label) {
+  Kokkos::View<long*, typename Space::memory_space> v(std::string(label), ids.size());
+  auto h = Kokkos::create_mirror_view(v);
+  for (size_t k = 0; k < ids.size(); ++k) h(k) = ids[k];
+  Kokkos::deep_copy(v, h);
+  return v;
 }
 
 // Whether `id` is among the `n` ascending ids of `ids` (n = 0: every particle).

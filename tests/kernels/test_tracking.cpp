@@ -89,15 +89,6 @@ Kokkos::View<double**, Kokkos::LayoutRight, typename Space::memory_space> sums_v
                                                                                    tracking_quantities(bins));
 }
 
-template <class Space>
-Kokkos::View<long*, typename Space::memory_space> ids_view(const std::vector<long>& ids) {
-  Kokkos::View<long*, typename Space::memory_space> v("ids", ids.size());
-  auto h = Kokkos::create_mirror_view(v);
-  for (size_t k = 0; k < ids.size(); ++k) h(k) = ids[k];
-  Kokkos::deep_copy(v, h);
-  return v;
-}
-
 }  // namespace
 
 TEMPLATE_TEST_CASE("tracking a particle on a circle gives the occupancy and velocity of the circle in each cell",
@@ -119,7 +110,7 @@ TEMPLATE_TEST_CASE("tracking a particle on a circle gives the occupancy and velo
   const StatisticsGrid grid = grid_of(0.0, nx, 0.0, ny, nx, ny);
   auto sums = sums_view<Space, 2>(nx * ny, bins);
   CellList<Space> cl;
-  const auto all = ids_view<Space>({});
+  const auto all = device_ids<Space>({}, "ids");
   for (int s = 0; s < S; ++s) {
     for (int i = 0; i < P; ++i) {
       const double t = 2.0 * kPi * (static_cast<double>(i) * S + s + 0.5) / M;
@@ -181,7 +172,7 @@ TEMPLATE_TEST_CASE("tracking sums over a subset of ids equal a brute-force binni
     }
     std::sort(ids.begin(), ids.end());
     Kokkos::deep_copy(p.id, id);
-    const auto idv = ids_view<Space>(ids);
+    const auto idv = device_ids<Space>(ids, "ids");
     auto sums = sums_view<Space, D>(nx * ny, bins);
     CellList<Space> cl;
     std::vector<double> want(static_cast<size_t>(nx * ny) * tracking_quantities(bins), 0.0);
